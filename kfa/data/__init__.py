@@ -1,0 +1,1 @@
+"""Motion data pipeline (python -m kfa.data)."""

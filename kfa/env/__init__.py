@@ -1,0 +1,1 @@
+"""Batched MuJoCo tracking environment."""

@@ -1,0 +1,17 @@
+"""User-facing errors: one line that names the file or config key and what was expected."""
+
+
+class KfaError(Exception):
+    """An error caused by user input (a file, a config key, an override).
+
+    ``kfa.run`` prints it as a single line and exits non-zero, without a traceback unless
+    ``HYDRA_FULL_ERROR=1`` is set.
+    """
+
+
+class MotionFileError(KfaError):
+    """A motion file is missing, corrupt or inconsistent with the robot."""
+
+
+class ConfigError(KfaError):
+    """A config key has an unknown name, an unknown parameter or a wrong value type."""

@@ -1,0 +1,102 @@
+"""Reading and writing motion files through the ``motion_format`` plugins.
+
+Every loader returns a :class:`Motion` whose joints are mapped by name; ``load_motion`` then
+reorders them to the robot and optionally resamples.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from kfa.errors import MotionFileError
+from kfa.motion.motion import Motion
+from kfa.registry import REGISTRY
+
+
+def read_npz(path: Path) -> dict[str, np.ndarray]:
+    """All arrays of an ``.npz`` file; a missing, truncated or non-npz file raises MotionFileError."""
+    if not path.is_file():
+        raise MotionFileError(f"{path}: no such motion file")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            return {k: z[k] for k in z.files}
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError) as exc:
+        raise MotionFileError(f"{path}: not a readable .npz file ({type(exc).__name__}: {exc})".replace("\n", " ")) from None
+
+
+def require(arrays: dict[str, np.ndarray], keys: list[str], path: Path) -> None:
+    missing = [k for k in keys if k not in arrays]
+    if missing:
+        raise MotionFileError(f"{path}: missing key(s) {missing}; found {sorted(arrays)}")
+
+
+def scalar_fps(value: Any, path: Path) -> float:
+    arr = np.asarray(value, dtype=float).ravel()
+    if arr.size != 1:
+        raise MotionFileError(f"{path}: fps must be a single number, got shape {np.shape(value)}")
+    fps = float(arr[0])
+    if not np.isfinite(fps) or fps <= 0:
+        raise MotionFileError(f"{path}: fps must be > 0, got {fps}")
+    return fps
+
+
+def detect_format(path: str | Path) -> str:
+    """Name of the motion_format plugin that claims ``path`` (by suffix, then by content)."""
+    path = Path(path)
+    candidates = []
+    for name in REGISTRY.names("motion_format"):
+        fmt = REGISTRY.get("motion_format", name).obj
+        if path.suffix.lower() in fmt.suffixes:
+            candidates.append((name, fmt))
+    if not candidates:
+        raise MotionFileError(f"{path}: unknown motion file type {path.suffix!r}; supported: "
+                              f"{sorted({s for n in REGISTRY.names('motion_format') for s in REGISTRY.get('motion_format', n).obj.suffixes})}")
+    if len(candidates) == 1:
+        return candidates[0][0]
+    arrays = read_npz(path) if path.suffix.lower() == ".npz" else {}
+    for name, fmt in candidates:
+        if fmt.detect(arrays):
+            return name
+    raise MotionFileError(f"{path}: keys {sorted(arrays)} match no known layout "
+                          f"({', '.join(f'{n}: {f.signature}' for n, f in candidates)})")
+
+
+def load_motion(path: str | Path, robot=None, fmt: str = "auto", fps: float | None = None) -> Motion:
+    """Load a motion file; with ``robot``, joints are reordered to the robot's joint order and the
+    quaternion convention is checked by forward kinematics. ``fps`` resamples."""
+    path = Path(path)
+    name = detect_format(path) if fmt == "auto" else fmt
+    motion = REGISTRY.get("motion_format", name, key="motion.format").obj.load(path, robot)
+    if robot is not None:
+        motion = motion.reorder(robot.joint_names)
+    if fps is not None:
+        motion = motion.resample(fps)
+    return motion
+
+
+def atomic_write(path: Path, write: Any) -> None:
+    """Call ``write(tmp_path)`` then rename onto ``path``, so no half-written file is ever left."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def save_motion(motion: Motion, path: str | Path, fmt: str, robot=None) -> None:
+    """Write ``motion`` with the ``fmt`` plugin, atomically."""
+    path = Path(path)
+    plugin = REGISTRY.get("motion_format", fmt, key="format").obj
+    atomic_write(path, lambda tmp: plugin.save(motion, tmp, robot))

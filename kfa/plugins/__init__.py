@@ -1,0 +1,1 @@
+"""In-tree plugins, one per file: ``kfa/plugins/<kind>/<name>.py``. The registry imports them all."""

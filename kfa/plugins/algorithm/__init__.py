@@ -1,0 +1,1 @@
+"""algorithm plugins (one per file)."""

@@ -1,0 +1,1 @@
+"""init_state plugins (one per file)."""

@@ -1,0 +1,1 @@
+"""motion_format plugins (one per file)."""

@@ -1,0 +1,1 @@
+"""observation plugins (one per file)."""

@@ -1,0 +1,1 @@
+"""reward plugins (one per file)."""

@@ -1,0 +1,1 @@
+"""sampler plugins (one per file)."""

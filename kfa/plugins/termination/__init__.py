@@ -1,0 +1,1 @@
+"""termination plugins (one per file)."""

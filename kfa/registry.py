@@ -1,0 +1,128 @@
+"""Plugin registry: every reward, termination, observation, sampler, init-state source, algorithm
+and motion format is registered here by name, with a typed parameter dataclass.
+
+In-tree plugins live one per file under ``kfa/plugins/<kind>/``; external packages register
+theirs through the ``kfa.plugins`` entry-point group (the entry point names a module to import)
+and ship their YAML through Hydra's search path.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import importlib
+import importlib.metadata
+import pkgutil
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+
+from kfa.errors import ConfigError
+
+KINDS = ("reward", "termination", "observation", "sampler", "init_state", "algorithm", "motion_format")
+ENTRY_POINT_GROUP = "kfa.plugins"
+
+
+@dataclass(frozen=True)
+class Plugin:
+    """One registered plugin: the object (function or class), its kind, name and parameter schema."""
+
+    kind: str
+    name: str
+    obj: Any
+    params: type | None
+
+    def make_params(self, values: dict | DictConfig | None, key: str) -> Any:
+        """Validate ``values`` against the parameter dataclass; ``key`` names the config node."""
+        return validate_params(self.params, values, key)
+
+
+class Registry:
+    """Name → plugin maps, one per kind."""
+
+    def __init__(self) -> None:
+        self._plugins: dict[str, dict[str, Plugin]] = {k: {} for k in KINDS}
+        self._loaded = False
+
+    def register(self, kind: str, name: str, params: type | None = None) -> Callable[[Any], Any]:
+        """Decorator: ``@register("reward", "feet_slip", params=FeetSlipParams)``."""
+        if kind not in self._plugins:
+            raise ValueError(f"unknown plugin kind {kind!r}; known: {list(KINDS)}")
+        if params is not None and not dataclasses.is_dataclass(params):
+            raise TypeError(f"params of {kind} {name!r} must be a dataclass, got {params!r}")
+
+        def deco(obj: Any) -> Any:
+            old = self._plugins[kind].get(name)
+            if old is not None and old.obj is not obj and _qualname(old.obj) != _qualname(obj):
+                raise ValueError(f"{kind} {name!r} is registered twice ({_qualname(old.obj)} and {_qualname(obj)})")
+            self._plugins[kind][name] = Plugin(kind, name, obj, params)
+            return obj
+
+        return deco
+
+    def get(self, kind: str, name: str, key: str | None = None) -> Plugin:
+        """Look a plugin up; unknown names fail with the known names and the closest match."""
+        self.load()
+        table = self._plugins[kind]
+        if name not in table:
+            known = sorted(table)
+            close = difflib.get_close_matches(str(name), known, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            where = f" ({key})" if key else ""
+            raise ConfigError(f"unknown {kind} {name!r}{where}; known: {known}{hint}")
+        return table[name]
+
+    def names(self, kind: str) -> list[str]:
+        self.load()
+        return sorted(self._plugins[kind])
+
+    def load(self) -> None:
+        """Import every in-tree plugin module and every ``kfa.plugins`` entry point (once)."""
+        if self._loaded:
+            return
+        self._loaded = True
+        import kfa.plugins as pkg
+
+        for info in pkgutil.walk_packages(pkg.__path__, prefix="kfa.plugins."):
+            importlib.import_module(info.name)
+        for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
+            try:
+                ep.load()
+            except Exception as exc:  # an external package failing to import must be named
+                raise ConfigError(f"kfa.plugins entry point {ep.name!r} ({ep.value}) failed to load: {exc}") from exc
+
+
+def _qualname(obj: Any) -> str:
+    return f"{getattr(obj, '__module__', '?')}.{getattr(obj, '__qualname__', repr(obj))}"
+
+
+def validate_params(schema: type | None, values: dict | DictConfig | None, key: str) -> Any:
+    """Merge ``values`` into the dataclass ``schema``; misspelt keys and wrong types raise ConfigError."""
+    values = {} if values is None else values
+    if isinstance(values, DictConfig):
+        values = OmegaConf.to_container(values, resolve=True)
+    if schema is None:
+        if values:
+            raise ConfigError(f"{key}: takes no parameters, got {sorted(values)}")
+        return None
+    fields = [f.name for f in dataclasses.fields(schema)]
+    for k in values:
+        if k not in fields:
+            close = difflib.get_close_matches(k, fields, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ConfigError(f"{key}: unknown parameter {k!r}{hint}; expected one of {fields}")
+    try:
+        merged = OmegaConf.merge(OmegaConf.structured(schema), values)
+    except OmegaConfBaseException as exc:
+        raise ConfigError(f"{key}.{exc.key if hasattr(exc, 'key') and exc.key else ''}: {exc.msg if hasattr(exc, 'msg') else exc}".replace("\n", " ")) from None
+    missing = sorted(OmegaConf.missing_keys(merged))
+    if missing:
+        raise ConfigError(f"{key}: missing required parameter(s) {missing}")
+    return OmegaConf.to_object(merged)
+
+
+REGISTRY = Registry()
+register = REGISTRY.register
+get_plugin = REGISTRY.get
