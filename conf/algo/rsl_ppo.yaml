@@ -1,0 +1,37 @@
+# PPO through rsl-rl-lib's own OnPolicyRunner (BeyondMimic's PPO settings). Everything below
+# `runner:` is handed to rsl-rl unchanged (see rsl-rl-lib 6.1's train_cfg).
+name: rsl_ppo
+max_iterations: ${compute.iterations}
+device: ${compute.device}
+runner:
+  num_steps_per_env: ${compute.num_steps_per_env}
+  save_interval: ${compute.save_interval}
+  obs_groups: {actor: [policy], critic: [critic]}
+  check_for_nan: true
+  algorithm:
+    class_name: PPO
+    num_learning_epochs: 5
+    num_mini_batches: 4
+    learning_rate: 1.0e-3
+    schedule: adaptive
+    desired_kl: 0.01
+    gamma: 0.99
+    lam: 0.95
+    entropy_coef: 0.005
+    clip_param: 0.2
+    value_loss_coef: 1.0
+    use_clipped_value_loss: true
+    max_grad_norm: 1.0
+  actor:
+    class_name: MLPModel
+    hidden_dims: ${compute.actor_hidden_dims}
+    activation: elu
+    obs_normalization: true
+    distribution_cfg:
+      class_name: GaussianDistribution
+      init_std: ${compute.init_std}
+  critic:
+    class_name: MLPModel
+    hidden_dims: ${compute.critic_hidden_dims}
+    activation: elu
+    obs_normalization: true

@@ -1,0 +1,13 @@
+# Paper-scale settings (BeyondMimic: 4096 environments, 30k iterations, 512-256-128 networks).
+# The learner runs on CUDA; MuJoCo runs on the host CPUs with sim_threads threads.
+device: cuda
+num_envs: 4096
+sim_threads: 16
+torch_threads: 4
+iterations: 30000
+num_steps_per_env: 24
+save_interval: 500
+actor_hidden_dims: [512, 256, 128]
+critic_hidden_dims: [512, 256, 128]
+init_std: 1.0
+eval_trials: 6

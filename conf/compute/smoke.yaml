@@ -1,0 +1,12 @@
+# Seconds-long runs for tests and CI: every code path, no learning to speak of.
+device: cpu
+num_envs: 8
+sim_threads: 1
+torch_threads: 1
+iterations: 2
+num_steps_per_env: 8
+save_interval: 1
+actor_hidden_dims: [32, 32]
+critic_hidden_dims: [32, 32]
+init_std: 0.5
+eval_trials: 2

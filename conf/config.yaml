@@ -1,0 +1,32 @@
+# kfa's primary config. Every group mirrors a plugin kind (kfa/plugins/<kind>/) or a core part.
+# Run:  python -m kfa.run +experiment=ablation_beyondmimic [group=option] [key=value ...]
+defaults:
+  - kfa_schema
+  - robot: g1_29dof
+  - motion: default
+  - env: tracking
+  - reward: kfa_paper
+  - termination: kfa_paper
+  - observation: beyondmimic
+  - sampler: uniform
+  - init_state: reference
+  - algo: rsl_ppo
+  - eval: default
+  - logger: none
+  - compute: cpu
+  - _self_
+
+seed: 0
+run_name: kfa  # experiments set their own; names the output folder and the wandb group
+resume: null  # a checkpoint file or a run folder to continue training from
+
+hydra:
+  run:
+    dir: outputs/${run_name}/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: multirun/${run_name}/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}_${hydra.job.override_dirname}
+  job:
+    config:
+      override_dirname:
+        exclude_keys: [experiment, hydra.launcher.n_jobs, compute]

@@ -1,0 +1,9 @@
+# Evaluation in a fresh MuJoCo environment without randomisation (method.md §9).
+num_trials: ${compute.eval_trials}
+init_noise_scale: 0.5  # trial 0 starts exactly on the reference; trial k>0 uses this fraction of init_state noise
+body_pos_threshold: 0.5  # m, vs the re-anchored reference
+ori_threshold: 0.8  # rad, anchor orientation vs the re-anchored reference
+start_frame: 0
+max_frames: null  # null: the whole clip
+continue_after_failure: false  # keep running after a failure to measure recovery
+plot: true

@@ -1,0 +1,2 @@
+# t0 ~ U{0..T-1}
+name: uniform

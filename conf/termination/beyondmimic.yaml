@@ -1,0 +1,7 @@
+# BeyondMimic's z-only terminations. Each term: {type (default = key), patience_s, parameters}.
+terms:
+  anchor_height_error: {threshold: 0.25}
+  anchor_gravity_error: {threshold: 0.8}
+  body_height_error:
+    threshold: 0.25
+    bodies: [left_ankle_roll_link, right_ankle_roll_link, left_wrist_yaw_link, right_wrist_yaw_link]

@@ -1,0 +1,91 @@
+"""One experiment, top to bottom: validate → seed → robot and motion → train → evaluate → write.
+
+Run folder contents: ``.hydra/`` (Hydra: config, overrides), ``resolved_config.yaml``,
+``provenance.json`` (git commit, package versions), ``train/`` (checkpoints ``model_<it>.pt``,
+``metrics.jsonl``, rsl-rl's ``console.log`` and git diffs), ``metrics.json``, ``eval_table.md``,
+``eval_tracking.png`` and Hydra's job log.
+"""
+
+from __future__ import annotations
+
+import json
+import random
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from kfa.context import RunContext
+from kfa.evaluation import EvalConfig, evaluate, format_table, plot_tracking
+from kfa.motion.default_motion import SHIPPED as DEFAULT_MOTION
+from kfa.motion.io import atomic_write, load_motion
+from kfa.provenance import provenance
+from kfa.registry import REGISTRY, validate_params
+from kfa.robot import robot_from_config
+from kfa.schema import validate_config
+
+
+def seed_everything(seed: int) -> None:
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+
+
+def write_json(path: Path, data: Any) -> None:
+    atomic_write(path, lambda tmp: tmp.write_text(json.dumps(data, indent=2) + "\n"))
+
+
+def setup(cfg: DictConfig, run_dir: Path, progress: bool = True) -> tuple[RunContext, Any]:
+    """Everything that can fail on bad input, before any file is written."""
+    validate_config(cfg)
+    robot = robot_from_config(cfg.robot)
+    path = cfg.motion.path if cfg.motion.path else DEFAULT_MOTION
+    motion = load_motion(Path(str(path)).expanduser(), robot, fmt=cfg.motion.format)
+    resume = Path(str(cfg.resume)).expanduser() if cfg.resume else None
+    ctx = RunContext(cfg=cfg, robot=robot, motion=motion, run_dir=run_dir, seed=int(cfg.seed), resume=resume,
+                     progress=progress)
+    algo_cfg = OmegaConf.to_container(cfg.algo, resolve=True)
+    plugin = REGISTRY.get("algorithm", algo_cfg.pop("name"), key="algo.name")
+    algo = plugin.obj(plugin.make_params(algo_cfg, "algo"), ctx)
+    if resume is not None and getattr(algo, "trains", False):
+        from kfa.plugins.algorithm.rsl_ppo import find_checkpoint  # resolves and checks the path
+
+        find_checkpoint(resume)
+    return ctx, algo
+
+
+def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget: str = "custom") -> dict[str, Any]:
+    """Train and evaluate as configured; returns the metrics written to ``metrics.json``.
+    ``budget`` labels the compute budget in the printed table (e.g. ``compute=cpu``)."""
+    torch.set_num_threads(int(cfg.compute.torch_threads))
+    seed_everything(int(cfg.seed))
+    ctx, algo = setup(cfg, run_dir, progress)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    atomic_write(run_dir / "resolved_config.yaml", lambda tmp: OmegaConf.save(cfg, tmp, resolve=True))
+    write_json(run_dir / "provenance.json", provenance())
+
+    train_summary = algo.train()
+    eval_cfg: EvalConfig = validate_params(EvalConfig, cfg.eval, "eval")
+    result = evaluate(lambda n, s: ctx.make_env(num_envs=n, training=False, init_scale=s, seed_offset=10_000),
+                      algo.policy(), eval_cfg, seed=int(cfg.seed), progress=progress)
+    trace = result.pop("_pos_err_trace")
+    metrics = {
+        "run_name": str(cfg.run_name),
+        "algorithm": str(cfg.algo.name),
+        "motion": str(ctx.motion.source),
+        "seed": int(cfg.seed),
+        "budget": {"label": budget, "compute": OmegaConf.to_container(cfg.compute, resolve=True), **train_summary},
+        **result,
+    }
+    write_json(run_dir / "metrics.json", metrics)
+    table = format_table([(str(cfg.algo.name), metrics)], budget=budget)
+    atomic_write(run_dir / "eval_table.md", lambda tmp: tmp.write_text(table))
+    if eval_cfg.plot:
+        atomic_write(run_dir / "eval_tracking.png",
+                     lambda tmp: plot_tracking({**result, "_pos_err_trace": trace}, tmp, 0.02,
+                                               f"{cfg.run_name}: {cfg.algo.name}"))
+    print(table)
+    print(f"run folder: {run_dir}")
+    return metrics

@@ -1,0 +1,36 @@
+"""What a run gives an algorithm plugin: config, robot, motion, run folder and env factories."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+
+from kfa.env.tracking_env import TrackingEnv, env_config
+
+
+@dataclass
+class RunContext:
+    cfg: DictConfig
+    robot: Any
+    motion: Any
+    run_dir: Path
+    seed: int
+    resume: Path | None = None
+    progress: bool = True
+
+    def make_env(self, num_envs: int | None = None, training: bool = True, init_scale: float | None = None,
+                 seed_offset: int = 0) -> TrackingEnv:
+        """A fresh TrackingEnv from the run's config. Evaluation uses ``training=False``: no
+        observation noise and (with ``init_scale``) scaled init-state noise."""
+        cfg = self.cfg
+        overrides: dict[str, Any] = {}
+        if num_envs is not None:
+            overrides["num_envs"] = int(num_envs)
+        init_state = OmegaConf.to_container(cfg.init_state, resolve=True)
+        if init_scale is not None:
+            init_state["scale"] = float(init_scale)
+        return TrackingEnv(self.robot, self.motion, env_config(cfg.env, **overrides), cfg.reward, cfg.termination,
+                           cfg.observation, cfg.sampler, init_state, seed=self.seed + seed_offset, training=training)

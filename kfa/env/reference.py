@@ -1,0 +1,58 @@
+"""The reference motion at control rate, with body states for the tracked bodies (world frame)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from kfa.geometry import quat_apply_inv
+from kfa.motion.kinematics import forward_kinematics
+from kfa.motion.motion import Motion
+
+
+@dataclass
+class Reference:
+    """Arrays indexed by frame t (control steps). Bodies are the robot's tracked bodies.
+
+    joint_pos/joint_vel: (T, J) rad, rad/s; body_pos: (T, B, 3) m; body_quat: (T, B, 4) wxyz;
+    body_lin_vel/body_ang_vel: (T, B, 3) world frame; root_pos (T, 3), root_quat (T, 4),
+    root_lin_vel (T, 3) world, root_ang_vel_b (T, 3) in the root frame (MuJoCo free-joint qvel).
+    """
+
+    motion: Motion
+    joint_pos: np.ndarray
+    joint_vel: np.ndarray
+    body_pos: np.ndarray
+    body_quat: np.ndarray
+    body_lin_vel: np.ndarray
+    body_ang_vel: np.ndarray
+    root_pos: np.ndarray
+    root_quat: np.ndarray
+    root_lin_vel: np.ndarray
+    root_ang_vel_b: np.ndarray
+
+    @property
+    def num_frames(self) -> int:
+        return self.joint_pos.shape[0]
+
+    @classmethod
+    def build(cls, robot, motion: Motion, control_dt: float) -> "Reference":
+        """Reorder to the robot, resample to 1/control_dt and run FK once for the whole clip."""
+        motion = motion.reorder(robot.joint_names).resample(1.0 / control_dt)
+        fk = forward_kinematics(robot, motion)
+        ids = robot.body_ids(robot.cfg.tracked_bodies)
+        root = robot.body_id(robot.cfg.root_body)
+        return cls(
+            motion=motion,
+            joint_pos=motion.joint_pos,
+            joint_vel=fk.joint_vel,
+            body_pos=fk.pos[:, ids],
+            body_quat=fk.quat[:, ids],
+            body_lin_vel=fk.lin_vel[:, ids],
+            body_ang_vel=fk.ang_vel[:, ids],
+            root_pos=motion.root_pos,
+            root_quat=motion.root_quat,
+            root_lin_vel=fk.lin_vel[:, root],
+            root_ang_vel_b=quat_apply_inv(motion.root_quat, fk.ang_vel[:, root]),
+        )

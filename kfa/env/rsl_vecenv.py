@@ -1,0 +1,54 @@
+"""rsl-rl-lib ``VecEnv`` adapter around :class:`~kfa.env.tracking_env.TrackingEnv` (torch ↔ numpy)."""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from rsl_rl.env import VecEnv
+from tensordict import TensorDict
+
+
+class RslVecEnv(VecEnv):
+    """Observations as a TensorDict of the env's groups; ``extras['time_outs']`` marks truncations
+    (bootstrapped by PPO), ``extras['log']`` carries per-episode term statistics."""
+
+    def __init__(self, env, device: str = "cpu", cfg: dict | None = None) -> None:
+        self.env = env
+        self.num_envs = env.num_envs
+        self.num_actions = env.num_actions
+        self.max_episode_length = env.max_episode_steps
+        self.device = torch.device(device)
+        self.cfg = cfg or {}
+        self.step_dt = env.dt
+
+    @property
+    def unwrapped(self):  # rsl-rl extensions look here
+        return self
+
+    @property
+    def episode_length_buf(self) -> torch.Tensor:
+        return torch.as_tensor(self.env.state.episode_step, device=self.device)
+
+    @episode_length_buf.setter
+    def episode_length_buf(self, value: torch.Tensor) -> None:
+        # rsl-rl's init_at_random_ep_len spreads the first time-outs over an episode
+        self.env.state.episode_step = value.detach().cpu().numpy().astype(int) % self.env.max_episode_steps
+
+    def _obs(self, obs: dict[str, np.ndarray]) -> TensorDict:
+        return TensorDict({k: torch.as_tensor(v, device=self.device) for k, v in obs.items()}, batch_size=[self.num_envs])
+
+    def get_observations(self) -> TensorDict:
+        return self._obs(self.env.obs)
+
+    def step(self, actions: torch.Tensor):
+        res = self.env.step(actions.detach().cpu().numpy().astype(np.float64))
+        done = res.terminated | res.truncated
+        extras = {"time_outs": torch.as_tensor(res.truncated, device=self.device)}
+        if "log" in res.info:
+            extras["log"] = dict(res.info["log"])
+        extras.setdefault("log", {})["Sim/nonfinite_resets_total"] = float(self.env.nonfinite_resets)
+        return (self._obs(res.obs), torch.as_tensor(res.reward, dtype=torch.float32, device=self.device),
+                torch.as_tensor(done, device=self.device), extras)
+
+    def close(self) -> None:
+        self.env.close()

@@ -1,0 +1,140 @@
+"""Batched MuJoCo simulation: N copies of the robot stepped by ``mujoco.rollout`` in native threads.
+
+The physics state of every environment lives in one (N, nstate) array; one control step runs
+``decimation`` physics steps with a constant PD target and returns the sensor readings of the last
+one. Sensors (added here, per tracked body: framepos, framequat, framelinvel, frameangvel; per
+collision body: net contact force) give every body state without Python forward kinematics.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+
+@dataclass
+class SensorLayout:
+    """Slices into sensordata: body states (B tracked bodies) and contact forces (C bodies)."""
+
+    pos: np.ndarray  # (B, 3) column indices
+    quat: np.ndarray  # (B, 4)
+    lin_vel: np.ndarray  # (B, 3)
+    ang_vel: np.ndarray  # (B, 3)
+    contact: np.ndarray  # (C, 3) net contact force, world frame
+    contact_bodies: list[str]
+
+
+def contact_bodies(model: mujoco.MjModel, floor_geom: str) -> list[str]:
+    """Bodies that own at least one collision geom (the floor excluded)."""
+    floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, floor_geom)
+    out = []
+    for g in range(model.ngeom):
+        if g == floor or not (model.geom_contype[g] or model.geom_conaffinity[g]):
+            continue
+        name = model.body(model.geom_bodyid[g]).name
+        if name not in out:
+            out.append(name)
+    return out
+
+
+def build_sim_model(robot, timestep: float) -> tuple[mujoco.MjModel, SensorLayout]:
+    """Compile the robot with kfa's sensors and the configured gains."""
+    from kfa.robot import set_pd_gains
+
+    spec = robot.spec.copy() if hasattr(robot.spec, "copy") else mujoco.MjSpec.from_file(str(robot.mjcf_path))
+    S = mujoco.mjtSensor
+    xbody = mujoco.mjtObj.mjOBJ_XBODY
+    for b in robot.cfg.tracked_bodies:
+        for kind, t in (("pos", S.mjSENS_FRAMEPOS), ("quat", S.mjSENS_FRAMEQUAT),
+                        ("linvel", S.mjSENS_FRAMELINVEL), ("angvel", S.mjSENS_FRAMEANGVEL)):
+            spec.add_sensor(name=f"kfa_{kind}_{b}", type=t, objtype=xbody, objname=b)
+    cbodies = contact_bodies(robot.model, robot.cfg.floor_geom)
+    for b in cbodies:
+        # intprm: data = force (bit 1), reduce = netforce (3), num = 1
+        spec.add_sensor(name=f"kfa_contact_{b}", type=S.mjSENS_CONTACT, objtype=mujoco.mjtObj.mjOBJ_BODY,
+                        objname=b, intprm=[1 << 1, 3, 1])
+    model = spec.compile()
+    model.opt.timestep = timestep
+    # a diverging simulation must surface as NaN so the environment can reset it and count it,
+    # instead of MuJoCo silently resetting it to the model's qpos0
+    model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+    model.dof_armature[:] = robot.model.dof_armature
+    set_pd_gains(model, robot.kp, robot.kd, robot.effort)
+
+    def cols(prefix: str, names: list[str], width: int) -> np.ndarray:
+        out = []
+        for n in names:
+            sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, f"kfa_{prefix}_{n}")
+            adr = model.sensor_adr[sid]
+            assert model.sensor_dim[sid] == width, (prefix, n, model.sensor_dim[sid])
+            out.append(np.arange(adr, adr + width))
+        return np.array(out, dtype=int).reshape(len(names), width)
+
+    tb = list(robot.cfg.tracked_bodies)
+    layout = SensorLayout(cols("pos", tb, 3), cols("quat", tb, 4), cols("linvel", tb, 3), cols("angvel", tb, 3),
+                          cols("contact", cbodies, 3), cbodies)
+    return model, layout
+
+
+class BatchedSim:
+    """N MuJoCo environments; ``step(targets)`` advances each by ``decimation`` physics steps."""
+
+    def __init__(self, model: mujoco.MjModel, num_envs: int, decimation: int, nthread: int) -> None:
+        self.model = model
+        self.num_envs = num_envs
+        self.decimation = decimation
+        self.nthread = max(1, nthread)
+        self.datas = [mujoco.MjData(model) for _ in range(self.nthread)]
+        self.scratch = mujoco.MjData(model)
+        self.nstate = mujoco.mj_stateSize(model, STATE_SPEC)
+        self.qpos_slice = slice(1, 1 + model.nq)
+        self.qvel_slice = slice(1 + model.nq, 1 + model.nq + model.nv)
+        self.state = np.zeros((num_envs, self.nstate))
+        self.sensordata = np.zeros((num_envs, model.nsensordata))
+        self._ctrl = np.zeros((num_envs, decimation, model.nu))
+        self._state_out = np.zeros((num_envs, decimation, self.nstate))
+        self._sens_out = np.zeros((num_envs, decimation, model.nsensordata))
+        self._pool = rollout.Rollout(nthread=self.nthread) if self.nthread > 1 else None
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.close()
+            self._pool = None
+
+    @property
+    def qpos(self) -> np.ndarray:
+        return self.state[:, self.qpos_slice]
+
+    @property
+    def qvel(self) -> np.ndarray:
+        return self.state[:, self.qvel_slice]
+
+    def step(self, targets: np.ndarray) -> None:
+        """Hold PD targets (N, nu) for ``decimation`` physics steps in every environment."""
+        self._ctrl[:] = targets[:, None, :]
+        if self._pool is not None:
+            self._pool.rollout([self.model] * self.num_envs, self.datas, self.state, self._ctrl,
+                               nstep=self.decimation, state=self._state_out, sensordata=self._sens_out,
+                               skip_checks=True)
+        else:
+            rollout.rollout([self.model] * self.num_envs, self.datas[0], self.state, self._ctrl,
+                            nstep=self.decimation, state=self._state_out, sensordata=self._sens_out,
+                            skip_checks=True)
+        self.state[:] = self._state_out[:, -1]
+        self.sensordata[:] = self._sens_out[:, -1]
+
+    def set_state(self, env_ids: np.ndarray, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """Overwrite the physics state of ``env_ids`` and recompute their sensors (mj_forward)."""
+        d = self.scratch
+        for k, i in enumerate(env_ids):  # resets only: a few environments per step
+            mujoco.mj_resetData(self.model, d)
+            d.qpos[:] = qpos[k]
+            d.qvel[:] = qvel[k]
+            mujoco.mj_forward(self.model, d)
+            mujoco.mj_getState(self.model, d, self.state[i], STATE_SPEC)
+            self.sensordata[i] = d.sensordata

@@ -1,0 +1,105 @@
+"""The shared per-step state that every reward, termination and observation term reads.
+
+Computed once per control step (mjlab's MotionCommand idea). Arrays are numpy, leading axis =
+environment. Frames: ``*_w`` world; quaternions wxyz. Body axis B = the robot's tracked bodies
+(``robot.tracked_bodies``), in that order; ``body_index(names)`` maps names to that axis.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from kfa.errors import ConfigError
+from kfa.geometry import quat_apply, quat_conj, quat_mul, yaw_quat
+
+
+@dataclass
+class TrackingState:
+    dt: float
+    body_names: tuple[str, ...]
+    joint_names: tuple[str, ...]
+    contact_body_names: tuple[str, ...]
+    anchor: int  # index of the anchor body on the B axis
+    root: int  # index of the root body (pelvis) on the B axis
+    default_joint_pos: np.ndarray  # (J,)
+    joint_limits: np.ndarray  # (J, 2)
+    # robot
+    joint_pos: np.ndarray = field(default=None)  # (N, J)
+    joint_vel: np.ndarray = field(default=None)
+    body_pos_w: np.ndarray = field(default=None)  # (N, B, 3)
+    body_quat_w: np.ndarray = field(default=None)  # (N, B, 4)
+    body_lin_vel_w: np.ndarray = field(default=None)
+    body_ang_vel_w: np.ndarray = field(default=None)
+    contact_force_w: np.ndarray = field(default=None)  # (N, C, 3) net contact force per body
+    # reference at the current frame of each environment
+    time_idx: np.ndarray = field(default=None)  # (N,) int
+    ref_joint_pos: np.ndarray = field(default=None)
+    ref_joint_vel: np.ndarray = field(default=None)
+    ref_body_pos_w: np.ndarray = field(default=None)
+    ref_body_quat_w: np.ndarray = field(default=None)
+    ref_body_lin_vel_w: np.ndarray = field(default=None)
+    ref_body_ang_vel_w: np.ndarray = field(default=None)
+    # reference bodies re-anchored to the robot (robot anchor xy and yaw, reference z)
+    ref_body_pos_rel: np.ndarray = field(default=None)
+    ref_body_quat_rel: np.ndarray = field(default=None)
+    # actions (policy units)
+    action: np.ndarray = field(default=None)  # (N, J)
+    prev_action: np.ndarray = field(default=None)
+    episode_step: np.ndarray = field(default=None)  # (N,) int
+
+    def __hash__(self) -> int:  # lookups below are cached per state object
+        return id(self)
+
+    @property
+    def num_envs(self) -> int:
+        return self.joint_pos.shape[0]
+
+    @lru_cache(maxsize=None)
+    def _body_index(self, names: tuple[str, ...]) -> np.ndarray:
+        missing = [n for n in names if n not in self.body_names]
+        if missing:
+            raise ConfigError(f"bodies {missing} are not tracked; tracked: {list(self.body_names)}")
+        return np.array([self.body_names.index(n) for n in names], dtype=int)
+
+    def body_index(self, names) -> np.ndarray:
+        return self._body_index(tuple(names))
+
+    @lru_cache(maxsize=None)
+    def _contact_index(self, names: tuple[str, ...]) -> np.ndarray:
+        missing = [n for n in names if n not in self.contact_body_names]
+        if missing:
+            raise ConfigError(f"bodies {missing} have no collision geometry; with: {list(self.contact_body_names)}")
+        return np.array([self.contact_body_names.index(n) for n in names], dtype=int)
+
+    def contact_index(self, names) -> np.ndarray:
+        return self._contact_index(tuple(names))
+
+    @lru_cache(maxsize=None)
+    def _joint_index(self, patterns: tuple[str, ...]) -> np.ndarray:
+        import re
+
+        out: list[int] = []
+        for p in patterns:
+            hits = [i for i, n in enumerate(self.joint_names) if re.fullmatch(p, n)]
+            if not hits:
+                raise ConfigError(f"joint pattern {p!r} matches no joint")
+            out += [h for h in hits if h not in out]
+        return np.array(sorted(out), dtype=int)
+
+    def joint_index(self, patterns) -> np.ndarray:
+        return self._joint_index(tuple(patterns))
+
+    def update_relative(self) -> None:
+        """Re-anchor the reference bodies to the robot anchor (BeyondMimic's relative frame)."""
+        a = self.anchor
+        ref_anchor_pos = self.ref_body_pos_w[:, a]
+        delta_quat = quat_mul(yaw_quat(self.body_quat_w[:, a]), quat_conj(yaw_quat(self.ref_body_quat_w[:, a])))
+        delta_pos = self.body_pos_w[:, a].copy()
+        delta_pos[:, 2] = ref_anchor_pos[:, 2]
+        dq = delta_quat[:, None, :]
+        self.ref_body_pos_rel = delta_pos[:, None, :] + quat_apply(np.broadcast_to(dq, self.ref_body_quat_w.shape),
+                                                                    self.ref_body_pos_w - ref_anchor_pos[:, None, :])
+        self.ref_body_quat_rel = quat_mul(np.broadcast_to(dq, self.ref_body_quat_w.shape), self.ref_body_quat_w)

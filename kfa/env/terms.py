@@ -1,0 +1,138 @@
+"""Term managers: rewards, terminations and observations built from registry plugins.
+
+A term's config is ``{type: <plugin name, default = the key>, <manager keys>, <plugin params>}``;
+manager keys are ``weight`` (rewards), ``patience_s`` (terminations), ``noise`` (observations).
+Every plugin is a pure function ``fn(state, params) -> array`` over all environments.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from kfa.errors import ConfigError
+from kfa.registry import REGISTRY
+
+MANAGER_KEYS = {"reward": {"weight": float}, "termination": {"patience_s": float}, "observation": {"noise": float}}
+
+
+@dataclass
+class Term:
+    name: str
+    fn: Callable[..., np.ndarray]
+    params: Any
+    settings: dict[str, float]
+
+    def __call__(self, state) -> np.ndarray:
+        return self.fn(state, self.params)
+
+
+def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Term]:
+    """Validate and build the terms of one group; errors name ``key.<term>``."""
+    if terms is None:
+        return []
+    if isinstance(terms, DictConfig):
+        terms = OmegaConf.to_container(terms, resolve=True)
+    out = []
+    for name, body in terms.items():
+        tkey = f"{key}.{name}"
+        if body is None:  # a term disabled with `reward.terms.x=null`
+            continue
+        if not isinstance(body, dict):
+            raise ConfigError(f"{tkey}: expected a mapping of parameters, got {body!r}")
+        body = dict(body)
+        plugin = REGISTRY.get(kind, str(body.pop("type", name)), key=tkey)
+        settings = {}
+        for mk, typ in MANAGER_KEYS[kind].items():
+            if mk in body:
+                try:
+                    settings[mk] = typ(body.pop(mk))
+                except (TypeError, ValueError):
+                    raise ConfigError(f"{tkey}.{mk}: expected a number") from None
+        if kind == "reward" and "weight" not in settings:
+            raise ConfigError(f"{tkey}: missing 'weight'")
+        out.append(Term(name, plugin.obj, plugin.make_params(body, tkey), settings))
+    return out
+
+
+class RewardManager:
+    """Σ_terms weight · r_term · dt, with per-term episode sums for logging."""
+
+    def __init__(self, cfg, num_envs: int, dt: float) -> None:
+        self.terms = build_terms("reward", cfg.get("terms"), "reward.terms")
+        self.dt = dt
+        self.episode_sums = {t.name: np.zeros(num_envs) for t in self.terms}
+
+    def compute(self, state) -> np.ndarray:
+        total = np.zeros(state.num_envs)
+        for t in self.terms:
+            r = t.settings["weight"] * np.asarray(t(state), dtype=float) * self.dt
+            total += r
+            self.episode_sums[t.name] += r
+        return total
+
+    def pop_episode_sums(self, env_ids: np.ndarray, episode_len_s: np.ndarray) -> dict[str, float]:
+        """Mean per-second reward of each term over the finished episodes, then zero them."""
+        out = {}
+        for name, s in self.episode_sums.items():
+            out[f"Episode_Reward/{name}"] = float(np.mean(s[env_ids] / np.maximum(episode_len_s, 1e-6)))
+            s[env_ids] = 0.0
+        return out
+
+
+class TerminationManager:
+    """OR of termination terms; a term with ``patience_s`` fires after that many seconds of its
+    condition holding without a break (the recovery tolerance L(k) ≥ τ_bad of method.md §6)."""
+
+    def __init__(self, cfg, num_envs: int, dt: float) -> None:
+        self.terms = build_terms("termination", cfg.get("terms"), "termination.terms")
+        self.dt = dt
+        self.counters = {t.name: np.zeros(num_envs, dtype=int) for t in self.terms}
+        self.last = {t.name: np.zeros(num_envs, dtype=bool) for t in self.terms}
+
+    def compute(self, state) -> np.ndarray:
+        done = np.zeros(state.num_envs, dtype=bool)
+        for t in self.terms:
+            bad = np.asarray(t(state), dtype=bool)
+            c = self.counters[t.name]
+            c[:] = np.where(bad, c + 1, 0)
+            fire = c * self.dt >= t.settings.get("patience_s", 0.0) - 1e-9
+            fire &= bad
+            self.last[t.name] = fire
+            done |= fire
+        return done
+
+    def reset(self, env_ids: np.ndarray) -> None:
+        for c in self.counters.values():
+            c[env_ids] = 0
+
+
+class ObservationManager:
+    """Named observation groups (e.g. ``policy``, ``critic``) of concatenated terms."""
+
+    def __init__(self, cfg, rng: np.random.Generator) -> None:
+        groups = cfg.get("groups") or {}
+        if isinstance(groups, DictConfig):
+            groups = OmegaConf.to_container(groups, resolve=True)
+        self.groups = {g: build_terms("observation", (body or {}).get("terms"), f"observation.groups.{g}.terms")
+                       for g, body in groups.items()}
+        if not self.groups:
+            raise ConfigError("observation.groups: at least one group expected")
+        self.rng = rng
+        self.noise = bool(cfg.get("noise", True))
+
+    def compute(self, state, noise: bool) -> dict[str, np.ndarray]:
+        out = {}
+        for g, terms in self.groups.items():
+            parts = []
+            for t in terms:
+                v = np.asarray(t(state), dtype=float).reshape(state.num_envs, -1)
+                n = t.settings.get("noise", 0.0)
+                if noise and self.noise and n > 0:
+                    v = v + self.rng.uniform(-n, n, size=v.shape)
+                parts.append(v)
+            out[g] = np.concatenate(parts, axis=1).astype(np.float32)
+        return out

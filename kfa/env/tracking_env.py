@@ -1,0 +1,207 @@
+"""The G1 motion-tracking environment: N MuJoCo environments, one reference motion, and reward,
+termination and observation terms from the registry. Numpy in, numpy out; see
+``kfa.env.rsl_vecenv`` for the rsl-rl adapter.
+
+Per control step: actions → PD targets (default pose + scale·a) → ``decimation`` physics steps →
+one shared :class:`TrackingState` → terminations, time-outs, rewards → resets → observations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from kfa.env.reference import Reference
+from kfa.env.sim import BatchedSim, build_sim_model
+from kfa.env.state import TrackingState
+from kfa.env.terms import ObservationManager, RewardManager, TerminationManager
+from kfa.errors import ConfigError
+from kfa.registry import REGISTRY
+
+
+@dataclass
+class EnvConfig:
+    num_envs: int = 64
+    physics_dt: float = 0.005  # s (200 Hz)
+    decimation: int = 4  # physics steps per control step (50 Hz)
+    episode_length_s: float = 10.0
+    action_scale: Any = 1.0  # float, or {joint regex: scale}
+    num_threads: int = 2  # MuJoCo rollout threads
+    observation_noise: bool = True  # training only; evaluation never adds noise
+    nonfinite_qvel: float = 1.0e3  # |qvel| above this counts as a diverged simulation
+
+
+def _plugin(kind: str, cfg: Any, key: str):
+    cfg = dict(cfg)
+    name = cfg.pop("name", None)
+    if name is None:
+        raise ConfigError(f"{key}.name: missing (which {kind} plugin to use)")
+    plugin = REGISTRY.get(kind, str(name), key=f"{key}.name")
+    return plugin.obj, plugin.make_params(cfg, key)
+
+
+@dataclass
+class StepResult:
+    obs: dict[str, np.ndarray]
+    reward: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+    info: dict[str, Any] = field(default_factory=dict)
+
+
+class TrackingEnv:
+    def __init__(self, robot, motion, env: EnvConfig, reward: Any, termination: Any, observation: Any,
+                 sampler: Any, init_state: Any, seed: int = 0, training: bool = True) -> None:
+        from omegaconf import OmegaConf
+
+        to_dict = lambda c: OmegaConf.to_container(c, resolve=True) if not isinstance(c, dict) else dict(c)  # noqa: E731
+        self.cfg = env
+        self.robot = robot
+        self.training = training
+        self.num_envs = env.num_envs
+        self.dt = env.physics_dt * env.decimation
+        self.ref = Reference.build(robot, motion, self.dt)
+        self.max_episode_steps = int(round(env.episode_length_s / self.dt))
+        rng = np.random.default_rng(seed)
+        r_sampler, r_init, r_obs = rng.spawn(3)
+        model, self.layout = build_sim_model(robot, env.physics_dt)
+        self.sim = BatchedSim(model, self.num_envs, env.decimation, env.num_threads)
+        self.action_scale = self._action_scale(env.action_scale)
+        self.rewards = RewardManager(to_dict(reward), self.num_envs, self.dt)
+        self.terminations = TerminationManager(to_dict(termination), self.num_envs, self.dt)
+        self.observations = ObservationManager(to_dict(observation), r_obs)
+        cls, params = _plugin("sampler", to_dict(sampler), "sampler")
+        self.sampler = cls(params, self.ref.num_frames, 1.0 / self.dt, r_sampler)
+        cls, params = _plugin("init_state", to_dict(init_state), "init_state")
+        self.init_state = cls(params, robot, self.ref, r_init)
+        tb = list(robot.cfg.tracked_bodies)
+        J = robot.num_joints
+        self.state = TrackingState(
+            dt=self.dt, body_names=tuple(tb), joint_names=tuple(robot.joint_names),
+            contact_body_names=tuple(self.layout.contact_bodies), anchor=tb.index(robot.cfg.anchor_body),
+            root=tb.index(robot.cfg.root_body), default_joint_pos=robot.default_joint_pos,
+            joint_limits=robot.joint_range,
+            action=np.zeros((self.num_envs, J)), prev_action=np.zeros((self.num_envs, J)),
+            time_idx=np.zeros(self.num_envs, dtype=int), episode_step=np.zeros(self.num_envs, dtype=int),
+        )
+        self.nonfinite_resets = 0
+        self.obs: dict[str, np.ndarray] = {}
+        self.reset()
+
+    # -- setup ----------------------------------------------------------------------------------
+    def _action_scale(self, scale: Any) -> np.ndarray:
+        if isinstance(scale, (int, float)):
+            return np.full(self.robot.num_joints, float(scale))
+        out = np.full(self.robot.num_joints, np.nan)
+        for pat, val in dict(scale).items():
+            out[self.robot.joint_index([pat], "env.action_scale")] = float(val)
+        if np.isnan(out).any():
+            missing = [n for n, v in zip(self.robot.joint_names, out) if np.isnan(v)]
+            raise ConfigError(f"env.action_scale: no scale for joints {missing}")
+        return out
+
+    @property
+    def num_actions(self) -> int:
+        return self.robot.num_joints
+
+    def close(self) -> None:
+        self.sim.close()
+
+    # -- state ----------------------------------------------------------------------------------
+    def _refresh_state(self) -> None:
+        s, sd, lay, ref = self.state, self.sim.sensordata, self.layout, self.ref
+        s.joint_pos = self.sim.qpos[:, self.robot.qpos_adr]
+        s.joint_vel = self.sim.qvel[:, self.robot.qvel_adr]
+        s.body_pos_w = sd[:, lay.pos]
+        s.body_quat_w = sd[:, lay.quat]
+        s.body_lin_vel_w = sd[:, lay.lin_vel]
+        s.body_ang_vel_w = sd[:, lay.ang_vel]
+        s.contact_force_w = sd[:, lay.contact]
+        t = s.time_idx
+        s.ref_joint_pos = ref.joint_pos[t]
+        s.ref_joint_vel = ref.joint_vel[t]
+        s.ref_body_pos_w = ref.body_pos[t]
+        s.ref_body_quat_w = ref.body_quat[t]
+        s.ref_body_lin_vel_w = ref.body_lin_vel[t]
+        s.ref_body_ang_vel_w = ref.body_ang_vel[t]
+        s.update_relative()
+
+    def reset(self, env_ids: np.ndarray | None = None, t0: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """Reset ``env_ids`` (all by default) to sampled (or given) reference frames."""
+        ids = np.arange(self.num_envs) if env_ids is None else np.asarray(env_ids, dtype=int)
+        if len(ids):
+            t0 = self.sampler.sample(len(ids)) if t0 is None else np.asarray(t0, dtype=int)
+            qpos, qvel = self.init_state.sample(t0)
+            self.sim.set_state(ids, qpos, qvel)
+            s = self.state
+            s.time_idx[ids] = t0
+            s.episode_step[ids] = 0
+            s.action[ids] = 0.0
+            s.prev_action[ids] = 0.0
+            self.terminations.reset(ids)
+        self._refresh_state()
+        return self.observe()
+
+    # -- stepping -------------------------------------------------------------------------------
+    def advance(self, actions: np.ndarray) -> np.ndarray:
+        """Apply ``actions`` for one control step and refresh the shared state; no rewards,
+        terminations or resets. Returns the (N,) mask of diverged (non-finite) simulations,
+        whose state is replaced by a finite one."""
+        s = self.state
+        actions = np.asarray(actions, dtype=float)
+        if actions.shape != (self.num_envs, self.num_actions):
+            raise ValueError(f"actions: expected shape {(self.num_envs, self.num_actions)}, got {actions.shape}")
+        actions = np.nan_to_num(actions, nan=0.0, posinf=0.0, neginf=0.0)
+        s.prev_action = s.action
+        s.action = actions
+        self.sim.step(self.robot.default_joint_pos + self.action_scale * actions)
+        diverged = ~np.isfinite(self.sim.state).all(axis=1) | (np.abs(self.sim.qvel) > self.cfg.nonfinite_qvel).any(axis=1)
+        if diverged.any():  # replace by a finite state so no NaN reaches terms or the learner
+            self.sim.state[diverged] = np.nan_to_num(self.sim.state[diverged], nan=0.0, posinf=0.0, neginf=0.0)
+            self.sim.sensordata[diverged] = np.nan_to_num(self.sim.sensordata[diverged], nan=0.0, posinf=0.0, neginf=0.0)
+            self.nonfinite_resets += int(diverged.sum())
+        s.episode_step = s.episode_step + 1
+        s.time_idx = np.minimum(s.time_idx + 1, self.ref.num_frames - 1)
+        self._refresh_state()
+        return diverged
+
+    def step(self, actions: np.ndarray) -> StepResult:
+        """One control step with rewards, terminations, time-outs and automatic resets."""
+        s = self.state
+        diverged = self.advance(actions)
+        terminated = self.terminations.compute(s) | diverged
+        truncated = ((s.episode_step >= self.max_episode_steps) | (s.time_idx >= self.ref.num_frames - 1)) & ~terminated
+        reward = np.where(diverged, 0.0, self.rewards.compute(s))
+        done = terminated | truncated
+        info: dict[str, Any] = {"time_outs": truncated, "diverged": diverged}
+        ids = np.flatnonzero(done)
+        if len(ids):
+            self.sampler.update(s.time_idx[np.flatnonzero(terminated)])
+            log = self.rewards.pop_episode_sums(ids, s.episode_step[ids] * self.dt)
+            for t in self.terminations.terms:
+                log[f"Episode_Termination/{t.name}"] = float(self.terminations.last[t.name][ids].mean())
+            log["Episode_Termination/time_out"] = float(truncated[ids].mean())
+            log["Episode_Termination/diverged"] = float(diverged[ids].mean())
+            log["Episode/length_s"] = float(np.mean(s.episode_step[ids]) * self.dt)
+            log.update(self.sampler.stats())
+            info["log"] = log
+            info["done_ids"] = ids
+        self.reset(ids) if len(ids) else self.observe()
+        return StepResult(self.obs, reward, terminated, truncated, info)
+
+    def observe(self) -> dict[str, np.ndarray]:
+        """Recompute the observation groups from the current state."""
+        self.obs = self.observations.compute(self.state, noise=self.training and self.cfg.observation_noise)
+        return self.obs
+
+
+def env_config(cfg: Any, **overrides: Any) -> EnvConfig:
+    """EnvConfig from the ``env`` config node (unknown keys are an error)."""
+    from omegaconf import OmegaConf
+
+    from kfa.registry import validate_params
+
+    base = OmegaConf.to_container(cfg, resolve=True) if not isinstance(cfg, dict) else dict(cfg)
+    return validate_params(EnvConfig, {**base, **overrides}, "env")

@@ -1,0 +1,161 @@
+"""Evaluation protocol of method.md §9, in a fresh MuJoCo environment without randomisation.
+
+Trials start at ``eval.start_frame``; trial 0 exactly on the reference, trial k > 0 with
+``init_noise_scale`` × the init-state noise (seeded). A trial fails at the first frame where a
+tracked body is farther than ``body_pos_threshold`` from its re-anchored reference or the anchor
+orientation differs from the re-anchored reference by more than ``ori_threshold``. Metrics are
+computed up to the failure:
+
+* E_mpboe: mean over frames and tracked bodies of the geodesic angle between the body's
+  orientation relative to the root (pelvis) in the robot and in the reference, ×100 (10⁻² rad).
+* Smooth: mean over consecutive control steps of ‖a_t − a_{t−1}‖₂ (policy-action units).
+* Success: the trial reaches the end of the clip without a failure.
+* Drift: xy distance between the robot and reference anchors at the end (m), reported apart.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any, Callable
+
+import numpy as np
+from tqdm import tqdm
+
+from kfa.geometry import quat_angle, quat_conj, quat_mul
+
+
+@dataclass
+class EvalConfig:
+    num_trials: int = 6
+    init_noise_scale: float = 0.5
+    body_pos_threshold: float = 0.5
+    ori_threshold: float = 0.8
+    start_frame: int = 0
+    max_frames: int | None = None
+    continue_after_failure: bool = False
+    plot: bool = True
+
+
+Policy = Callable[[Any], np.ndarray]  # env → actions (N, J)
+
+
+def _root_relative_angle(state) -> np.ndarray:
+    """(N, B) angle between robot and reference body orientations relative to the root."""
+    r = state.root
+    rob = quat_mul(quat_conj(state.body_quat_w[:, r:r + 1]), state.body_quat_w)
+    ref = quat_mul(quat_conj(state.ref_body_quat_w[:, r:r + 1]), state.ref_body_quat_w)
+    return quat_angle(rob, ref)
+
+
+def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed: int = 0,
+             progress: bool = True) -> dict[str, Any]:
+    """Run ``cfg.num_trials`` trials in one batched env; ``make_env(num_envs, init_scale)`` builds it."""
+    env = make_env(cfg.num_trials, cfg.init_noise_scale)
+    try:
+        n = env.num_envs
+        T = env.ref.num_frames
+        last = T - 1 if cfg.max_frames is None else min(T - 1, cfg.start_frame + cfg.max_frames)
+        t0 = np.full(n, cfg.start_frame)
+        scale = env.init_state.p.scale
+        env.init_state.p.scale = 0.0
+        env.reset(np.array([0]), t0[:1])
+        env.init_state.p.scale = scale
+        if n > 1:
+            env.reset(np.arange(1, n), t0[1:])
+        steps = last - cfg.start_frame
+        failed_at = np.full(n, -1)
+        e_ori = np.zeros(n)
+        e_count = np.zeros(n)
+        smooth = np.zeros(n)
+        prev_a = None
+        bad_frames = np.zeros(n)
+        pos_err_trace = np.zeros((steps, n))
+        for k in tqdm(range(steps), desc="evaluate", disable=not progress, leave=False):
+            diverged = env.advance(policy(env))
+            s = env.state
+            alive = failed_at < 0
+            pos_err = np.linalg.norm(s.ref_body_pos_rel - s.body_pos_w, axis=-1).max(axis=-1)
+            ori_err = quat_angle(s.ref_body_quat_rel[:, s.anchor], s.body_quat_w[:, s.anchor])
+            bad = (pos_err > cfg.body_pos_threshold) | (ori_err > cfg.ori_threshold) | diverged
+            pos_err_trace[k] = np.where(diverged, np.nan, pos_err)
+            bad_frames += bad
+            ang = _root_relative_angle(s).mean(axis=-1)
+            count = alive & ~bad
+            e_ori += np.where(count, ang, 0.0)
+            e_count += count
+            if prev_a is not None:
+                smooth += np.where(count, np.linalg.norm(s.action - prev_a, axis=-1), 0.0)
+            prev_a = s.action.copy()
+            failed_at = np.where(alive & bad, k, failed_at)
+            if not cfg.continue_after_failure and (failed_at >= 0).all():
+                pos_err_trace = pos_err_trace[: k + 1]
+                break
+            env.observe()
+        drift = np.linalg.norm(env.state.ref_body_pos_w[:, env.state.anchor, :2] - env.state.body_pos_w[:, env.state.anchor, :2], axis=-1)
+        frames_ok = np.where(failed_at < 0, steps, failed_at)
+        trials = []
+        for i in range(n):
+            trials.append({
+                "trial": i,
+                "success": bool(failed_at[i] < 0),
+                "failed_at_frame": int(cfg.start_frame + failed_at[i]) if failed_at[i] >= 0 else None,
+                "tracked_s": float(frames_ok[i] * env.dt),
+                "e_mpboe": float(100.0 * e_ori[i] / max(e_count[i], 1)),
+                "smoothness": float(smooth[i] / max(e_count[i] - 1, 1)),
+                "bad_frames": int(bad_frames[i]) if cfg.continue_after_failure else None,
+                "final_xy_drift_m": float(drift[i]),
+            })
+        ok = np.array([t["success"] for t in trials])
+        return {
+            "success": float(ok.mean()),
+            "successes": int(ok.sum()),
+            "num_trials": n,
+            "e_mpboe": float(np.mean([t["e_mpboe"] for t in trials])),
+            "smoothness": float(np.mean([t["smoothness"] for t in trials])),
+            "mean_tracked_s": float(np.mean([t["tracked_s"] for t in trials])),
+            "clip_frames": int(steps + 1),
+            "clip_s": float(steps * env.dt),
+            "trials": trials,
+            "config": asdict(cfg),
+            "definitions": {
+                "e_mpboe": "mean geodesic angle of tracked-body orientations relative to the pelvis, robot vs reference, x100 (1e-2 rad), up to the failure",
+                "smoothness": "mean ||a_t - a_{t-1}||_2 over consecutive control steps, policy-action units, up to the failure",
+                "success": "fraction of trials that reach the end of the clip with every tracked body within body_pos_threshold of the re-anchored reference and the anchor orientation within ori_threshold",
+            },
+            "_pos_err_trace": pos_err_trace,
+        }
+    finally:
+        env.close()
+
+
+def format_table(rows: list[tuple[str, dict[str, Any]]], budget: str) -> str:
+    """Markdown table of evaluation results (one row per policy)."""
+    lines = [f"Evaluation ({budget}; measured by kfa, not the paper's numbers)", "",
+             "| policy | E_mpboe (1e-2 rad) | Succ. | Smooth | tracked (s) | clip (s) |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for name, m in rows:
+        lines.append(f"| {name} | {m['e_mpboe']:.2f} | {m['successes']}/{m['num_trials']} | {m['smoothness']:.3f} "
+                     f"| {m['mean_tracked_s']:.2f} | {m['clip_s']:.2f} |")
+    return "\n".join(lines) + "\n"
+
+
+def plot_tracking(metrics: dict[str, Any], path, dt: float, title: str) -> None:
+    """Max body-position error per trial over time, with the failure threshold."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    trace = metrics["_pos_err_trace"]
+    t = np.arange(trace.shape[0]) * dt
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    for i in range(trace.shape[1]):
+        ax.plot(t, trace[:, i], lw=1, label=f"trial {i}")
+    ax.axhline(metrics["config"]["body_pos_threshold"], color="k", ls="--", lw=1, label="failure threshold")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("max body position error (m)")
+    ax.set_title(title)
+    ax.legend(fontsize=7, ncol=3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

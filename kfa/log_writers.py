@@ -1,0 +1,73 @@
+"""rsl-rl ``LogWriter`` backends: a JSON-lines file (always) and Weights & Biases (``logger=wandb``)."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+from rsl_rl.utils.log_writer import LogWriter
+
+
+class JsonlLogWriter(LogWriter):
+    """Scalars to ``<log_dir>/metrics.jsonl``, one line per training iteration."""
+
+    def __init__(self, log_dir: str, **_: Any) -> None:
+        self.path = Path(log_dir) / "metrics.jsonl"
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._row: dict[str, Any] = {}
+        self._it: int | None = None
+        self.latest: dict[str, float] = {}
+
+    def add_scalar(self, tag: str, scalar_value: float, global_step: int) -> None:
+        if self._it is not None and global_step != self._it:
+            self._flush()
+        self._it = global_step
+        self._row[tag] = float(scalar_value)
+
+    def _flush(self) -> None:
+        if self._row:
+            with open(self.path, "a") as f:
+                f.write(json.dumps({"iteration": self._it, **self._row}) + "\n")
+            self.latest = dict(self._row)
+            self._row = {}
+
+    def stop(self) -> None:
+        self._flush()
+
+
+class WandbLogWriter(JsonlLogWriter):
+    """JSON lines plus wandb. ``mode`` online | offline | disabled (default: ``WANDB_MODE``);
+    the wandb folder goes inside the run folder; the run id is kept for resumption."""
+
+    def __init__(self, log_dir: str, project: str = "kfa", entity: str | None = None, mode: str | None = None,
+                 group: str | None = None, tags: list[str] | None = None, run_name: str | None = None,
+                 config: dict | None = None, run_dir: str | None = None, **_: Any) -> None:
+        super().__init__(log_dir)
+        import wandb
+
+        run_dir = Path(run_dir or log_dir)
+        id_file = run_dir / "wandb_id.txt"
+        run_id = id_file.read_text().strip() if id_file.is_file() else None
+        self.run = wandb.init(project=project, entity=entity, mode=mode or os.environ.get("WANDB_MODE", "offline"),
+                              group=group, tags=list(tags or []), name=run_name, config=config, dir=str(run_dir),
+                              id=run_id, resume="allow" if run_id else None)
+        if getattr(self.run, "id", None) and not run_id:
+            id_file.write_text(str(self.run.id))
+
+    def add_scalar(self, tag: str, scalar_value: float, global_step: int) -> None:
+        super().add_scalar(tag, scalar_value, global_step)
+        self.run.log({tag: float(scalar_value)}, step=int(global_step))
+
+    def save_model(self, model_path: str, it: int) -> None:
+        """Checkpoints stay in the run folder; wandb only records their paths."""
+        self.run.summary["last_checkpoint"] = model_path
+
+    def stop(self) -> None:
+        super().stop()
+        self.run.finish()
+
+    def abort(self) -> None:
+        super().stop()
+        self.run.finish(exit_code=1)

@@ -1,0 +1,13 @@
+"""Tracked robot body orientations in the robot anchor's frame, 6-d encoding (6B) — a critic term."""
+
+import numpy as np
+
+from kfa.geometry import mat_first_two_columns, quat_conj, quat_mul
+from kfa.registry import register
+
+
+@register("observation", "body_ori_b")
+def body_ori_b(state, p: None) -> np.ndarray:
+    a = state.anchor
+    q = np.broadcast_to(quat_conj(state.body_quat_w[:, a:a + 1]), state.body_quat_w.shape)
+    return mat_first_two_columns(quat_mul(q, state.body_quat_w)).reshape(state.num_envs, -1)

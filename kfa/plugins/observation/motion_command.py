@@ -1,0 +1,10 @@
+"""Reference joint positions and velocities at the current frame (2J): BeyondMimic's command."""
+
+import numpy as np
+
+from kfa.registry import register
+
+
+@register("observation", "motion_command")
+def motion_command(state, p: None) -> np.ndarray:
+    return np.concatenate([state.ref_joint_pos, state.ref_joint_vel], axis=-1)

@@ -1,0 +1,14 @@
+"""Helpers shared by tracking rewards: r = exp(−err / σ²)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def exp_kernel(err: np.ndarray, std: float) -> np.ndarray:
+    return np.exp(-err / (std * std))
+
+
+def bodies_or_all(state, bodies: list[str]) -> np.ndarray | slice:
+    """Indices on the tracked-body axis for ``bodies``; all tracked bodies when empty."""
+    return state.body_index(bodies) if bodies else slice(None)

@@ -1,0 +1,23 @@
+"""Σ_j clip(q − upper′) + clip(lower′ − q) with soft limits = ``soft_ratio`` of the range about
+its centre (rad). Use a negative weight."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from kfa.registry import register
+
+
+@dataclass
+class Params:
+    soft_ratio: float = 0.9
+    joints: list[str] = field(default_factory=lambda: [".*"])
+
+
+@register("reward", "dof_position_limits", params=Params)
+def dof_position_limits(state, p: Params) -> np.ndarray:
+    j = state.joint_index(p.joints)
+    lo, hi = state.joint_limits[j, 0], state.joint_limits[j, 1]
+    mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo) * p.soft_ratio
+    q = state.joint_pos[:, j]
+    return np.sum(np.clip(q - (mid + half), 0.0, None) + np.clip((mid - half) - q, 0.0, None), axis=-1)

@@ -1,0 +1,20 @@
+"""exp(−‖p̂_anchor − p_anchor‖² / σ²), world frame (BeyondMimic)."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from kfa.plugins.reward._common import exp_kernel
+from kfa.registry import register
+
+
+@dataclass
+class Params:
+    std: float = 0.3  # σ (m)
+
+
+@register("reward", "motion_global_anchor_position", params=Params)
+def motion_global_anchor_position(state, p: Params) -> np.ndarray:
+    a = state.anchor
+    err = np.sum((state.ref_body_pos_w[:, a] - state.body_pos_w[:, a]) ** 2, axis=-1)
+    return exp_kernel(err, p.std)

@@ -1,0 +1,21 @@
+"""exp(−mean_b ‖ω̂_b − ω_b‖² / σ²), world-frame angular velocities (BeyondMimic)."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from kfa.plugins.reward._common import bodies_or_all, exp_kernel
+from kfa.registry import register
+
+
+@dataclass
+class Params:
+    std: float = 3.14  # σ (rad/s)
+    bodies: list[str] = field(default_factory=list)
+
+
+@register("reward", "motion_global_body_angular_velocity", params=Params)
+def motion_global_body_angular_velocity(state, p: Params) -> np.ndarray:
+    b = bodies_or_all(state, p.bodies)
+    err = np.sum((state.ref_body_ang_vel_w[:, b] - state.body_ang_vel_w[:, b]) ** 2, axis=-1).mean(axis=-1)
+    return exp_kernel(err, p.std)

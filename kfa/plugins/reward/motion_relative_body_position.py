@@ -1,0 +1,21 @@
+"""exp(−mean_b ‖p_b^rel − p_b‖² / σ²): reference bodies re-anchored to the robot (BeyondMimic)."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from kfa.plugins.reward._common import bodies_or_all, exp_kernel
+from kfa.registry import register
+
+
+@dataclass
+class Params:
+    std: float = 0.3  # σ (m)
+    bodies: list[str] = field(default_factory=list)  # empty: all tracked bodies
+
+
+@register("reward", "motion_relative_body_position", params=Params)
+def motion_relative_body_position(state, p: Params) -> np.ndarray:
+    b = bodies_or_all(state, p.bodies)
+    err = np.sum((state.ref_body_pos_rel[:, b] - state.body_pos_w[:, b]) ** 2, axis=-1).mean(axis=-1)
+    return exp_kernel(err, p.std)

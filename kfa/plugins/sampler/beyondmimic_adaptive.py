@@ -1,0 +1,54 @@
+"""BeyondMimic's adaptive sampler: frames grouped into bins of ≈ ``bin_s`` seconds; every step the
+failure counts c of the bins where episodes failed enter an EMA b ← (1−α)b + α·c; bins are drawn
+with p ∝ kernel-smoothed (b + ε), mixed with ``uniform_ratio`` of uniform, then a frame uniformly
+inside the bin."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from kfa.registry import register
+
+
+@dataclass
+class Params:
+    bin_s: float = 1.0
+    alpha: float = 0.001
+    epsilon: float = 0.001
+    uniform_ratio: float = 0.1
+    kernel_size: int = 1  # bins to each side
+    kernel_lambda: float = 0.8  # kernel weight λ^k for a bin k steps away
+
+
+@register("sampler", "beyondmimic_adaptive", params=Params)
+class AdaptiveSampler:
+    def __init__(self, params: Params, num_frames: int, fps: float, rng: np.random.Generator) -> None:
+        self.p = params
+        self.num_frames = num_frames
+        self.rng = rng
+        self.bin_len = max(1, int(round(params.bin_s * fps)))
+        self.num_bins = int(np.ceil(num_frames / self.bin_len))
+        self.failures = np.zeros(self.num_bins)
+        k = np.arange(-params.kernel_size, params.kernel_size + 1)
+        self.kernel = params.kernel_lambda ** np.abs(k)
+        self.kernel /= self.kernel.sum()
+
+    def probabilities(self) -> np.ndarray:
+        smooth = np.convolve(self.failures + self.p.epsilon, self.kernel, mode="same")
+        prob = smooth / smooth.sum()
+        return (1 - self.p.uniform_ratio) * prob + self.p.uniform_ratio / self.num_bins
+
+    def sample(self, n: int) -> np.ndarray:
+        bins = self.rng.choice(self.num_bins, size=n, p=self.probabilities())
+        start = bins * self.bin_len
+        length = np.minimum(self.bin_len, self.num_frames - start)
+        return start + (self.rng.random(n) * length).astype(int)
+
+    def update(self, failed_frames: np.ndarray) -> None:
+        counts = np.bincount(np.asarray(failed_frames, dtype=int) // self.bin_len, minlength=self.num_bins)
+        self.failures = (1 - self.p.alpha) * self.failures + self.p.alpha * counts[: self.num_bins]
+
+    def stats(self) -> dict[str, float]:
+        prob = self.probabilities()
+        entropy = -np.sum(prob * np.log(prob + 1e-12)) / np.log(max(self.num_bins, 2))
+        return {"Sampler/entropy": float(entropy), "Sampler/top_bin": float(np.argmax(prob))}

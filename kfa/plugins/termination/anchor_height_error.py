@@ -1,0 +1,18 @@
+"""|ẑ_anchor − z_anchor| > threshold (m): BeyondMimic's z-only anchor check."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from kfa.registry import register
+
+
+@dataclass
+class Params:
+    threshold: float = 0.25
+
+
+@register("termination", "anchor_height_error", params=Params)
+def anchor_height_error(state, p: Params) -> np.ndarray:
+    a = state.anchor
+    return np.abs(state.ref_body_pos_w[:, a, 2] - state.body_pos_w[:, a, 2]) > p.threshold

@@ -1,0 +1,32 @@
+"""KungFuAthlete's bad-tracking test (method.md §6): anchor position error > pos_threshold (m,
+world), or gravity-direction difference > ori_threshold, or any listed body farther than
+body_threshold (m) from its re-anchored reference. Combine with ``patience_s`` for recovery."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from kfa.plugins.termination.anchor_gravity_error import GRAVITY_DIR
+from kfa.geometry import quat_apply_inv
+from kfa.registry import register
+
+
+@dataclass
+class Params:
+    pos_threshold: float = 0.5
+    ori_threshold: float = 0.8
+    body_threshold: float = 0.25
+    bodies: list[str] = field(default_factory=lambda: ["left_ankle_roll_link", "right_ankle_roll_link",
+                                                       "left_wrist_yaw_link", "right_wrist_yaw_link"])
+
+
+@register("termination", "bad_tracking", params=Params)
+def bad_tracking(state, p: Params) -> np.ndarray:
+    a = state.anchor
+    pos_bad = np.linalg.norm(state.ref_body_pos_w[:, a] - state.body_pos_w[:, a], axis=-1) > p.pos_threshold
+    g_ref = quat_apply_inv(state.ref_body_quat_w[:, a], GRAVITY_DIR)
+    g_rob = quat_apply_inv(state.body_quat_w[:, a], GRAVITY_DIR)
+    ori_bad = np.abs(g_ref[:, 2] - g_rob[:, 2]) > p.ori_threshold
+    b = state.body_index(p.bodies)
+    body_bad = np.any(np.linalg.norm(state.ref_body_pos_rel[:, b] - state.body_pos_w[:, b], axis=-1) > p.body_threshold, axis=-1)
+    return pos_bad | ori_bad | body_bad

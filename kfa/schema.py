@@ -1,0 +1,94 @@
+"""The typed top of kfa's config (stored in Hydra's ConfigStore as ``kfa_schema``).
+
+Core nodes (robot, motion, env, eval, compute) are dataclasses, so a misspelt key or a wrong type
+fails while Hydra composes the config. Plugin nodes (reward, termination, observation, sampler,
+init_state, algo, logger) are validated against each plugin's own parameter dataclass by
+:func:`validate_config` before anything is simulated.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import DictConfig, OmegaConf
+
+from kfa.env.terms import build_terms
+from kfa.env.tracking_env import EnvConfig, env_config
+from kfa.errors import ConfigError
+from kfa.evaluation import EvalConfig
+from kfa.registry import REGISTRY, validate_params
+from kfa.robot import RobotConfig
+
+
+@dataclass
+class MotionConfig:
+    path: Optional[str] = None  # None: kfa's shipped default motion
+    format: str = "auto"
+
+
+@dataclass
+class ComputeConfig:
+    device: str = "cpu"
+    num_envs: int = 64
+    sim_threads: int = 2
+    torch_threads: int = 2
+    iterations: int = 100
+    num_steps_per_env: int = 24
+    save_interval: int = 50
+    actor_hidden_dims: list[int] = field(default_factory=lambda: [256, 128, 64])
+    critic_hidden_dims: list[int] = field(default_factory=lambda: [256, 128, 64])
+    init_std: float = 0.5
+    eval_trials: int = 6
+
+
+@dataclass
+class KfaConfig:
+    seed: int = 0
+    run_name: str = "kfa"
+    resume: Optional[str] = None
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    motion: MotionConfig = field(default_factory=MotionConfig)
+    env: EnvConfig = field(default_factory=EnvConfig)
+    eval: EvalConfig = field(default_factory=EvalConfig)
+    compute: ComputeConfig = field(default_factory=ComputeConfig)
+    reward: Any = None
+    termination: Any = None
+    observation: Any = None
+    sampler: Any = None
+    init_state: Any = None
+    algo: Any = None
+    logger: Any = None
+
+
+def register_schema() -> None:
+    ConfigStore.instance().store(name="kfa_schema", node=KfaConfig)
+
+
+LOGGERS = ("none", "wandb")
+
+
+def _named(kind: str, node: Any, key: str):
+    d = OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else dict(node or {})
+    name = d.pop("name", None)
+    if name is None:
+        raise ConfigError(f"{key}.name: missing (which {kind} plugin to use)")
+    plugin = REGISTRY.get(kind, str(name), key=f"{key}.name")
+    return plugin, plugin.make_params(d, key)
+
+
+def validate_config(cfg: DictConfig) -> None:
+    """Check every plugin name and parameter of a composed config; raises ConfigError."""
+    build_terms("reward", cfg.reward.get("terms"), "reward.terms")
+    build_terms("termination", cfg.termination.get("terms"), "termination.terms")
+    for g, body in (cfg.observation.get("groups") or {}).items():
+        build_terms("observation", body.get("terms"), f"observation.groups.{g}.terms")
+    _named("sampler", cfg.sampler, "sampler")
+    _named("init_state", cfg.init_state, "init_state")
+    _named("algorithm", cfg.algo, "algo")
+    name = cfg.logger.get("name") if cfg.logger is not None else None
+    if name not in LOGGERS:
+        raise ConfigError(f"logger.name: unknown logger {name!r}; known: {list(LOGGERS)}")
+    env_config(cfg.env)
+    validate_params(EvalConfig, cfg.eval, "eval")
