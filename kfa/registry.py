@@ -34,9 +34,10 @@ class Plugin:
     obj: Any
     params: type | None
 
-    def make_params(self, values: dict | DictConfig | None, key: str) -> Any:
-        """Validate ``values`` against the parameter dataclass; ``key`` names the config node."""
-        return validate_params(self.params, values, key)
+    def make_params(self, values: dict | DictConfig | None, key: str, also_known: tuple[str, ...] = ()) -> Any:
+        """Validate ``values`` against the parameter dataclass; ``key`` names the config node and
+        ``also_known`` lists sibling keys the caller consumes (offered as spelling hints)."""
+        return validate_params(self.params, values, key, also_known)
 
 
 class Registry:
@@ -98,25 +99,27 @@ def _qualname(obj: Any) -> str:
     return f"{getattr(obj, '__module__', '?')}.{getattr(obj, '__qualname__', repr(obj))}"
 
 
-def validate_params(schema: type | None, values: dict | DictConfig | None, key: str) -> Any:
+def validate_params(schema: type | None, values: dict | DictConfig | None, key: str,
+                    also_known: tuple[str, ...] = ()) -> Any:
     """Merge ``values`` into the dataclass ``schema``; misspelt keys and wrong types raise ConfigError."""
     values = {} if values is None else values
     if isinstance(values, DictConfig):
         values = OmegaConf.to_container(values, resolve=True)
-    if schema is None:
-        if values:
-            raise ConfigError(f"{key}: takes no parameters, got {sorted(values)}")
-        return None
-    fields = [f.name for f in dataclasses.fields(schema)]
+    fields = [f.name for f in dataclasses.fields(schema)] if schema is not None else []
     for k in values:
         if k not in fields:
-            close = difflib.get_close_matches(k, fields, n=1)
+            close = difflib.get_close_matches(k, fields + list(also_known), n=1)
             hint = f" (did you mean {close[0]!r}?)" if close else ""
-            raise ConfigError(f"{key}: unknown parameter {k!r}{hint}; expected one of {fields}")
+            expected = f"expected one of {fields + list(also_known)}" if fields or also_known else "it takes no parameters"
+            raise ConfigError(f"{key}: unknown parameter {k!r}{hint}; {expected}")
+    if schema is None:
+        return None
     try:
         merged = OmegaConf.merge(OmegaConf.structured(schema), values)
     except OmegaConfBaseException as exc:
-        raise ConfigError(f"{key}.{exc.key if hasattr(exc, 'key') and exc.key else ''}: {exc.msg if hasattr(exc, 'msg') else exc}".replace("\n", " ")) from None
+        sub = getattr(exc, "key", None)
+        msg = str(getattr(exc, "msg", None) or exc).splitlines()[0]
+        raise ConfigError(f"{key}.{sub}: {msg}" if sub else f"{key}: {msg}") from None
     missing = sorted(OmegaConf.missing_keys(merged))
     if missing:
         raise ConfigError(f"{key}: missing required parameter(s) {missing}")

@@ -9,7 +9,6 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from functools import cached_property
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -18,7 +17,7 @@ import numpy as np
 
 from kfa.errors import ConfigError
 
-ASSETS = resources.files("kfa") / "assets"
+ASSETS = Path(__file__).resolve().parent / "assets"
 
 
 @dataclass
@@ -67,7 +66,7 @@ class Robot:
 
     def __init__(self, cfg: RobotConfig) -> None:
         self.cfg = cfg
-        self.mjcf_path = Path(cfg.mjcf) if cfg.mjcf else Path(str(ASSETS / "robots" / "g1" / "g1_29dof.xml"))
+        self.mjcf_path = Path(cfg.mjcf) if cfg.mjcf else ASSETS / "robots" / "g1" / "g1_29dof.xml"
         if not self.mjcf_path.is_file():
             raise ConfigError(f"robot.mjcf: no such file {self.mjcf_path}")
         self.spec = mujoco.MjSpec.from_file(str(self.mjcf_path))

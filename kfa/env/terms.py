@@ -54,7 +54,8 @@ def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Te
                     raise ConfigError(f"{tkey}.{mk}: expected a number") from None
         if kind == "reward" and "weight" not in settings:
             raise ConfigError(f"{tkey}: missing 'weight'")
-        out.append(Term(name, plugin.obj, plugin.make_params(body, tkey), settings))
+        known = ("type", *MANAGER_KEYS[kind])
+        out.append(Term(name, plugin.obj, plugin.make_params(body, tkey, known), settings))
     return out
 
 

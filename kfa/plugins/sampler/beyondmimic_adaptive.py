@@ -34,7 +34,9 @@ class AdaptiveSampler:
         self.kernel /= self.kernel.sum()
 
     def probabilities(self) -> np.ndarray:
+        # kernel smoothing, renormalised at the clip's ends so that equal counts stay uniform
         smooth = np.convolve(self.failures + self.p.epsilon, self.kernel, mode="same")
+        smooth /= np.convolve(np.ones(self.num_bins), self.kernel, mode="same")
         prob = smooth / smooth.sum()
         return (1 - self.p.uniform_ratio) * prob + self.p.uniform_ratio / self.num_bins
 

@@ -1,0 +1,75 @@
+"""Control steps per second of kfa's TrackingEnv with every baseline reward and observation on,
+against raw ``mujoco.rollout`` stepping of the same model measured in the same run.
+
+    python benchmarks/env_throughput.py [--envs 64 256] [--steps 200] [--threads 2]
+
+Both sides step the same states with the same thread pool; the ratio is what kfa's per-step work
+(observations, rewards, terminations, resets, reference lookups) costs. Target ratio ≥ 0.6.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+
+def build(num_envs: int, threads: int):
+    from hydra import compose, initialize_config_module
+
+    from kfa.context import RunContext
+    from kfa.motion import load_motion
+    from kfa.motion.default_motion import SHIPPED
+    from kfa.robot import robot_from_config
+    from kfa.schema import register_schema
+
+    register_schema()
+    with initialize_config_module(version_base="1.3", config_module="kfa.conf"):
+        cfg = compose("config", overrides=["+experiment=ablation_beyondmimic", f"compute.num_envs={num_envs}",
+                                           f"compute.sim_threads={threads}"])
+    robot = robot_from_config(cfg.robot)
+    ctx = RunContext(cfg=cfg, robot=robot, motion=load_motion(SHIPPED, robot), run_dir=None, seed=0)
+    return ctx.make_env(training=True)
+
+
+def measure(num_envs: int, steps: int, threads: int, repeats: int) -> tuple[float, float, int]:
+    env = build(num_envs, threads)
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-0.2, 0.2, size=(steps, num_envs, env.num_actions))
+    for k in range(20):
+        env.step(actions[k])
+    best_env, best_raw = np.inf, np.inf
+    resets = 0
+    for _ in range(repeats):
+        start_state = env.sim.state.copy()
+        t = time.perf_counter()
+        for k in range(steps):
+            res = env.step(actions[k])
+            resets += int((res.terminated | res.truncated).sum())
+        best_env = min(best_env, time.perf_counter() - t)
+        env.sim.state[:] = start_state  # raw physics from the same states, same PD targets
+        targets = env.robot.default_joint_pos + env.action_scale * actions
+        t = time.perf_counter()
+        for k in range(steps):
+            env.sim.step(targets[k])
+        best_raw = min(best_raw, time.perf_counter() - t)
+    env.close()
+    return steps * num_envs / best_env, steps * num_envs / best_raw, resets
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--envs", type=int, nargs="+", default=[64, 256])
+    ap.add_argument("--steps", type=int, default=200)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args()
+    print(f"{'envs':>6} {'kfa env steps/s':>16} {'raw rollout steps/s':>20} {'ratio':>7} {'resets':>7}")
+    for n in args.envs:
+        env_sps, raw_sps, resets = measure(n, args.steps, args.threads, args.repeats)
+        print(f"{n:>6} {env_sps:>16.0f} {raw_sps:>20.0f} {env_sps / raw_sps:>7.2f} {resets:>7}")
+
+
+if __name__ == "__main__":
+    main()

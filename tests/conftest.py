@@ -1,0 +1,94 @@
+"""Shared fixtures. ``../shared`` (next to the repository) holds optional real data; tests that
+use it skip cleanly when it is absent."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SHARED = REPO.parent / "shared"
+SHARED_MOTIONS = SHARED / "motions"
+
+
+@pytest.fixture(autouse=True)
+def _quiet_wandb(tmp_path, monkeypatch):
+    monkeypatch.setenv("WANDB_MODE", "disabled")
+    monkeypatch.setenv("WANDB_SILENT", "true")
+    for var in ("WANDB_DIR", "WANDB_CACHE_DIR", "WANDB_CONFIG_DIR", "WANDB_DATA_DIR"):
+        monkeypatch.setenv(var, str(tmp_path / "wandb_home"))
+
+
+@pytest.fixture(scope="session")
+def robot():
+    from kfa.robot import default_robot
+
+    return default_robot()
+
+
+@pytest.fixture(scope="session")
+def default_motion(robot):
+    from kfa.motion import load_motion
+    from kfa.motion.default_motion import SHIPPED
+
+    return load_motion(SHIPPED, robot)
+
+
+def shared_motion(name: str) -> Path:
+    path = SHARED_MOTIONS / name
+    if not path.is_file():
+        pytest.skip(f"optional real data {path} is not present")
+    return path
+
+
+def compose(overrides: list[str] | None = None):
+    """Compose kfa's config exactly as ``python -m kfa.run`` would (no Hydra run dir)."""
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_module
+
+    from kfa.schema import register_schema
+
+    register_schema()
+    with initialize_config_module(version_base="1.3", config_module="kfa.conf"):
+        return hydra_compose(config_name="config", overrides=list(overrides or []))
+
+
+@pytest.fixture
+def make_env(robot, default_motion):
+    """Factory for small TrackingEnvs from composed configs; closes them afterwards."""
+    from kfa.env.tracking_env import TrackingEnv, env_config
+
+    made = []
+
+    def factory(overrides=None, num_envs=4, motion=None, training=True, seed=0):
+        cfg = compose(["compute=smoke", *(overrides or [])])
+        env = TrackingEnv(robot, motion or default_motion, env_config(cfg.env, num_envs=num_envs, num_threads=1),
+                          cfg.reward, cfg.termination, cfg.observation, cfg.sampler, cfg.init_state,
+                          seed=seed, training=training)
+        made.append(env)
+        return env
+
+    yield factory
+    for e in made:
+        e.close()
+
+
+def exact_reset(env, t0):
+    """Reset every environment exactly onto the reference frames ``t0`` (no noise)."""
+    scale = env.init_state.p.scale
+    env.init_state.p.scale = 0.0
+    env.reset(np.arange(env.num_envs), np.broadcast_to(np.asarray(t0), (env.num_envs,)).copy())
+    env.init_state.p.scale = scale
+    return env.state
+
+
+def run_kfa(args: list[str], cwd: Path, timeout: int = 600, env: dict | None = None):
+    import subprocess
+    import sys
+
+    full_env = {**os.environ, **(env or {})}
+    return subprocess.run([sys.executable, "-m", "kfa.run", *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=timeout, env=full_env)

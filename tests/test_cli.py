@@ -1,0 +1,181 @@
+"""End-to-end runs of ``python -m kfa.run`` in subprocesses (compute=smoke: seconds each)."""
+
+import json
+import math
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from conftest import REPO, run_kfa, shared_motion
+
+pytestmark = pytest.mark.slow
+SMOKE = ["+experiment=ablation_beyondmimic", "compute=smoke"]
+
+
+def _metrics(run_dir: Path) -> dict:
+    return json.loads((run_dir / "metrics.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    run_dir = tmp_path_factory.mktemp("runs") / "train"
+    res = run_kfa([*SMOKE, f"hydra.run.dir={run_dir}"], cwd=REPO)
+    assert res.returncode == 0, res.stderr[-3000:]
+    return run_dir
+
+
+def test_main_job_leaves_a_complete_run_folder(trained):
+    m = _metrics(trained)
+    for key in ("success", "e_mpboe", "smoothness"):
+        assert math.isfinite(m[key])
+    assert m["num_trials"] == 2 and m["algorithm"] == "rsl_ppo" and len(m["trials"]) == 2
+    assert (trained / "train" / "model_1.pt").is_file()
+    assert (trained / "resolved_config.yaml").is_file() and (trained / ".hydra" / "overrides.yaml").is_file()
+    prov = json.loads((trained / "provenance.json").read_text())
+    assert prov["packages"]["rsl-rl-lib"].startswith("6.") and "commit" in prov["kfa_git"]
+    assert (trained / "eval_table.md").read_text().count("|") > 10
+    assert (trained / "eval_tracking.png").stat().st_size > 1000
+    lines = (trained / "train" / "metrics.jsonl").read_text().splitlines()
+    assert [json.loads(x)["iteration"] for x in lines] == [0, 1]
+    assert "Episode_Reward/motion_relative_body_position" in json.loads(lines[-1])
+
+
+def test_resume_continues_from_the_checkpoint(trained, tmp_path):
+    out = tmp_path / "resumed"
+    res = run_kfa([*SMOKE, f"resume={trained}", "algo.max_iterations=3", f"hydra.run.dir={out}"], cwd=REPO)
+    assert res.returncode == 0, res.stderr[-3000:]
+    its = [json.loads(x)["iteration"] for x in (out / "train" / "metrics.jsonl").read_text().splitlines()]
+    assert its == [2] and (out / "train" / "model_2.pt").is_file()
+
+
+def test_same_seed_same_evaluation_numbers(trained, tmp_path):
+    out = tmp_path / "again"
+    res = run_kfa([*SMOKE, f"hydra.run.dir={out}"], cwd=REPO)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert _metrics(out)["trials"] == _metrics(trained)["trials"]
+
+
+@pytest.mark.parametrize("motion", [None, "kfa969_single_leg_stance_qpos.npz", "holosoma_crawl_slope.npz"])
+def test_reference_replay_evaluates_without_training(tmp_path, motion):
+    extra = [] if motion is None else [f"motion.path={shared_motion(motion)}"]
+    res = run_kfa(["+experiment=ablation_beyondmimic", "algo=reference_replay", "eval.num_trials=2", *extra,
+                   f"hydra.run.dir={tmp_path / 'rr'}"], cwd=REPO)
+    assert res.returncode == 0, res.stderr[-3000:]
+    m = _metrics(tmp_path / "rr")
+    assert m["algorithm"] == "reference_replay" and m["successes"] == 0  # the bare robot falls
+    assert all(t["tracked_s"] < 3.0 for t in m["trials"]) and not (tmp_path / "rr" / "train").exists()
+
+
+@pytest.mark.parametrize("override,expected", [
+    ("+reward.terms.action_rate.wieght=1", "unknown parameter 'wieght' (did you mean 'weight'?)"),
+    ("reward.terms.action_rate.weight=abc", "reward.terms.action_rate.weight: expected a number"),
+    ("sampler.name=adaptive", "unknown sampler 'adaptive'"),
+    ("motion.path=/nonexistent/clip.npz", "/nonexistent/clip.npz: no such motion file"),
+])
+def test_bad_input_is_one_line_nonzero_and_leaves_nothing(tmp_path, override, expected):
+    out = tmp_path / "bad"
+    res = run_kfa([*SMOKE, override, f"hydra.run.dir={out}"], cwd=REPO)
+    assert res.returncode != 0
+    err = [line for line in res.stderr.splitlines() if line.strip()]
+    assert len(err) == 1 and expected in err[0] and err[0].startswith("kfa: error:"), res.stderr
+    assert "Traceback" not in res.stderr and not out.exists()
+
+
+def test_bad_motion_content_is_reported(tmp_path):
+    bad = tmp_path / "short.npz"
+    import numpy as np
+
+    np.savez(bad, fps=50, qpos=np.zeros((10, 30)))
+    res = run_kfa([*SMOKE, f"motion.path={bad}", f"hydra.run.dir={tmp_path / 'o'}"], cwd=REPO)
+    assert res.returncode == 2 and "expected 7 + 29" in res.stderr and str(bad) in res.stderr
+
+
+@pytest.mark.parametrize("override,expected", [("+experiment=nope", "experiment/nope"), ("seed=1.5", "seed")])
+def test_composition_errors_name_the_key(tmp_path, override, expected):
+    res = run_kfa([override, f"hydra.run.dir={tmp_path / 'o'}"], cwd=REPO)
+    assert res.returncode != 0 and expected in res.stderr and "Traceback" not in res.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_multirun_with_joblib_leaves_two_complete_folders(tmp_path):
+    sweep = tmp_path / "sweep"
+    res = run_kfa(["-m", *SMOKE, "seed=0,1", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2",
+                   f"hydra.sweep.dir={sweep}"], cwd=REPO, timeout=900)
+    assert res.returncode == 0, res.stderr[-3000:]
+    runs = sorted(p.parent for p in sweep.glob("*/metrics.json"))
+    assert len(runs) == 2
+    assert {json.loads((r / "metrics.json").read_text())["seed"] for r in runs} == {0, 1}
+    assert all((r / "train" / "model_1.pt").is_file() for r in runs)
+
+
+def test_wandb_offline_run_lands_in_the_run_folder(tmp_path):
+    out = tmp_path / "wb"
+    res = run_kfa([*SMOKE, "logger=wandb", f"hydra.run.dir={out}"], cwd=REPO,
+                  env={"WANDB_MODE": "offline", "WANDB_DIR": str(tmp_path / "elsewhere")})
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert list((out / "wandb").glob("offline-run-*")) and (out / "wandb_id.txt").is_file()
+
+
+def test_external_reward_plugin_selected_by_override(tmp_path):
+    """A separate package registers a reward via the kfa.plugins entry point and ships a reward
+    set through Hydra's search path; kfa uses it without being edited."""
+    pkg = tmp_path / "kfa_ext_demo"
+    (pkg / "kfa_ext_demo" / "conf" / "reward").mkdir(parents=True)
+    (pkg / "hydra_plugins" / "kfa_ext_demo_searchpath").mkdir(parents=True)
+    (pkg / "pyproject.toml").write_text(textwrap.dedent("""
+        [build-system]
+        requires = ["setuptools>=68"]
+        build-backend = "setuptools.build_meta"
+        [project]
+        name = "kfa-ext-demo"
+        version = "0.0.1"
+        [project.entry-points."kfa.plugins"]
+        demo = "kfa_ext_demo.upright_bonus"
+        [tool.setuptools]
+        packages = ["kfa_ext_demo", "kfa_ext_demo.conf", "hydra_plugins.kfa_ext_demo_searchpath"]
+        [tool.setuptools.package-data]
+        "kfa_ext_demo.conf" = ["**/*.yaml"]
+    """))
+    (pkg / "kfa_ext_demo" / "__init__.py").write_text("")
+    (pkg / "kfa_ext_demo" / "conf" / "__init__.py").write_text("")
+    (pkg / "kfa_ext_demo" / "upright_bonus.py").write_text(textwrap.dedent('''
+        from dataclasses import dataclass
+        import numpy as np
+        from kfa.registry import register
+
+        @dataclass
+        class Params:
+            height: float = 0.5
+
+        @register("reward", "upright_bonus", params=Params)
+        def upright_bonus(state, p):
+            return (state.body_pos_w[:, state.anchor, 2] > p.height).astype(float)
+    '''))
+    (pkg / "kfa_ext_demo" / "conf" / "reward" / "with_upright_bonus.yaml").write_text(textwrap.dedent("""
+        defaults:
+          - beyondmimic
+          - _self_
+        terms:
+          upright_bonus: {weight: 0.5, height: 0.6}
+    """))
+    (pkg / "hydra_plugins" / "kfa_ext_demo_searchpath" / "__init__.py").write_text("")
+    (pkg / "hydra_plugins" / "kfa_ext_demo_searchpath" / "plugin.py").write_text(textwrap.dedent('''
+        from hydra.core.config_search_path import ConfigSearchPath
+        from hydra.plugins.search_path_plugin import SearchPathPlugin
+
+        class KfaExtDemoSearchPath(SearchPathPlugin):
+            def manipulate_search_path(self, search_path: ConfigSearchPath) -> None:
+                search_path.append(provider="kfa-ext-demo", path="pkg://kfa_ext_demo.conf")
+    '''))
+    site = tmp_path / "site"
+    pip = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation",
+                          "--target", str(site), str(pkg)], capture_output=True, text=True, timeout=300)
+    assert pip.returncode == 0, pip.stderr[-2000:]
+    out = tmp_path / "ext_run"
+    res = run_kfa([*SMOKE, "reward=with_upright_bonus", f"hydra.run.dir={out}"], cwd=REPO, env={"PYTHONPATH": str(site)})
+    assert res.returncode == 0, res.stderr[-3000:]
+    last = json.loads((out / "train" / "metrics.jsonl").read_text().splitlines()[-1])
+    assert "Episode_Reward/upright_bonus" in last and "Episode_Reward/action_rate" in last

@@ -1,0 +1,91 @@
+import numpy as np
+import torch
+
+from conftest import exact_reset
+from kfa.env.rsl_vecenv import RslVecEnv
+
+
+def test_step_shapes_and_finite_outputs(make_env):
+    env = make_env(num_envs=4)
+    res = env.step(np.zeros((4, 29)))
+    assert res.reward.shape == (4,) and res.terminated.dtype == bool
+    assert all(np.isfinite(v).all() for v in res.obs.values())
+
+
+def test_reference_replay_tracks_at_first_then_falls(make_env):
+    """Sending the reference angles as PD targets: tracked for a few steps, a failure within 3 s."""
+    env = make_env(num_envs=2, training=False)
+    exact_reset(env, 0)
+    first_done = None
+    for k in range(150):
+        a = (env.state.ref_joint_pos - env.robot.default_joint_pos) / env.action_scale
+        res = env.step(a)
+        if k < 5:
+            assert not res.terminated.any()
+        if res.terminated.any() and first_done is None:
+            first_done = k
+    assert first_done is not None and first_done < 150
+
+
+def test_time_outs_are_separate_from_failures(make_env):
+    env = make_env(["env.episode_length_s=0.1", "~termination.terms.bad_tracking"], num_envs=2)
+    exact_reset(env, 0)
+    outs = [env.step(np.zeros((2, 29))) for _ in range(5)]
+    assert not any(o.terminated.any() for o in outs)
+    assert outs[-1].truncated.all() and not any(o.truncated.any() for o in outs[:-1])
+    assert outs[-1].info["log"]["Episode_Termination/time_out"] == 1.0
+    assert (env.state.episode_step == 0).all()  # auto-reset
+
+
+def test_end_of_motion_is_a_time_out(make_env, default_motion):
+    env = make_env(["~termination.terms.bad_tracking"], num_envs=1)
+    last = env.ref.num_frames - 1
+    exact_reset(env, last - 2)
+    r1 = env.step(np.zeros((1, 29)))
+    r2 = env.step(np.zeros((1, 29)))
+    assert not r1.truncated[0] and r2.truncated[0] and not r2.terminated[0]
+
+
+def test_diverged_simulation_is_reset_counted_and_never_reaches_the_learner(make_env):
+    env = make_env(num_envs=3)
+    exact_reset(env, 0)
+    env.sim.state[1, env.sim.qvel_slice] = np.nan  # a simulation blew up
+    res = env.step(np.zeros((3, 29)))
+    assert res.terminated[1] and res.info["diverged"][1] and not res.info["diverged"][[0, 2]].any()
+    assert env.nonfinite_resets == 1
+    assert np.isfinite(env.sim.state).all()
+    assert all(np.isfinite(v).all() for v in res.obs.values()) and np.isfinite(res.reward).all()
+    assert res.reward[1] == 0.0 and env.state.episode_step[1] == 0
+
+
+def test_nan_actions_are_not_applied(make_env):
+    env = make_env(num_envs=2)
+    a = np.zeros((2, 29))
+    a[0, 3] = np.nan
+    res = env.step(a)
+    assert np.isfinite(env.sim.state).all() and all(np.isfinite(v).all() for v in res.obs.values())
+
+
+def test_same_seed_same_rollout(make_env):
+    def roll(seed):
+        env = make_env(num_envs=3, seed=seed)
+        rng = np.random.default_rng(0)
+        out = [env.obs["policy"].copy()]
+        for _ in range(30):
+            out.append(env.step(rng.uniform(-0.3, 0.3, size=(3, 29))).obs["policy"].copy())
+        return np.stack(out)
+
+    np.testing.assert_array_equal(roll(7), roll(7))
+    assert np.abs(roll(7) - roll(8)).max() > 1e-3
+
+
+def test_rsl_adapter_contract(make_env):
+    env = make_env(num_envs=4)
+    vec = RslVecEnv(env)
+    obs = vec.get_observations()
+    assert set(obs.keys()) == {"policy", "critic"} and obs.batch_size == torch.Size([4])
+    obs2, rew, dones, extras = vec.step(torch.zeros(4, 29))
+    assert rew.dtype == torch.float32 and dones.shape == (4,) and extras["time_outs"].dtype == torch.bool
+    vec.episode_length_buf = torch.tensor([0, 100, 499, 5])
+    assert env.state.episode_step.tolist() == [0, 100, 499, 5]
+    assert vec.max_episode_length == 500

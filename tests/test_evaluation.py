@@ -1,0 +1,53 @@
+import json
+
+import numpy as np
+
+from kfa.evaluation import EvalConfig, evaluate, format_table
+from kfa.motion.motion import Motion
+
+
+def _standing_clip(robot, frames):
+    q = np.tile(robot.default_qpos(), (frames, 1))
+    return Motion(50.0, q[:, :3], q[:, 3:7], q[:, robot.qpos_adr], list(robot.joint_names), source="standing")
+
+
+def _factory(make_env, motion):
+    return lambda n, s: make_env(["init_state.scale=%s" % s], num_envs=n, motion=motion, training=False)
+
+
+def replay(env):
+    return (env.state.ref_joint_pos - env.robot.default_joint_pos) / env.action_scale
+
+
+def test_short_standing_clip_succeeds(make_env, robot):
+    m = evaluate(_factory(make_env, _standing_clip(robot, 15)), replay, EvalConfig(num_trials=3), progress=False)
+    assert m["successes"] == 3 and m["success"] == 1.0
+    # PD on a constant target sags under gravity (kp = 40 N·m/rad at the hips): errors stay small
+    assert all(t["e_mpboe"] < 15.0 for t in m["trials"])
+    assert m["smoothness"] < 1e-9  # replaying a constant pose: the action never changes
+    assert json.dumps({k: v for k, v in m.items() if not k.startswith("_")})
+
+
+def test_default_motion_replay_fails_and_errors_stop_at_the_failure(make_env, default_motion):
+    cfg = EvalConfig(num_trials=2)
+    m = evaluate(_factory(make_env, default_motion), replay, cfg, progress=False)
+    assert m["successes"] == 0
+    for t in m["trials"]:
+        assert t["failed_at_frame"] is not None and t["tracked_s"] < 5.0
+    assert m["_pos_err_trace"].shape[0] <= max(t["failed_at_frame"] for t in m["trials"]) + 1
+    table = format_table([("replay", m)], budget="test")
+    assert "0/2" in table and "not the paper" in table
+
+
+def test_evaluation_is_deterministic(make_env, default_motion):
+    cfg = EvalConfig(num_trials=3, max_frames=40)
+    a = evaluate(_factory(make_env, default_motion), replay, cfg, seed=0, progress=False)
+    b = evaluate(_factory(make_env, default_motion), replay, cfg, seed=0, progress=False)
+    assert a["trials"] == b["trials"]
+    assert a["trials"][1]["e_mpboe"] != a["trials"][0]["e_mpboe"]  # trials differ by initial noise
+
+
+def test_continue_after_failure_counts_bad_frames(make_env, default_motion):
+    cfg = EvalConfig(num_trials=1, max_frames=200, continue_after_failure=True)
+    m = evaluate(_factory(make_env, default_motion), replay, cfg, progress=False)
+    assert m["trials"][0]["bad_frames"] > 0 and m["_pos_err_trace"].shape[0] == 200

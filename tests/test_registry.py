@@ -1,0 +1,57 @@
+from dataclasses import dataclass
+
+import pytest
+
+from kfa.errors import ConfigError
+from kfa.registry import KINDS, REGISTRY, Registry, validate_params
+
+
+def test_all_kinds_and_in_tree_plugins_are_registered():
+    assert set(KINDS) == {"reward", "termination", "observation", "sampler", "init_state", "algorithm", "motion_format"}
+    assert {"feet_slip", "action_rate", "undesired_contacts"} <= set(REGISTRY.names("reward"))
+    assert {"uniform", "beyondmimic_adaptive"} <= set(REGISTRY.names("sampler"))
+    assert {"rsl_ppo", "reference_replay"} <= set(REGISTRY.names("algorithm"))
+    assert {"gmr_qpos", "beyondmimic", "lafan_csv"} <= set(REGISTRY.names("motion_format"))
+
+
+def test_unknown_name_lists_known_and_closest():
+    with pytest.raises(ConfigError) as err:
+        REGISTRY.get("reward", "feet_slipp", key="reward.terms.feet_slipp")
+    msg = str(err.value)
+    assert "unknown reward 'feet_slipp'" in msg and "did you mean 'feet_slip'" in msg and "reward.terms.feet_slipp" in msg
+
+
+def test_decorator_registration_and_duplicates():
+    reg = Registry()
+    reg._loaded = True  # a private registry without the in-tree plugins
+
+    @dataclass
+    class P:
+        gain: float = 1.0
+
+    @reg.register("reward", "mine", params=P)
+    def mine(state, p):
+        return p.gain
+
+    assert reg.get("reward", "mine").obj is mine
+    with pytest.raises(ValueError, match="registered twice"):
+        reg.register("reward", "mine")(lambda s, p: 0)
+    with pytest.raises(ValueError, match="unknown plugin kind"):
+        reg.register("rewards", "x")
+    with pytest.raises(TypeError, match="must be a dataclass"):
+        reg.register("reward", "y", params=dict)
+
+
+def test_params_are_typed():
+    @dataclass
+    class P:
+        threshold: float = 8.0
+        scale: int = 2
+
+    assert validate_params(P, {"threshold": "3"}, "k").threshold == 3.0
+    with pytest.raises(ConfigError, match="k: unknown parameter 'treshold' \\(did you mean 'threshold'\\?\\)"):
+        validate_params(P, {"treshold": 3}, "k")
+    with pytest.raises(ConfigError, match="could not be converted"):
+        validate_params(P, {"threshold": "high"}, "k")
+    with pytest.raises(ConfigError, match="it takes no parameters"):
+        validate_params(None, {"x": 1}, "k")
