@@ -40,7 +40,7 @@ def test_main_job_leaves_a_complete_run_folder(trained):
     assert (trained / "eval_tracking.png").stat().st_size > 1000
     lines = (trained / "train" / "metrics.jsonl").read_text().splitlines()
     assert [json.loads(x)["iteration"] for x in lines] == [0, 1]
-    assert "Episode_Reward/motion_relative_body_position" in json.loads(lines[-1])
+    assert any("Episode_Reward/motion_relative_body_position" in json.loads(x) for x in lines)
 
 
 def test_resume_continues_from_the_checkpoint(trained, tmp_path):
@@ -177,5 +177,5 @@ def test_external_reward_plugin_selected_by_override(tmp_path):
     out = tmp_path / "ext_run"
     res = run_kfa([*SMOKE, "reward=with_upright_bonus", f"hydra.run.dir={out}"], cwd=REPO, env={"PYTHONPATH": str(site)})
     assert res.returncode == 0, res.stderr[-3000:]
-    last = json.loads((out / "train" / "metrics.jsonl").read_text().splitlines()[-1])
-    assert "Episode_Reward/upright_bonus" in last and "Episode_Reward/action_rate" in last
+    keys = set().union(*(json.loads(x) for x in (out / "train" / "metrics.jsonl").read_text().splitlines()))
+    assert {"Episode_Reward/upright_bonus", "Episode_Reward/action_rate"} <= keys

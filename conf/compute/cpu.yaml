@@ -1,10 +1,10 @@
-# Laptop / 2-core budget: the default experiment finishes in about 10 minutes. A demonstration,
+# Laptop / 2-core budget: the default experiment trains for about 8 minutes. A demonstration,
 # not the paper's numbers.
 device: cpu
-num_envs: 128
+num_envs: 256
 sim_threads: 2
 torch_threads: 2
-iterations: 250
+iterations: 300
 num_steps_per_env: 24
 save_interval: 50
 actor_hidden_dims: [256, 128, 64]

@@ -4,7 +4,7 @@ num_envs: 8
 sim_threads: 1
 torch_threads: 1
 iterations: 2
-num_steps_per_env: 8
+num_steps_per_env: 24
 save_interval: 1
 actor_hidden_dims: [32, 32]
 critic_hidden_dims: [32, 32]
