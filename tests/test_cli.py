@@ -179,3 +179,16 @@ def test_external_reward_plugin_selected_by_override(tmp_path):
     assert res.returncode == 0, res.stderr[-3000:]
     keys = set().union(*(json.loads(x) for x in (out / "train" / "metrics.jsonl").read_text().splitlines()))
     assert {"Episode_Reward/upright_bonus", "Episode_Reward/action_rate"} <= keys
+
+
+def test_installed_wheel_carries_configs_and_assets(tmp_path):
+    res = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation",
+                          "-w", str(tmp_path), str(REPO)], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr[-2000:]
+    import zipfile
+
+    names = set(zipfile.ZipFile(next(tmp_path.glob("kfa-*.whl"))).namelist())
+    assert {"kfa/conf/config.yaml", "kfa/conf/experiment/ablation_beyondmimic.yaml", "kfa/conf/robot/g1_29dof.yaml",
+            "kfa/assets/robots/g1/g1_29dof.xml", "kfa/assets/robots/g1/NOTICE",
+            "kfa/assets/motions/default_horse_punch_single_leg.npz"} <= names
+    assert any(n.startswith("kfa/plugins/reward/") for n in names)
