@@ -1,7 +1,7 @@
 import numpy as np
 
 from conftest import exact_reset
-from kfa.geometry import axis_angle_to_quat, quat_mul
+from kfa.geometry import axis_angle_to_quat
 
 
 def test_policy_and_critic_groups_have_beyondmimic_sizes(make_env):
@@ -57,6 +57,29 @@ def test_last_action_and_joint_terms(make_env):
     env.advance(a)
     obs = env.observe()["policy"][0]
     np.testing.assert_allclose(obs[-29:], 0.1, atol=1e-6)
-    s = env.state
-    q = quat_mul(s.body_quat_w[0, s.root], np.array([1.0, 0, 0, 0]))
-    assert np.isfinite(q).all()
+    np.testing.assert_allclose(obs[:29], env.state.ref_joint_pos[0], atol=1e-6)  # command starts the group
+
+
+def test_body_frame_terms_on_a_rotated_moving_robot(make_env):
+    from kfa.plugins.observation.base_ang_vel import base_ang_vel
+    from kfa.plugins.observation.base_lin_vel import base_lin_vel
+    from kfa.plugins.observation.body_ori_b import body_ori_b
+    from kfa.plugins.observation.body_pos_b import body_pos_b
+    from kfa.plugins.observation.joint_pos_rel import joint_pos_rel
+
+    env = make_env(num_envs=1, training=False)
+    s = exact_reset(env, 0)
+    yaw90 = axis_angle_to_quat(np.array([0.0, 0.0, np.pi / 2]))
+    B = len(s.body_names)
+    s.body_quat_w = np.tile(yaw90, (1, B, 1))
+    s.body_pos_w = np.zeros((1, B, 3))
+    s.body_pos_w[0, :, 1] = np.arange(B)  # body b at y = b (world)
+    s.body_lin_vel_w = np.tile([0.0, 2.0, 0.0], (1, B, 1))  # moving along world +y
+    s.body_ang_vel_w = np.tile([0.0, 0.0, 1.5], (1, B, 1))
+    np.testing.assert_allclose(base_lin_vel(s, None)[0], [2.0, 0.0, 0.0], atol=1e-12)  # forward in the body frame
+    np.testing.assert_allclose(base_ang_vel(s, None)[0], [0.0, 0.0, 1.5], atol=1e-12)
+    pos = body_pos_b(s, None).reshape(B, 3)
+    np.testing.assert_allclose(pos[:, 0], np.arange(B) - s.anchor, atol=1e-12)  # world +y = anchor-frame +x
+    np.testing.assert_allclose(body_ori_b(s, None).reshape(B, 6), np.tile([1, 0, 0, 1, 0, 0], (B, 1)), atol=1e-12)
+    s.joint_pos = s.default_joint_pos[None, :] + 0.25
+    np.testing.assert_allclose(joint_pos_rel(s, None), 0.25)

@@ -7,8 +7,8 @@ environment. Frames: ``*_w`` world; quaternions wxyz. Body axis B = the robot's 
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
-from functools import lru_cache
 
 import numpy as np
 
@@ -16,7 +16,7 @@ from kfa.errors import ConfigError
 from kfa.geometry import quat_apply, quat_conj, quat_mul, yaw_quat
 
 
-@dataclass
+@dataclass(eq=False)
 class TrackingState:
     dt: float
     body_names: tuple[str, ...]
@@ -49,48 +49,45 @@ class TrackingState:
     action: np.ndarray = field(default=None)  # (N, J)
     prev_action: np.ndarray = field(default=None)
     episode_step: np.ndarray = field(default=None)  # (N,) int
-
-    def __hash__(self) -> int:  # lookups below are cached per state object
-        return id(self)
+    _index_cache: dict = field(default_factory=dict, repr=False)
 
     @property
     def num_envs(self) -> int:
         return self.joint_pos.shape[0]
 
-    @lru_cache(maxsize=None)
-    def _body_index(self, names: tuple[str, ...]) -> np.ndarray:
-        missing = [n for n in names if n not in self.body_names]
+    def _lookup(self, kind: str, names: tuple[str, ...]) -> np.ndarray:
+        key = (kind, names)
+        if key not in self._index_cache:
+            self._index_cache[key] = self._resolve(kind, names)
+        return self._index_cache[key]
+
+    def _resolve(self, kind: str, names: tuple[str, ...]) -> np.ndarray:
+        if kind == "joint":
+            out: list[int] = []
+            for p in names:
+                hits = [i for i, n in enumerate(self.joint_names) if re.fullmatch(p, n)]
+                if not hits:
+                    raise ConfigError(f"joint pattern {p!r} matches no joint")
+                out += [h for h in hits if h not in out]
+            return np.array(sorted(out), dtype=int)
+        pool = self.body_names if kind == "body" else self.contact_body_names
+        missing = [n for n in names if n not in pool]
         if missing:
-            raise ConfigError(f"bodies {missing} are not tracked; tracked: {list(self.body_names)}")
-        return np.array([self.body_names.index(n) for n in names], dtype=int)
+            what = "are not tracked; tracked" if kind == "body" else "have no collision geometry; with geometry"
+            raise ConfigError(f"bodies {missing} {what}: {list(pool)}")
+        return np.array([pool.index(n) for n in names], dtype=int)
 
     def body_index(self, names) -> np.ndarray:
-        return self._body_index(tuple(names))
-
-    @lru_cache(maxsize=None)
-    def _contact_index(self, names: tuple[str, ...]) -> np.ndarray:
-        missing = [n for n in names if n not in self.contact_body_names]
-        if missing:
-            raise ConfigError(f"bodies {missing} have no collision geometry; with: {list(self.contact_body_names)}")
-        return np.array([self.contact_body_names.index(n) for n in names], dtype=int)
+        """Indices on the tracked-body axis of ``names``."""
+        return self._lookup("body", tuple(names))
 
     def contact_index(self, names) -> np.ndarray:
-        return self._contact_index(tuple(names))
-
-    @lru_cache(maxsize=None)
-    def _joint_index(self, patterns: tuple[str, ...]) -> np.ndarray:
-        import re
-
-        out: list[int] = []
-        for p in patterns:
-            hits = [i for i, n in enumerate(self.joint_names) if re.fullmatch(p, n)]
-            if not hits:
-                raise ConfigError(f"joint pattern {p!r} matches no joint")
-            out += [h for h in hits if h not in out]
-        return np.array(sorted(out), dtype=int)
+        """Indices on the contact-force axis of ``names``."""
+        return self._lookup("contact", tuple(names))
 
     def joint_index(self, patterns) -> np.ndarray:
-        return self._joint_index(tuple(patterns))
+        """Sorted joint indices matching any of the regular expressions ``patterns``."""
+        return self._lookup("joint", tuple(patterns))
 
     def update_relative(self) -> None:
         """Re-anchor the reference bodies to the robot anchor (BeyondMimic's relative frame)."""
