@@ -15,9 +15,14 @@ class Params:
     threshold: float = 0.8
 
 
-@register("termination", "anchor_gravity_error", params=Params)
-def anchor_gravity_error(state, p: Params) -> np.ndarray:
+def gravity_z_difference(state) -> np.ndarray:
+    """(N,) |(R̂ᵀg)_z − (Rᵀg)_z| of the anchor (gravity expressed in the anchor frame)."""
     a = state.anchor
     g_ref = quat_apply_inv(state.ref_body_quat_w[:, a], GRAVITY_DIR)
     g_rob = quat_apply_inv(state.body_quat_w[:, a], GRAVITY_DIR)
-    return np.abs(g_ref[:, 2] - g_rob[:, 2]) > p.threshold
+    return np.abs(g_ref[:, 2] - g_rob[:, 2])
+
+
+@register("termination", "anchor_gravity_error", params=Params)
+def anchor_gravity_error(state, p: Params) -> np.ndarray:
+    return gravity_z_difference(state) > p.threshold

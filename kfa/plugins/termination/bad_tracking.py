@@ -6,8 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from kfa.plugins.termination.anchor_gravity_error import GRAVITY_DIR
-from kfa.geometry import quat_apply_inv
+from kfa.plugins.termination.anchor_gravity_error import gravity_z_difference
 from kfa.registry import register
 
 
@@ -24,9 +23,7 @@ class Params:
 def bad_tracking(state, p: Params) -> np.ndarray:
     a = state.anchor
     pos_bad = np.linalg.norm(state.ref_body_pos_w[:, a] - state.body_pos_w[:, a], axis=-1) > p.pos_threshold
-    g_ref = quat_apply_inv(state.ref_body_quat_w[:, a], GRAVITY_DIR)
-    g_rob = quat_apply_inv(state.body_quat_w[:, a], GRAVITY_DIR)
-    ori_bad = np.abs(g_ref[:, 2] - g_rob[:, 2]) > p.ori_threshold
+    ori_bad = gravity_z_difference(state) > p.ori_threshold
     b = state.body_index(p.bodies)
     body_bad = np.any(np.linalg.norm(state.ref_body_pos_rel[:, b] - state.body_pos_w[:, b], axis=-1) > p.body_threshold, axis=-1)
     return pos_bad | ori_bad | body_bad
