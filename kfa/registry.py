@@ -45,7 +45,8 @@ class Registry:
 
     def __init__(self) -> None:
         self._plugins: dict[str, dict[str, Plugin]] = {k: {} for k in KINDS}
-        self._loaded = False
+        self._loaded_kinds: set[str] = set()
+        self._entry_points_loaded = False
 
     def register(self, kind: str, name: str, params: type | None = None) -> Callable[[Any], Any]:
         """Decorator: ``@register("reward", "feet_slip", params=FeetSlipParams)``."""
@@ -65,7 +66,7 @@ class Registry:
 
     def get(self, kind: str, name: str, key: str | None = None) -> Plugin:
         """Look a plugin up; unknown names fail with the known names and the closest match."""
-        self.load()
+        self.load(kind)
         table = self._plugins[kind]
         if name not in table:
             known = sorted(table)
@@ -76,18 +77,21 @@ class Registry:
         return table[name]
 
     def names(self, kind: str) -> list[str]:
-        self.load()
+        self.load(kind)
         return sorted(self._plugins[kind])
 
-    def load(self) -> None:
-        """Import every in-tree plugin module and every ``kfa.plugins`` entry point (once)."""
-        if self._loaded:
+    def load(self, kind: str) -> None:
+        """Import the in-tree plugins of ``kind`` (``kfa/plugins/<kind>/``) and every
+        ``kfa.plugins`` entry point, once each. Kinds load lazily, so reading a motion file does
+        not import the learning stack."""
+        if kind not in self._loaded_kinds:
+            self._loaded_kinds.add(kind)
+            pkg = importlib.import_module(f"kfa.plugins.{kind}")
+            for info in pkgutil.iter_modules(pkg.__path__, prefix=f"{pkg.__name__}."):
+                importlib.import_module(info.name)
+        if self._entry_points_loaded:
             return
-        self._loaded = True
-        import kfa.plugins as pkg
-
-        for info in pkgutil.walk_packages(pkg.__path__, prefix="kfa.plugins."):
-            importlib.import_module(info.name)
+        self._entry_points_loaded = True
         for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
             try:
                 ep.load()

@@ -23,7 +23,8 @@ def test_unknown_name_lists_known_and_closest():
 
 def test_decorator_registration_and_duplicates():
     reg = Registry()
-    reg._loaded = True  # a private registry without the in-tree plugins
+    reg._loaded_kinds = set(reg._plugins)  # a private registry without the in-tree plugins
+    reg._entry_points_loaded = True
 
     @dataclass
     class P:
@@ -55,3 +56,13 @@ def test_params_are_typed():
         validate_params(P, {"threshold": "high"}, "k")
     with pytest.raises(ConfigError, match="it takes no parameters"):
         validate_params(None, {"x": 1}, "k")
+
+
+def test_reading_motion_plugins_does_not_import_the_learning_stack():
+    import subprocess
+    import sys
+
+    code = ("import sys; from kfa.registry import REGISTRY; REGISTRY.names('motion_format'); "
+            "print('rsl_rl' in sys.modules, 'kfa.plugins.algorithm.rsl_ppo' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.stdout.split() == ["False", "False"], out.stderr

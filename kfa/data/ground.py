@@ -1,7 +1,9 @@
 """Per-frame floor clearances of a clip, computed once by forward kinematics and reused.
 
 Heights are world z (m). Shifting the root by Δz shifts every height here by Δz, so the height
-correction never needs to recompute them.
+correction never needs to recompute them. Collision geometry follows
+:func:`kfa.motion.kinematics.lowest_point` (spheres and capsules exact, other primitives by their
+bounding sphere), evaluated for all frames at once from the body poses of one FK pass.
 """
 
 from __future__ import annotations
@@ -10,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from kfa.motion.kinematics import forward_kinematics, lowest_point
+from kfa.motion.kinematics import BodyStates, forward_kinematics, geom_lowest
 from kfa.motion.motion import Motion
 
 GROUND_MODES = ("collision", "bodies")
@@ -19,25 +21,21 @@ GROUND_MODES = ("collision", "bodies")
 @dataclass
 class GroundHeights:
     """lowest: (T,) lowest point of the collision geometry; feet: (T, F) lowest point of each foot's
-    collision geometry (order of ``robot.cfg.feet_bodies``); bodies: (T,) lowest body origin, or
-    None when not computed."""
+    collision geometry (order of ``robot.cfg.feet_bodies``); bodies: (T,) lowest body origin."""
 
     lowest: np.ndarray
     feet: np.ndarray
-    bodies: np.ndarray | None = None
+    bodies: np.ndarray
 
     def shifted(self, dz: np.ndarray) -> "GroundHeights":
         """Heights after adding ``dz`` (T,) to the root height."""
-        return GroundHeights(self.lowest + dz, self.feet + dz[:, None],
-                             None if self.bodies is None else self.bodies + dz)
+        return GroundHeights(self.lowest + dz, self.feet + dz[:, None], self.bodies + dz)
 
     def zmin(self, ground: str) -> np.ndarray:
         """(T,) z_min of Algorithm 1: ``collision`` (lowest collision point) or ``bodies`` (lowest body origin)."""
         if ground == "collision":
             return self.lowest
         if ground == "bodies":
-            if self.bodies is None:
-                raise ValueError("body-origin heights were not computed (ground_heights(..., bodies=True))")
             return self.bodies
         raise ValueError(f"ground must be one of {GROUND_MODES}, got {ground!r}")
 
@@ -55,16 +53,15 @@ def foot_geoms(robot) -> list[np.ndarray]:
     return out
 
 
-def ground_heights(robot, motion: Motion, bodies: bool = False) -> GroundHeights:
-    """Floor clearances of ``motion`` (joints in the robot's order) on ``robot``."""
-    feet = foot_geoms(robot)
-    feet_z = np.stack([lowest_point(robot, motion, g) for g in feet], axis=1)
-    others = np.setdiff1d(robot.collision_geoms, np.concatenate(feet))
-    lowest = feet_z.min(axis=1)
-    if others.size:
-        lowest = np.minimum(lowest, lowest_point(robot, motion, others))
-    body_z = forward_kinematics(robot, motion).pos[:, 1:, 2].min(axis=1) if bodies else None
-    return GroundHeights(lowest, feet_z, body_z)
+def ground_heights(robot, motion: Motion, fk: BodyStates | None = None) -> GroundHeights:
+    """Floor clearances of ``motion`` (joints in the robot's order) on ``robot``; ``fk`` reuses
+    a forward-kinematics result of the same motion."""
+    fk = forward_kinematics(robot, motion) if fk is None else fk
+    geoms = robot.collision_geoms
+    z = geom_lowest(robot, fk.pos, fk.quat, geoms)
+    col = {g: i for i, g in enumerate(geoms)}
+    feet = np.stack([z[:, [col[g] for g in ids]].min(axis=1) for ids in foot_geoms(robot)], axis=1)
+    return GroundHeights(z.min(axis=1), feet, fk.pos[:, 1:, 2].min(axis=1))
 
 
-__all__ = ["GROUND_MODES", "GroundHeights", "foot_geoms", "ground_heights"]
+__all__ = ["GROUND_MODES", "GroundHeights", "foot_geoms", "geom_lowest", "ground_heights"]

@@ -29,6 +29,7 @@ from kfa.motion.motion import Motion
 TAU_MODES = ("abs", "signed", "none")
 GROUND_AT = ("contact", "minima")
 LANDING = ("contact", "minimum")
+EPS = 1e-9  # m: heights closer than this are equal (float noise of the propagation)
 
 
 @dataclass
@@ -137,7 +138,7 @@ def fix_height(motion: Motion, heights: GroundHeights, params: HeightParams | No
     jumps = []
     for ts in maxima:
         after = minima[minima > ts]
-        after = after[P_hat[ts] > P_hat[after]]
+        after = after[P_hat[ts] > P_hat[after] + EPS]
         if after.size == 0:
             continue
         te = int(after[0])
@@ -149,7 +150,7 @@ def fix_height(motion: Motion, heights: GroundHeights, params: HeightParams | No
             grounded = np.flatnonzero(~air[flight[0]:te]) + flight[0]
             te = int(grounded[0]) if grounded.size else te
         y0, y1 = P_hat[ts], P_hat[te]
-        if y0 <= y1 or te - ts < 2:
+        if y0 <= y1 + EPS or te - ts < 2:
             continue
         n = te - ts - 1
         tf = np.sqrt(2.0 * (y0 - y1) / p.gravity)

@@ -24,7 +24,8 @@ ROOT_QUAT_MODES = ("tangent", "none")
 class SmoothParams:
     """window: frames, or None for ≈ T/10 (odd, ≥ order+2, ≤ T). order: polynomial order.
     piecewise: the authors' variant: segments split where |second difference of the root height|
-    exceeds ``split_sigma`` standard deviations, each filtered with ``piecewise_window``.
+    exceeds ``split_sigma`` standard deviations, each filtered with ``piecewise_window`` (forced odd
+    like every window here: an even window would shift the signal by half a frame).
     root_quat: "tangent" (smoothed, unit length) or "none" (left as is). floor_guard: after
     smoothing, lift frames whose lowest collision point went below the floor (needs the robot)."""
 
@@ -55,10 +56,9 @@ def adaptive_window(T: int, order: int = 3, window: int | None = None) -> int:
 
 
 def _savgol(x: np.ndarray, window: int, order: int) -> np.ndarray:
-    """Filter along axis 0; a segment too short for ``order`` is returned as is."""
-    window = min(window, x.shape[0])
+    """Filter along axis 0 (``window`` odd, ≤ len(x)); a window of 1 frame returns ``x``."""
     order = min(order, window - 1)
-    if window < 2 or order < 0:
+    if window < 2:
         return x.copy()
     return savgol_filter(x, window, order, axis=0, mode="interp")
 
@@ -76,7 +76,7 @@ def _filter(x: np.ndarray, params: SmoothParams, cuts: np.ndarray) -> np.ndarray
     if not params.piecewise:
         return _savgol(x, adaptive_window(x.shape[0], params.order, params.window), params.order)
     bounds = np.concatenate([[0], cuts, [x.shape[0]]])
-    return np.concatenate([_savgol(x[a:b], params.piecewise_window, params.order)
+    return np.concatenate([_savgol(x[a:b], adaptive_window(b - a, params.order, params.piecewise_window), params.order)
                            for a, b in zip(bounds[:-1], bounds[1:]) if b > a], axis=0)
 
 
@@ -103,9 +103,9 @@ def smooth(motion: Motion, params: SmoothParams | None = None, robot=None) -> Mo
 
 def floor_guard(robot, motion: Motion) -> Motion:
     """Raise the root in frames whose lowest collision point is below z = 0 (m), by that depth."""
-    from kfa.motion.kinematics import lowest_point
+    from kfa.data.ground import ground_heights
 
-    low = lowest_point(robot, motion.reorder(robot.joint_names))
+    low = ground_heights(robot, motion.reorder(robot.joint_names)).lowest
     if np.all(low >= 0):
         return motion
     root = motion.root_pos.copy()

@@ -64,7 +64,7 @@ def group_table(clips: list[ClipStats]) -> list[dict]:
 
 def markdown(rows: list[dict]) -> str:
     head = ["group", "clips", "FPS", "Joint Vel.", "Body Lin. Vel.", "Body Ang. Vel.",
-            "|Joint Vel.|", "‖Body Lin. Vel.‖", "‖Body Ang. Vel.‖", "Frames"]
+            "mean abs Joint Vel.", "mean norm Body Lin. Vel.", "mean norm Body Ang. Vel.", "Frames"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         vals = [r["group"], str(r["clips"]), f"{r['fps']:.1f}"] + [f"{r[k]:.5f}" for k in COLUMNS[1:7]] + [f"{r['frames']:.2f}"]

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from kfa.geometry import angular_velocity_from_quats
+from kfa.geometry import angular_velocity_from_quats, quat_apply, quat_mul
 from kfa.motion.motion import Motion
 
 
@@ -53,29 +53,26 @@ def forward_kinematics(robot, motion: Motion) -> BodyStates:
     return BodyStates(pos, quat, lin_vel, ang_vel, motion.joint_vel())
 
 
-def lowest_point(robot, motion: Motion, geoms: np.ndarray | None = None) -> np.ndarray:
-    """(T,) height (m) of the lowest point of the robot's collision geometry in each frame.
-
-    Spheres and capsules are exact; other primitives use their bounding sphere (rbound).
-    """
+def geom_lowest(robot, body_pos: np.ndarray, body_quat: np.ndarray, geoms: np.ndarray) -> np.ndarray:
+    """(T, G) height (m, world z) of the lowest point of each geom in ``geoms``, from body poses
+    (T, B, ·) of all model bodies. Spheres and capsules are exact; other primitives use their
+    bounding sphere (rbound)."""
     m = robot.model
-    d = mujoco.MjData(m)
-    geoms = robot.collision_geoms if geoms is None else geoms
-    q = _qpos_for_model(m, robot.qpos_adr, motion)
-    out = np.empty(motion.num_frames)
-    caps = m.geom_type[geoms] == mujoco.mjtGeom.mjGEOM_CAPSULE
-    sph = m.geom_type[geoms] == mujoco.mjtGeom.mjGEOM_SPHERE
-    r = m.geom_size[geoms, 0]
-    half = m.geom_size[geoms, 1]
-    rb = m.geom_rbound[geoms]
-    for t in range(motion.num_frames):
-        d.qpos[:] = q[t]
-        mujoco.mj_kinematics(m, d)
-        c = d.geom_xpos[geoms, 2]
-        axis_z = d.geom_xmat[geoms, 8]  # z component of the capsule axis (local z)
-        z = np.where(caps, c - np.abs(axis_z) * half - r, np.where(sph, c - r, c - rb))
-        out[t] = z.min()
-    return out
+    b = m.geom_bodyid[geoms]
+    q = body_quat[:, b]
+    centre_z = body_pos[:, b, 2] + quat_apply(q, m.geom_pos[geoms])[..., 2]
+    axis_z = quat_apply(quat_mul(q, m.geom_quat[geoms]), np.array([0.0, 0.0, 1.0]))[..., 2]
+    kind = m.geom_type[geoms]
+    r, half = m.geom_size[geoms, 0], m.geom_size[geoms, 1]
+    drop = np.where(kind == mujoco.mjtGeom.mjGEOM_CAPSULE, np.abs(axis_z) * half + r,
+                    np.where(kind == mujoco.mjtGeom.mjGEOM_SPHERE, r, m.geom_rbound[geoms]))
+    return centre_z - drop
 
 
-__all__ = ["BodyStates", "forward_kinematics", "lowest_point"]
+def lowest_point(robot, motion: Motion, geoms: np.ndarray | None = None) -> np.ndarray:
+    """(T,) height (m) of the lowest point of the robot's collision geometry in each frame."""
+    fk = forward_kinematics(robot, motion)
+    return geom_lowest(robot, fk.pos, fk.quat, robot.collision_geoms if geoms is None else geoms).min(axis=1)
+
+
+__all__ = ["BodyStates", "forward_kinematics", "geom_lowest", "lowest_point"]

@@ -1,0 +1,317 @@
+"""``python -m kfa.data``: inspect, convert, height-correct, smooth, batch-process, classify and
+summarise motion clips. See docs/data.md.
+
+Errors in user input print one line ``kfa.data: error: <file>: <problem>`` and exit with status 2;
+batch commands list failing clips and carry on (status 1 when any failed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import replace
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+
+from kfa.data.batch import default_jobs, process_dir, run_many
+from kfa.data.classify import FLOOR_MODES, SUPPORT_MODES, ContactParams
+from kfa.data.height import GROUND_AT, LANDING, TAU_MODES, HeightParams
+from kfa.data.ground import GROUND_MODES
+from kfa.data.pipeline import (FORMATS, ProcessOptions, check_output, classify_clip, fix_clip, get_robot,
+                               find_motion_files, load_clip, stats_clip, write_clip)
+from kfa.data.smoothing import ROOT_QUAT_MODES, SmoothParams, smooth
+from kfa.data.stats import clips_csv, group_table, markdown, to_csv, write_text
+from kfa.errors import KfaError
+from kfa.motion.io import detect_format
+
+PROG = "kfa.data"
+SAME_FORMAT = {"gmr_qpos": "gmr", "beyondmimic": "beyondmimic", "lafan_csv": "lafan_csv"}
+
+
+class CliError(KfaError):
+    """A bad command-line value."""
+
+
+# -- argument groups --------------------------------------------------------------------------
+def _add_contact(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("contact (airborne test, Ground/Jump)")
+    g.add_argument("--contact-threshold", type=float, help="m above the floor for 'off the floor' (default 0.05)")
+    g.add_argument("--release", type=float, help="m, hysteresis: a flight extends while above this (default 0.01)")
+    g.add_argument("--support", choices=SUPPORT_MODES, help="'any': nothing within the threshold (default); 'feet': both feet above it")
+    g.add_argument("--floor", choices=FLOOR_MODES, help="'local': opening of the lowest point, follows drift and slopes (default); 'flat': z = 0")
+    g.add_argument("--floor-window", type=float, help="s, window of the local floor, longer than any flight (default 1.0)")
+    g.add_argument("--min-airborne-frames", type=int, help="shortest airborne run counted (default 2)")
+
+
+def _add_height(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("height correction (Algorithm 1)")
+    g.add_argument("--preset", choices=("kfa", "paper", "authors"), default="kfa", help="starting values (default kfa)")
+    g.add_argument("--tau", type=float, help="velocity threshold τ, m/s (default 0.05)")
+    g.add_argument("--tau-mode", choices=TAU_MODES, help="'abs': |Ṗ|>τ (default); 'signed': Ṗ>τ (paper); 'none'")
+    g.add_argument("--no-threshold", action="store_true", help="propagate Ṗ unconditionally (= --tau-mode none)")
+    g.add_argument("--gravity", type=float, help="m/s² (default 9.81)")
+    g.add_argument("--skip", type=_frames, help="comma-separated frame indices removed from the extrema sets")
+    g.add_argument("--auto-skip", action=argparse.BooleanOptionalAction, default=None,
+                   help="a max–min pair is a jump only if the robot is airborne in between (default on)")
+    g.add_argument("--ground", choices=GROUND_MODES, help="z_min from 'collision' geometry (default) or body origins ('bodies')")
+    g.add_argument("--ground-at", choices=GROUND_AT, help="ground every 'contact' frame (default) or only local 'minima'")
+    g.add_argument("--landing", choices=LANDING, help="parabola ends at touchdown ('contact', default) or next 'minimum'")
+    g.add_argument("--prominence", type=float, help="m, minimal prominence of an extremum, 0 = all (default 0.03)")
+    _add_contact(p)
+
+
+def _add_smooth(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("Savitzky–Golay smoothing")
+    g.add_argument("--window", type=int, help="frames (default ≈ T/10, odd, ≥ order+2, ≤ T)")
+    g.add_argument("--order", type=int, default=3, help="polynomial order (default 3)")
+    g.add_argument("--piecewise", action="store_true", help="authors' variant: split where |Δ²z| > k·σ, fixed window")
+    g.add_argument("--piecewise-window", type=int, default=24, help="window of the piecewise variant (default 24)")
+    g.add_argument("--split-sigma", type=float, default=4.0, help="k of the piecewise split (default 4)")
+    g.add_argument("--root-quat", choices=ROOT_QUAT_MODES, default="tangent", help="smooth the root orientation ('tangent') or not ('none')")
+    g.add_argument("--no-floor-guard", action="store_true", help="do not lift frames that smoothing pushed below the floor")
+
+
+def _frames(text: str) -> tuple[int, ...]:
+    try:
+        return tuple(int(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated frame indices, got {text!r}") from None
+
+
+def _contact_params(a: argparse.Namespace, base: ContactParams | None = None) -> ContactParams:
+    names = {"contact_threshold": "threshold", "release": "release", "support": "support", "floor": "floor",
+             "floor_window": "window", "min_airborne_frames": "min_frames"}
+    c = replace(base or ContactParams(), **{v: getattr(a, k) for k, v in names.items() if getattr(a, k) is not None})
+    _checked(c)
+    return c
+
+
+def _height_params(a: argparse.Namespace) -> HeightParams:
+    keys = ("tau", "tau_mode", "gravity", "skip", "auto_skip", "ground", "ground_at", "landing", "prominence")
+    over = {k: getattr(a, k) for k in keys if getattr(a, k) is not None}
+    if a.no_threshold:
+        over["tau_mode"] = "none"
+    p = HeightParams.preset(a.preset, **over)
+    p = replace(p, contact=_contact_params(a, p.contact))
+    return _checked(p)
+
+
+def _smooth_params(a: argparse.Namespace) -> SmoothParams:
+    return _checked(SmoothParams(window=a.window, order=a.order, piecewise=a.piecewise,
+                                 piecewise_window=a.piecewise_window, split_sigma=a.split_sigma,
+                                 root_quat=a.root_quat, floor_guard=not a.no_floor_guard))
+
+
+def _checked(params):
+    try:
+        params.check()
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    return params
+
+
+def _out_format(a: argparse.Namespace, inp: str) -> str:
+    if a.to:
+        return a.to
+    return "lafan_csv" if Path(a.output).suffix.lower() == ".csv" else SAME_FORMAT.get(detect_format(inp), "beyondmimic")
+
+
+# -- commands ---------------------------------------------------------------------------------
+def cmd_info(a: argparse.Namespace) -> int:
+    from kfa.data.info import clip_info, format_info, jsonable
+
+    for i, f in enumerate(a.files):
+        info = clip_info(f, get_robot(a.robot), a.in_format, _contact_params(a))
+        if a.json:
+            print(json.dumps(jsonable(info)))
+        else:
+            print(("\n" if i else "") + format_info(info))
+    return 0
+
+
+def cmd_convert(a: argparse.Namespace) -> int:
+    check_output(a.input, a.output)
+    robot = get_robot(a.robot)
+    motion = load_clip(a.input, robot, fmt=a.in_format, fps=a.fps)
+    write_clip(motion, a.output, robot, a.to)
+    print(f"{a.output}: {a.to}, {motion.num_frames} frames at {motion.fps:g} fps")
+    return 0
+
+
+def cmd_fix_height(a: argparse.Namespace) -> int:
+    check_output(a.input, a.output)
+    params = _height_params(a)
+    robot = get_robot(a.robot)
+    res = fix_clip(robot, load_clip(a.input, robot, fmt=a.in_format), params)
+    write_clip(res.motion, a.output, robot, _out_format(a, a.input))
+    dz = res.P_hat - res.P
+    print(f"{a.output}: {res.P.size} frames; {res.maxima.size} maxima, {res.minima.size} minima, "
+          f"{len(res.jumps)} jump(s) {res.jumps.tolist()}, skipped {res.skipped.tolist()}; "
+          f"root z change {dz.min():+.4f} .. {dz.max():+.4f} m; lowest point now "
+          f"{res.heights.lowest.min():.4f} .. {res.heights.lowest.max():.4f} m")
+    return 0
+
+
+def cmd_smooth(a: argparse.Namespace) -> int:
+    check_output(a.input, a.output)
+    params = _smooth_params(a)
+    robot = get_robot(a.robot)
+    motion = load_clip(a.input, robot, fmt=a.in_format)
+    out = smooth(motion, params, robot)
+    write_clip(out, a.output, robot, _out_format(a, a.input))
+    print(f"{a.output}: {out.num_frames} frames smoothed (max root change "
+          f"{np.abs(out.root_pos - motion.root_pos).max():.4f} m, max joint change "
+          f"{np.abs(out.joint_pos - motion.joint_pos).max():.4f} rad)")
+    return 0
+
+
+def _report_failures(failed: list[tuple[str, str]]) -> None:
+    for f, reason in failed:
+        print(f"  FAILED {f}: {reason}", file=sys.stderr)
+
+
+def cmd_process(a: argparse.Namespace) -> int:
+    opts = ProcessOptions(height=_height_params(a), smooth=_smooth_params(a), fmt=a.to or "beyondmimic",
+                          fps=a.fps, robot=a.robot)
+    res = process_dir(a.input, a.output, opts, jobs=a.jobs, force=a.force, progress=not a.quiet)
+    print(f"process: {len(res.results)} written, {len(res.skipped)} already done (skipped), {len(res.failed)} failed")
+    _report_failures(res.failed)
+    return 1 if res.failed else 0
+
+
+def _files(a: argparse.Namespace) -> list[Path]:
+    files = find_motion_files(a.paths)
+    if not files:
+        raise CliError(f"{', '.join(a.paths)}: no motion files (.npz, .csv) found")
+    return files
+
+
+def cmd_classify(a: argparse.Namespace) -> int:
+    fn = partial(classify_clip, contact=_contact_params(a), robot_name=a.robot, fmt=a.in_format)
+    res = run_many(fn, [(f,) for f in _files(a)], a.jobs, desc="classify", progress=not a.quiet, robot=a.robot)
+    for f, c in res.results:
+        print(f"{f}\t{c.label}\tairborne_frames={c.airborne_frames}\tlongest_flight={c.longest_flight:.2f}s")
+    labels = [c.label for _, c in res.results]
+    print(f"classify: {labels.count('Ground')} Ground, {labels.count('Jump')} Jump, {len(res.failed)} failed")
+    _report_failures(res.failed)
+    return 1 if res.failed else 0
+
+
+def cmd_stats(a: argparse.Namespace) -> int:
+    fn = partial(stats_clip, contact=_contact_params(a), robot_name=a.robot, fmt=a.in_format)
+    res = run_many(fn, [(f,) for f in _files(a)], a.jobs, desc="stats", progress=not a.quiet, robot=a.robot)
+    clips = [s for _, s in res.results]
+    rows = group_table(clips)
+    print(markdown(rows))
+    if a.csv:
+        write_text(a.csv, to_csv(rows))
+    if a.clips_csv:
+        write_text(a.clips_csv, clips_csv(clips))
+    if res.failed:
+        print(f"stats: {len(res.failed)} clip(s) failed and are not counted", file=sys.stderr)
+        _report_failures(res.failed)
+    return 1 if res.failed else 0
+
+
+def cmd_plot(a: argparse.Namespace) -> int:
+    from kfa.data.plot import plot_height
+
+    out = a.output or f"{Path(a.input).stem}_height.png"
+    check_output(a.input, out)
+    robot = get_robot(a.robot)
+    motion = load_clip(a.input, robot, fmt=a.in_format)
+    res = fix_clip(robot, motion, _height_params(a))
+    after, after_fps = None, None
+    if a.compare:
+        other = load_clip(a.compare, robot)
+        after, after_fps = other.root_pos[:, 2], other.fps
+    plot_height(res, motion.fps, out, after, after_fps, title=Path(a.input).name)
+    print(f"{out}: root height plot ({len(res.jumps)} jump(s), {res.maxima.size} maxima, {res.minima.size} minima)")
+    return 0
+
+
+# -- parser -----------------------------------------------------------------------------------
+def build_parser() -> argparse.ArgumentParser:
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--robot", default="g1_29dof", help="robot config conf/robot/<name>.yaml (default g1_29dof)")
+    common.add_argument("--in-format", default="auto", help="input motion_format plugin (default: detect)")
+    batch = argparse.ArgumentParser(add_help=False)
+    batch.add_argument("--jobs", "-j", type=int, default=default_jobs(), help="worker processes (default 2)")
+    batch.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+    fmt_help = "output format (default: the input's; .csv → lafan_csv)"
+
+    p = argparse.ArgumentParser(prog=PROG, description="Motion data pipeline for kfa (see docs/data.md).")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    s = sub.add_parser("info", parents=[common], help="format, fps, frames, names, height ranges, class")
+    s.add_argument("files", nargs="+", metavar="FILE")
+    s.add_argument("--json", action="store_true", help="one JSON object per file")
+    _add_contact(s)
+    s.set_defaults(func=cmd_info)
+
+    s = sub.add_parser("convert", parents=[common], help="convert between formats (BeyondMimic body states by FK)")
+    s.add_argument("input", metavar="IN")
+    s.add_argument("output", metavar="OUT")
+    s.add_argument("--to", required=True, choices=sorted(FORMATS))
+    s.add_argument("--fps", type=float, help="resample to this rate (lerp/slerp)")
+    s.set_defaults(func=cmd_convert)
+
+    s = sub.add_parser("fix-height", parents=[common], help="root height drift correction (Algorithm 1)")
+    s.add_argument("input", metavar="IN")
+    s.add_argument("output", metavar="OUT")
+    s.add_argument("--to", choices=sorted(FORMATS), help=fmt_help)
+    _add_height(s)
+    s.set_defaults(func=cmd_fix_height)
+
+    s = sub.add_parser("smooth", parents=[common], help="Savitzky–Golay smoothing")
+    s.add_argument("input", metavar="IN")
+    s.add_argument("output", metavar="OUT")
+    s.add_argument("--to", choices=sorted(FORMATS), help=fmt_help)
+    _add_smooth(s)
+    s.set_defaults(func=cmd_smooth)
+
+    s = sub.add_parser("process", parents=[common, batch], help="batch: fix-height → smooth → BeyondMimic .npz")
+    s.add_argument("input", metavar="IN_DIR")
+    s.add_argument("output", metavar="OUT_DIR")
+    s.add_argument("--to", choices=sorted(FORMATS), help="output format (default beyondmimic)")
+    s.add_argument("--fps", type=float, help="resample the input to this rate first")
+    s.add_argument("--force", action="store_true", help="redo clips whose output exists")
+    _add_height(s)
+    _add_smooth(s)
+    s.set_defaults(func=cmd_process)
+
+    s = sub.add_parser("classify", parents=[common, batch], help="Ground vs Jump per clip")
+    s.add_argument("paths", nargs="+", metavar="FILES|DIR")
+    _add_contact(s)
+    s.set_defaults(func=cmd_classify)
+
+    s = sub.add_parser("stats", parents=[common, batch], help="Table-2 statistics, split Ground/Jump")
+    s.add_argument("paths", nargs="+", metavar="FILES|DIR")
+    s.add_argument("--csv", type=Path, help="write the table as CSV")
+    s.add_argument("--clips-csv", type=Path, help="write per-clip statistics as CSV")
+    _add_contact(s)
+    s.set_defaults(func=cmd_stats)
+
+    s = sub.add_parser("plot", parents=[common], help="root height before/after, extrema and flights (PNG)")
+    s.add_argument("input", metavar="IN")
+    s.add_argument("--compare", metavar="OUT", help="a processed file whose root height is drawn as 'after'")
+    s.add_argument("-o", "--output", metavar="FIG.png", help="default: <IN stem>_height.png")
+    _add_height(s)
+    s.set_defaults(func=cmd_plot)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except KfaError as exc:
+        print(f"{PROG}: error: {exc}".replace("\n", " "), file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

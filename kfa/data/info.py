@@ -1,0 +1,69 @@
+"""``info``: what a motion file holds and how it sits on the floor."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from kfa.data.classify import ContactParams, classify_heights
+from kfa.data.ground import ground_heights
+from kfa.data.pipeline import load_clip
+from kfa.motion.io import detect_format, read_npz
+
+
+def file_names(path: Path) -> tuple[list[str] | None, list[str] | None]:
+    """Joint and body names stored in the file (None when it stores none)."""
+    if path.suffix.lower() != ".npz":
+        return None, None
+    arrays = read_npz(path)
+    get = lambda k: [str(n) for n in arrays[k]] if k in arrays else None  # noqa: E731
+    return get("joint_names"), get("body_names")
+
+
+def clip_info(path: str | Path, robot, fmt: str = "auto", contact: ContactParams | None = None) -> dict:
+    """Summary of one file: format, fps, frames, duration (s), names, root height and lowest
+    collision point ranges (m, world z), Ground/Jump class."""
+    path = Path(path)
+    name = detect_format(path) if fmt == "auto" else fmt
+    motion = load_clip(path, robot, fmt=name)
+    joints, bodies = file_names(path)
+    h = ground_heights(robot, motion)
+    c = classify_heights(h, motion.fps, contact)
+    z = motion.root_pos[:, 2]
+    return {
+        "file": str(path), "format": name, "fps": motion.fps, "frames": motion.num_frames,
+        "duration": motion.duration, "joint_names": joints, "body_names": bodies,
+        "root_quat_order_in_file": motion.meta.get("root_quat_order_in_file", "wxyz"),
+        "root_height": (float(z.min()), float(z.max())),
+        "lowest_point": (float(h.lowest.min()), float(h.lowest.max())),
+        "class": c.label, "airborne_frames": c.airborne_frames, "longest_flight": c.longest_flight,
+    }
+
+
+def format_info(info: dict) -> str:
+    def names(v, default):
+        return default if v is None else f"{len(v)}: {', '.join(v)}"
+
+    lo, hi = info["root_height"]
+    llo, lhi = info["lowest_point"]
+    return "\n".join([
+        f"file:          {info['file']}",
+        f"format:        {info['format']} (root quaternion in file: {info['root_quat_order_in_file']})",
+        f"fps:           {info['fps']:g}",
+        f"frames:        {info['frames']}",
+        f"duration:      {info['duration']:.3f} s",
+        f"joints:        {names(info['joint_names'], 'none stored (G1 order)')}",
+        f"bodies:        {names(info['body_names'], 'none stored')}",
+        f"root height:   {lo:.4f} .. {hi:.4f} m",
+        f"lowest point:  {llo:.4f} .. {lhi:.4f} m (collision geometry)",
+        f"class:         {info['class']} ({info['airborne_frames']} airborne frames, "
+        f"longest flight {info['longest_flight']:.2f} s)",
+    ])
+
+
+def jsonable(info: dict) -> dict:
+    return {k: (list(v) if isinstance(v, tuple) else v) for k, v in info.items() if not isinstance(v, np.ndarray)}
+
+
+__all__ = ["clip_info", "format_info", "file_names", "jsonable"]

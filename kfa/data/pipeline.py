@@ -1,0 +1,112 @@
+"""Clip-level operations shared by the command line and the batch runner: load and check a clip,
+fix its height, smooth it, write it, and compute its class and statistics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+from kfa.data.classify import Classification, ContactParams, classify_heights
+from kfa.data.ground import GroundHeights, ground_heights
+from kfa.data.height import HeightParams, HeightResult, fix_height
+from kfa.data.smoothing import SmoothParams, smooth
+from kfa.data.stats import ClipStats, clip_stats
+from kfa.errors import KfaError
+from kfa.motion.io import load_motion, save_motion
+from kfa.motion.kinematics import forward_kinematics
+from kfa.motion.motion import Motion
+
+FORMATS = {"beyondmimic": "beyondmimic", "gmr": "gmr_qpos", "gmr_qpos": "gmr_qpos", "lafan_csv": "lafan_csv"}
+MOTION_SUFFIXES = (".npz", ".csv")
+
+
+@lru_cache(maxsize=4)
+def get_robot(name: str = "g1_29dof"):
+    """The robot of ``conf/robot/<name>.yaml``, built once per process."""
+    from kfa.robot import default_robot
+
+    return default_robot(name)
+
+
+def load_clip(path: str | Path, robot, fmt: str = "auto", fps: float | None = None) -> Motion:
+    """A checked clip (joints in the robot's order, ≥ 3 frames); problems raise MotionFileError."""
+    motion = load_motion(path, robot, fmt=fmt, fps=fps)
+    motion.validate(min_frames=3)
+    return motion
+
+
+def check_output(inp: str | Path, out: str | Path) -> None:
+    """Refuse to write over the input."""
+    if Path(out).resolve() == Path(inp).resolve():
+        raise KfaError(f"{out}: output path is the input file; choose another path (inputs are never modified)")
+
+
+def write_clip(motion: Motion, path: str | Path, robot, fmt: str = "beyondmimic") -> None:
+    """Write ``motion`` atomically with the format plugin ``fmt`` (a key of FORMATS)."""
+    if fmt not in FORMATS:
+        raise KfaError(f"{path}: unknown output format {fmt!r}; known: {sorted(FORMATS)}")
+    save_motion(motion, path, FORMATS[fmt], robot)
+
+
+def heights_for(robot, motion: Motion, params: HeightParams | None = None) -> GroundHeights:
+    return ground_heights(robot, motion)
+
+
+def fix_clip(robot, motion: Motion, params: HeightParams | None = None) -> HeightResult:
+    params = params or HeightParams()
+    return fix_height(motion, heights_for(robot, motion, params), params)
+
+
+@dataclass
+class ProcessOptions:
+    """Options of ``process``: height correction, smoothing, output format and fps."""
+
+    height: HeightParams = field(default_factory=HeightParams)
+    smooth: SmoothParams = field(default_factory=SmoothParams)
+    fmt: str = "beyondmimic"
+    fps: float | None = None
+    robot: str = "g1_29dof"
+
+
+def process_clip(inp: str | Path, out: str | Path, opts: ProcessOptions) -> str:
+    """fix-height → smooth → write; returns ``out`` as a string."""
+    check_output(inp, out)
+    robot = get_robot(opts.robot)
+    motion = load_clip(inp, robot, fps=opts.fps)
+    fixed = fix_clip(robot, motion, opts.height).motion
+    write_clip(smooth(fixed, opts.smooth, robot), out, robot, opts.fmt)
+    return str(out)
+
+
+def classify_clip(path: str | Path, contact: ContactParams | None = None, robot_name: str = "g1_29dof",
+                  fmt: str = "auto") -> Classification:
+    robot = get_robot(robot_name)
+    motion = load_clip(path, robot, fmt=fmt)
+    return classify_heights(ground_heights(robot, motion), motion.fps, contact)
+
+
+def stats_clip(path: str | Path, contact: ContactParams | None = None, robot_name: str = "g1_29dof",
+               fmt: str = "auto") -> ClipStats:
+    robot = get_robot(robot_name)
+    motion = load_clip(path, robot, fmt=fmt)
+    fk = forward_kinematics(robot, motion)
+    label = classify_heights(ground_heights(robot, motion, fk), motion.fps, contact).label
+    return clip_stats(motion, fk, label, str(path))
+
+
+def find_motion_files(paths: list[str | Path]) -> list[Path]:
+    """Files given directly, plus motion files (.npz, .csv) found recursively in directories
+    (hidden files, e.g. temporary outputs, excluded), sorted."""
+    out: list[Path] = []
+    for p in map(Path, paths):
+        if p.is_dir():
+            out += sorted(f for f in p.rglob("*") if f.is_file() and f.suffix.lower() in MOTION_SUFFIXES
+                          and not f.name.startswith("."))
+        else:
+            out.append(p)
+    return out
+
+
+__all__ = ["FORMATS", "ProcessOptions", "get_robot", "load_clip", "check_output", "write_clip", "heights_for",
+           "fix_clip", "process_clip", "classify_clip", "stats_clip", "find_motion_files"]
