@@ -11,6 +11,8 @@ computed up to the failure:
 * Smooth: mean over consecutive control steps of ‖a_t − a_{t−1}‖₂ (policy-action units).
 * Success: the trial reaches the end of the clip without a failure.
 * Drift: xy distance between the robot and reference anchors at the end (m), reported apart.
+* With ``continue_after_failure``: bad frames (frames failing the test, all of the clip) and
+  recovery_s, the time from the first failure to the first later frame that passes the test again.
 """
 
 from __future__ import annotations
@@ -64,6 +66,7 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
             env.reset(np.arange(1, n), t0[1:])
         steps = last - cfg.start_frame
         failed_at = np.full(n, -1)
+        recovered_at = np.full(n, -1)
         e_ori = np.zeros(n)
         e_count = np.zeros(n)
         smooth = np.zeros(n)
@@ -86,6 +89,7 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
             if prev_a is not None:
                 smooth += np.where(count, np.linalg.norm(s.action - prev_a, axis=-1), 0.0)
             prev_a = s.action.copy()
+            recovered_at = np.where(~alive & (recovered_at < 0) & ~bad, k, recovered_at)
             failed_at = np.where(alive & bad, k, failed_at)
             if not cfg.continue_after_failure and (failed_at >= 0).all():
                 pos_err_trace = pos_err_trace[: k + 1]
@@ -94,6 +98,7 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
         drift = np.linalg.norm(env.state.ref_body_pos_w[:, env.state.anchor, :2] - env.state.body_pos_w[:, env.state.anchor, :2], axis=-1)
         frames_ok = np.where(failed_at < 0, steps, failed_at)
         trials = []
+        cont = cfg.continue_after_failure
         for i in range(n):
             trials.append({
                 "trial": i,
@@ -102,10 +107,13 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
                 "tracked_s": float(frames_ok[i] * env.dt),
                 "e_mpboe": float(100.0 * e_ori[i] / max(e_count[i], 1)),
                 "smoothness": float(smooth[i] / max(e_count[i] - 1, 1)),
-                "bad_frames": int(bad_frames[i]) if cfg.continue_after_failure else None,
+                "bad_frames": int(bad_frames[i]) if cont else None,
+                "recovery_s": float((recovered_at[i] - failed_at[i]) * env.dt)
+                if cont and failed_at[i] >= 0 and recovered_at[i] >= 0 else None,
                 "final_xy_drift_m": float(drift[i]),
             })
         ok = np.array([t["success"] for t in trials])
+        rec = [t["recovery_s"] for t in trials if t["recovery_s"] is not None]
         return {
             "success": float(ok.mean()),
             "successes": int(ok.sum()),
@@ -115,11 +123,14 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
             "mean_tracked_s": float(np.mean([t["tracked_s"] for t in trials])),
             "clip_frames": int(steps + 1),
             "clip_s": float(steps * env.dt),
+            "recovered": len(rec) if cont else None,
+            "mean_recovery_s": float(np.mean(rec)) if rec else None,
             "trials": trials,
             "config": asdict(cfg),
             "definitions": {
                 "e_mpboe": "mean geodesic angle of tracked-body orientations relative to the pelvis, robot vs reference, x100 (1e-2 rad), up to the failure",
                 "smoothness": "mean ||a_t - a_{t-1}||_2 over consecutive control steps, policy-action units, up to the failure",
+                "recovery_s": "with continue_after_failure: time from the first failure to the first later frame that passes the failure test again (null: no failure or no recovery)",
                 "success": "fraction of trials that reach the end of the clip with every tracked body within body_pos_threshold of the re-anchored reference and the anchor orientation within ori_threshold",
             },
             "_pos_err_trace": pos_err_trace,

@@ -233,6 +233,15 @@ def cmd_plot(a: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_extract_motion(a: argparse.Namespace) -> int:
+    from kfa.policies.holosoma_onnx import write_extracted_motion
+
+    check_output(a.policy, a.output)
+    motion = write_extracted_motion(a.policy, a.output, get_robot(a.robot))
+    print(f"{a.output}: reference baked into {a.policy}, {motion.num_frames} frames at {motion.fps:g} fps")
+    return 0
+
+
 # -- parser -----------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     common = argparse.ArgumentParser(add_help=False)
@@ -301,6 +310,12 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-o", "--output", metavar="FIG.png", help="default: <IN stem>_height.png")
     _add_height(s)
     s.set_defaults(func=cmd_plot)
+
+    s = sub.add_parser("extract-motion", parents=[common],
+                       help="write the reference motion baked into a holosoma ONNX policy (.npz, GMR qpos layout)")
+    s.add_argument("policy", metavar="POLICY")
+    s.add_argument("output", metavar="OUT")
+    s.set_defaults(func=cmd_extract_motion)
     return p
 
 
