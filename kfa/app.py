@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import random
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -35,6 +36,17 @@ def seed_everything(seed: int) -> None:
 
 def write_json(path: Path, data: Any) -> None:
     atomic_write(path, lambda tmp: tmp.write_text(json.dumps(data, indent=2) + "\n"))
+
+
+def write_video(ctx: RunContext, path: Path, robot_qpos: np.ndarray, ref_qpos: np.ndarray) -> None:
+    """GIF of evaluation trial 0 beside its reference; a machine without OpenGL only warns."""
+    try:
+        from kfa.render import render_side_by_side
+
+        atomic_write(path, lambda tmp: render_side_by_side(ctx.robot.model, robot_qpos, ref_qpos, tmp, fps=50.0))
+    except Exception as exc:  # rendering is a convenience: never lose the numbers over it
+        warnings.warn(f"{path.name} not written: offscreen rendering failed ({type(exc).__name__}: {exc}); "
+                      "set MUJOCO_GL=egl or osmesa, or eval.video=false", stacklevel=2)
 
 
 def setup(cfg: DictConfig, run_dir: Path, progress: bool = True) -> tuple[RunContext, Any]:
@@ -71,6 +83,7 @@ def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget
     result = evaluate(lambda n, s: ctx.make_env(num_envs=n, training=False, init_scale=s, seed_offset=10_000),
                       algo.policy(), eval_cfg, seed=int(cfg.seed), progress=progress)
     trace = result.pop("_pos_err_trace")
+    trial0 = result.pop("_trial0_qpos"), result.pop("_trial0_ref_qpos")
     metrics = {
         "run_name": str(cfg.run_name),
         "algorithm": str(cfg.algo.name),
@@ -86,6 +99,8 @@ def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget
         atomic_write(run_dir / "eval_tracking.png",
                      lambda tmp: plot_tracking({**result, "_pos_err_trace": trace}, tmp, 0.02,
                                                f"{cfg.run_name}: {cfg.algo.name}"))
+    if eval_cfg.video:
+        write_video(ctx, run_dir / "eval_trial0.gif", *trial0)
     print(table)
     print(f"run folder: {run_dir}")
     return metrics

@@ -36,6 +36,7 @@ class EvalConfig:
     max_frames: int | None = None
     continue_after_failure: bool = False
     plot: bool = True
+    video: bool = True  # GIF of trial 0 beside its reference (MuJoCo offscreen rendering)
 
 
 Policy = Callable[[Any], np.ndarray]  # env → actions (N, J)
@@ -73,9 +74,13 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
         prev_a = None
         bad_frames = np.zeros(n)
         pos_err_trace = np.zeros((steps, n))
+        trial0_qpos = [env.sim.qpos[0].copy()]
+        trial0_frames = [int(env.state.time_idx[0])]
         for k in tqdm(range(steps), desc="evaluate", disable=not progress, leave=False):
             diverged = env.advance(policy(env))
             s = env.state
+            trial0_qpos.append(env.sim.qpos[0].copy())
+            trial0_frames.append(int(s.time_idx[0]))
             alive = failed_at < 0
             pos_err = np.linalg.norm(s.ref_body_pos_rel - s.body_pos_w, axis=-1).max(axis=-1)
             ori_err = quat_angle(s.ref_body_quat_rel[:, s.anchor], s.body_quat_w[:, s.anchor])
@@ -134,6 +139,8 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
                 "success": "fraction of trials that reach the end of the clip with every tracked body within body_pos_threshold of the re-anchored reference and the anchor orientation within ori_threshold",
             },
             "_pos_err_trace": pos_err_trace,
+            "_trial0_qpos": np.array(trial0_qpos),
+            "_trial0_ref_qpos": env.ref.qpos(env.robot)[np.array(trial0_frames)],
         }
     finally:
         env.close()

@@ -38,6 +38,10 @@ def test_main_job_leaves_a_complete_run_folder(trained):
     assert prov["packages"]["rsl-rl-lib"].startswith("6.") and "commit" in prov["kfa_git"]
     assert (trained / "eval_table.md").read_text().count("|") > 10
     assert (trained / "eval_tracking.png").stat().st_size > 1000
+    from PIL import Image
+
+    with Image.open(trained / "eval_trial0.gif") as gif:  # trial 0 beside its reference, up to its failure
+        assert gif.n_frames >= 2 and gif.size == (640, 240)
     lines = (trained / "train" / "metrics.jsonl").read_text().splitlines()
     assert [json.loads(x)["iteration"] for x in lines] == [0, 1]
     assert any("Episode_Reward/motion_relative_body_position" in json.loads(x) for x in lines)
@@ -100,10 +104,10 @@ def test_composition_errors_name_the_key(tmp_path, override, expected):
     assert not (tmp_path / "o").exists()
 
 
-def test_multirun_with_joblib_leaves_two_complete_folders(tmp_path):
+@pytest.mark.parametrize("launcher", [["hydra/launcher=joblib", "hydra.launcher.n_jobs=2"], []], ids=["joblib", "basic"])
+def test_multirun_leaves_two_complete_folders(tmp_path, launcher):
     sweep = tmp_path / "sweep"
-    res = run_kfa(["-m", *SMOKE, "seed=0,1", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2",
-                   f"hydra.sweep.dir={sweep}"], cwd=REPO, timeout=900)
+    res = run_kfa(["-m", *SMOKE, "seed=0,1", *launcher, f"hydra.sweep.dir={sweep}"], cwd=REPO, timeout=900)
     assert res.returncode == 0, res.stderr[-3000:]
     runs = sorted(p.parent for p in sweep.glob("*/metrics.json"))
     assert len(runs) == 2

@@ -1,6 +1,7 @@
 import json
 
 import numpy as np
+import pytest
 
 from kfa.evaluation import EvalConfig, evaluate, format_table
 from kfa.motion.motion import Motion
@@ -51,3 +52,27 @@ def test_continue_after_failure_counts_bad_frames(make_env, default_motion):
     cfg = EvalConfig(num_trials=1, max_frames=200, continue_after_failure=True)
     m = evaluate(_factory(make_env, default_motion), replay, cfg, progress=False)
     assert m["trials"][0]["bad_frames"] > 0 and m["_pos_err_trace"].shape[0] == 200
+
+
+def test_recovery_time_is_measured_after_the_first_failure(make_env, robot):
+    """Real physics: both elbows are driven 1.2 rad off the reference for 0.18 s, then released;
+    the wrists leave the 0.1 m tolerance, come back, and the trial counts as recovered."""
+    elbows = robot.joint_index([".*_elbow_joint"])
+
+    def swing_then_replay(env):
+        a = replay(env)
+        if 3 <= env.state.time_idx[0] < 12:
+            a[:, elbows] += 1.2
+        return a
+
+    cfg = EvalConfig(num_trials=1, body_pos_threshold=0.1, continue_after_failure=True, video=False, plot=False)
+    m = evaluate(_factory(make_env, _standing_clip(robot, 60)), swing_then_replay, cfg, progress=False)
+    err = m["_pos_err_trace"][:, 0]
+    bad = err > 0.1
+    first = int(np.argmax(bad))
+    back = first + int(np.argmax(~bad[first:]))
+    t = m["trials"][0]
+    assert 3 <= first < 12 and back > first
+    assert t["failed_at_frame"] == first and not t["success"]
+    assert t["recovery_s"] == pytest.approx((back - first) * 0.02)
+    assert t["bad_frames"] == int(bad.sum()) and m["recovered"] == 1

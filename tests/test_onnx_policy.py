@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 import warnings
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -201,46 +200,6 @@ def test_plugin_requires_a_path_and_writes_npz_only(tmp_path, policy_file):
         setup(cfg, tmp_path / "run", progress=False)
     with pytest.raises(MotionFileError, match=r"\.npz"):
         write_extracted_motion(policy_file, tmp_path / "motion.csv")
-
-
-def test_recovery_time_after_the_first_failure():
-    """A scripted env: the tracked body is 1 m off for frames 3..7, then back on the reference."""
-
-    class ScriptedEnv:
-        num_envs, dt = 1, 0.02
-
-        def __init__(self):
-            self.ref = SimpleNamespace(num_frames=20)
-            self.init_state = SimpleNamespace(p=SimpleNamespace(scale=0.0))
-            self.k = 0
-            q = np.array([[[1.0, 0.0, 0.0, 0.0]] * 2])
-            self.state = SimpleNamespace(anchor=1, root=0, body_quat_w=q, ref_body_quat_w=q, ref_body_quat_rel=q,
-                                         body_pos_w=np.zeros((1, 2, 3)), ref_body_pos_rel=np.zeros((1, 2, 3)),
-                                         ref_body_pos_w=np.zeros((1, 2, 3)), action=np.zeros((1, 3)))
-
-        def reset(self, ids, t0):
-            pass
-
-        def advance(self, actions):
-            self.k += 1
-            self.state.body_pos_w = np.zeros((1, 2, 3)) + (1.0 if 3 <= self.k <= 7 else 0.0)
-            return np.zeros(1, dtype=bool)
-
-        def observe(self):
-            pass
-
-        def close(self):
-            pass
-
-    cfg = EvalConfig(num_trials=1, continue_after_failure=True, plot=False)
-    m = evaluate(lambda n, s: ScriptedEnv(), lambda env: np.zeros((1, 3)), cfg, progress=False)
-    t = m["trials"][0]
-    assert t["failed_at_frame"] == 2 and t["bad_frames"] == 5  # frame index k = advance count − 1
-    assert t["recovery_s"] == pytest.approx(5 * 0.02) and m["recovered"] == 1
-    assert m["mean_recovery_s"] == pytest.approx(0.1)
-    no_cont = evaluate(lambda n, s: ScriptedEnv(), lambda env: np.zeros((1, 3)),
-                       EvalConfig(num_trials=1, plot=False), progress=False)
-    assert no_cont["trials"][0]["recovery_s"] is None and no_cont["recovered"] is None
 
 
 # -- the released policy (../shared) ---------------------------------------------------------------

@@ -6,4 +6,5 @@ ori_threshold: 0.8  # rad, anchor orientation vs the re-anchored reference
 start_frame: 0
 max_frames: null  # null: the whole clip
 continue_after_failure: false  # keep running after a failure to measure recovery
-plot: true
+plot: true  # eval_tracking.png: body-position error per trial over time
+video: true  # eval_trial0.gif: trial 0 beside its reference (MuJoCo offscreen rendering, EGL on headless Linux)

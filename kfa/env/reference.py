@@ -36,6 +36,14 @@ class Reference:
     def num_frames(self) -> int:
         return self.joint_pos.shape[0]
 
+    def qpos(self, robot) -> np.ndarray:
+        """(T, nq) MuJoCo qpos of the reference on ``robot`` (free joint, then the joints)."""
+        q = np.zeros((self.num_frames, robot.model.nq))
+        q[:, 0:3] = self.root_pos
+        q[:, 3:7] = self.root_quat
+        q[:, robot.qpos_adr] = self.joint_pos
+        return q
+
     @classmethod
     def build(cls, robot, motion: Motion, control_dt: float) -> "Reference":
         """Reorder to the robot, resample to 1/control_dt and run FK once for the whole clip."""

@@ -6,7 +6,7 @@
   (BSD-3-Clause). Kinematics, inertials, joint ranges, armature, frictionloss, collision primitives,
   ankle tendons and the foot-floor contact pairs are unchanged. kfa's changes (see NOTICE):
     * visual meshes removed (mesh-free; collision primitives are rendered instead);
-    * a floor plane and a light added;
+    * a floor plane, a light, a skybox and headlight settings added (rendering only);
     * every collision geom collides with the floor (holosoma's floor touched only the feet pairs);
       feet keep their tuned pair friction/solref and are excluded from the generic floor contact;
     * torque motors replaced by position servos (kp, kv, forcerange = effort limit); this also fixes
@@ -18,6 +18,10 @@
 <mujoco model="g1_29dof">
   <compiler angle="radian" />
   <option timestep="0.005" integrator="implicitfast" cone="pyramidal" />
+  <visual>
+    <headlight ambient="0.45 0.45 0.45" diffuse="0.6 0.6 0.6" specular="0.1 0.1 0.1" />
+    <global offwidth="1280" offheight="960" />
+  </visual>
   <default>
     <default class="g1_29dof">
       <geom contype="0" conaffinity="0" />
@@ -93,8 +97,9 @@
   <asset>
     <material name="silver" rgba="0.7 0.7 0.7 1" />
     <material name="black" rgba="0.2 0.2 0.2 1" />
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.35 0.5 0.7" rgb2="0.05 0.05 0.1" width="256" height="256" />
     <texture name="grid" type="2d" builtin="checker" rgb1=".2 .3 .4" rgb2=".1 .15 .2" width="512" height="512" mark="edge" markrgb=".3 .4 .5" />
-    <material name="grid" texture="grid" texrepeat="1 1" texuniform="true" reflectance=".1" />
+    <material name="grid" texture="grid" texrepeat="1 1" texuniform="true" reflectance="0" />
     <material name="collision_mat" rgba="0.7 0.7 0.75 1" />
   </asset>
   <worldbody>
