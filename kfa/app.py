@@ -9,6 +9,7 @@ Run folder contents: ``.hydra/`` (Hydra: config, overrides), ``resolved_config.y
 from __future__ import annotations
 
 import json
+import logging
 import random
 import warnings
 from pathlib import Path
@@ -26,6 +27,8 @@ from kfa.provenance import provenance
 from kfa.registry import REGISTRY, validate_params
 from kfa.robot import robot_from_config
 from kfa.schema import validate_config
+
+log = logging.getLogger("kfa")
 
 
 def seed_everything(seed: int) -> None:
@@ -74,6 +77,8 @@ def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget
     torch.set_num_threads(int(cfg.compute.torch_threads))
     seed_everything(int(cfg.seed))
     ctx, algo = setup(cfg, run_dir, progress)
+    log.info("motion %s: %d frames at %g fps; algorithm %s; %s", ctx.motion.source, ctx.motion.num_frames,
+             ctx.motion.fps, cfg.algo.name, budget)
     run_dir.mkdir(parents=True, exist_ok=True)
     atomic_write(run_dir / "resolved_config.yaml", lambda tmp: OmegaConf.save(cfg, tmp, resolve=True))
     write_json(run_dir / "provenance.json", provenance())
@@ -101,6 +106,6 @@ def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget
                                                f"{cfg.run_name}: {cfg.algo.name}"))
     if eval_cfg.video:
         write_video(ctx, run_dir / "eval_trial0.gif", *trial0)
-    print(table)
-    print(f"run folder: {run_dir}")
+    log.info("evaluation:\n%s", table)
+    log.info("run folder: %s", run_dir)
     return metrics
