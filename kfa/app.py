@@ -20,6 +20,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from kfa.context import RunContext
+from kfa.errors import ConfigError
 from kfa.evaluation import EvalConfig, evaluate, format_table, plot_tracking
 from kfa.motion.default_motion import SHIPPED as DEFAULT_MOTION
 from kfa.motion.io import atomic_write, load_motion
@@ -46,7 +47,8 @@ def write_video(ctx: RunContext, path: Path, robot_qpos: np.ndarray, ref_qpos: n
     try:
         from kfa.render import render_side_by_side
 
-        atomic_write(path, lambda tmp: render_side_by_side(ctx.robot.model, robot_qpos, ref_qpos, tmp, fps=50.0))
+        fps = 1.0 / (float(ctx.cfg.env.physics_dt) * int(ctx.cfg.env.decimation))
+        atomic_write(path, lambda tmp: render_side_by_side(ctx.robot.model, robot_qpos, ref_qpos, tmp, fps=fps))
     except Exception as exc:  # rendering is a convenience: never lose the numbers over it
         warnings.warn(f"{path.name} not written: offscreen rendering failed ({type(exc).__name__}: {exc}); "
                       "set MUJOCO_GL=egl or osmesa, or eval.video=false", stacklevel=2)
@@ -61,14 +63,31 @@ def setup(cfg: DictConfig, run_dir: Path, progress: bool = True) -> tuple[RunCon
     resume = Path(str(cfg.resume)).expanduser() if cfg.resume else None
     ctx = RunContext(cfg=cfg, robot=robot, motion=motion, run_dir=run_dir, seed=int(cfg.seed), resume=resume,
                      progress=progress)
-    algo_cfg = OmegaConf.to_container(cfg.algo, resolve=True)
-    plugin = REGISTRY.get("algorithm", algo_cfg.pop("name"), key="algo.name")
-    algo = plugin.obj(plugin.make_params(algo_cfg, "algo"), ctx)
-    if resume is not None and getattr(algo, "trains", False):
-        from kfa.plugins.algorithm.rsl_ppo import find_checkpoint  # resolves and checks the path
-
-        find_checkpoint(resume)
+    plugin, params = REGISTRY.named("algorithm", cfg.algo, "algo")
+    algo = plugin.obj(params, ctx)  # may adjust ctx (e.g. a released policy's gains and motion)
+    frames = probe_terms(ctx)
+    eval_cfg = validate_params(EvalConfig, cfg.eval, "eval")
+    if not 0 <= eval_cfg.start_frame <= frames - 2:
+        raise ConfigError(f"eval.start_frame: must be in [0, {frames - 2}] for {ctx.motion.source} ({frames} frames), "
+                          f"got {eval_cfg.start_frame}")
+    if eval_cfg.max_frames is not None and eval_cfg.max_frames < 1:
+        raise ConfigError(f"eval.max_frames: must be >= 1 or null, got {eval_cfg.max_frames}")
+    check_resume = getattr(algo, "check_resume", None)
+    if resume is not None and check_resume is not None:
+        check_resume(resume)
     return ctx, algo
+
+
+def probe_terms(ctx: RunContext) -> int:
+    """Build a one-environment env and take one step, so that every body and joint name in the
+    reward, termination and observation terms is resolved (errors name the term) before any
+    file is written. Returns the number of reference frames at the control rate."""
+    env = ctx.make_env(num_envs=1, training=True)
+    try:
+        env.step(np.zeros((1, env.num_actions)))
+        return env.ref.num_frames
+    finally:
+        env.close()
 
 
 def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget: str = "custom") -> dict[str, Any]:
@@ -102,7 +121,8 @@ def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget
     atomic_write(run_dir / "eval_table.md", lambda tmp: tmp.write_text(table))
     if eval_cfg.plot:
         atomic_write(run_dir / "eval_tracking.png",
-                     lambda tmp: plot_tracking({**result, "_pos_err_trace": trace}, tmp, 0.02,
+                     lambda tmp: plot_tracking({**result, "_pos_err_trace": trace}, tmp,
+                                               float(cfg.env.physics_dt) * int(cfg.env.decimation),
                                                f"{cfg.run_name}: {cfg.algo.name}"))
     if eval_cfg.video:
         write_video(ctx, run_dir / "eval_trial0.gif", *trial0)

@@ -30,7 +30,7 @@ class RunContext:
         if num_envs is not None:
             overrides["num_envs"] = int(num_envs)
         init_state = OmegaConf.to_container(cfg.init_state, resolve=True)
-        if init_scale is not None:
-            init_state["scale"] = float(init_scale)
+        if init_scale is not None:  # a fraction of the configured init-state noise
+            init_state["scale"] = float(init_state.get("scale", 1.0)) * float(init_scale)
         return TrackingEnv(self.robot, self.motion, env_config(cfg.env, **overrides), cfg.reward, cfg.termination,
                            cfg.observation, cfg.sampler, init_state, seed=self.seed + seed_offset, training=training)

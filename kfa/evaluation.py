@@ -6,8 +6,9 @@ tracked body is farther than ``body_pos_threshold`` from its re-anchored referen
 orientation differs from the re-anchored reference by more than ``ori_threshold``. Metrics are
 computed up to the failure:
 
-* E_mpboe: mean over frames and tracked bodies of the geodesic angle between the body's
-  orientation relative to the root (pelvis) in the robot and in the reference, ×100 (10⁻² rad).
+* E_mpboe: mean over frames and tracked bodies (the root excluded) of the geodesic angle between
+  the body's orientation relative to the root (pelvis) in the robot and in the reference, ×100
+  (10⁻² rad).
 * Smooth: mean over consecutive control steps of ‖a_t − a_{t−1}‖₂ (policy-action units).
 * Success: the trial reaches the end of the clip without a failure.
 * Drift: xy distance between the robot and reference anchors at the end (m), reported apart.
@@ -43,10 +44,12 @@ Policy = Callable[[Any], np.ndarray]  # env → actions (N, J)
 
 
 def _root_relative_angle(state) -> np.ndarray:
-    """(N, B) angle between robot and reference body orientations relative to the root."""
+    """(N, B−1) angle between robot and reference orientations relative to the root, for every
+    tracked body but the root itself (whose relative orientation is the identity in both)."""
     r = state.root
-    rob = quat_mul(quat_conj(state.body_quat_w[:, r:r + 1]), state.body_quat_w)
-    ref = quat_mul(quat_conj(state.ref_body_quat_w[:, r:r + 1]), state.ref_body_quat_w)
+    others = np.delete(np.arange(len(state.body_names)), r)
+    rob = quat_mul(quat_conj(state.body_quat_w[:, r:r + 1]), state.body_quat_w[:, others])
+    ref = quat_mul(quat_conj(state.ref_body_quat_w[:, r:r + 1]), state.ref_body_quat_w[:, others])
     return quat_angle(rob, ref)
 
 
@@ -108,7 +111,8 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
             trials.append({
                 "trial": i,
                 "success": bool(failed_at[i] < 0),
-                "failed_at_frame": int(cfg.start_frame + failed_at[i]) if failed_at[i] >= 0 else None,
+                # loop step k tests the state at reference frame start_frame + k + 1
+                "failed_at_frame": int(cfg.start_frame + failed_at[i] + 1) if failed_at[i] >= 0 else None,
                 "tracked_s": float(frames_ok[i] * env.dt),
                 "e_mpboe": float(100.0 * e_ori[i] / max(e_count[i], 1)),
                 "smoothness": float(smooth[i] / max(e_count[i] - 1, 1)),
@@ -133,7 +137,7 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
             "trials": trials,
             "config": asdict(cfg),
             "definitions": {
-                "e_mpboe": "mean geodesic angle of tracked-body orientations relative to the pelvis, robot vs reference, x100 (1e-2 rad), up to the failure",
+                "e_mpboe": "mean geodesic angle of tracked-body orientations relative to the pelvis (the pelvis itself excluded), robot vs reference, x100 (1e-2 rad), up to the failure",
                 "smoothness": "mean ||a_t - a_{t-1}||_2 over consecutive control steps, policy-action units, up to the failure",
                 "recovery_s": "with continue_after_failure: time from the first failure to the first later frame that passes the failure test again (null: no failure or no recovery)",
                 "success": "fraction of trials that reach the end of the clip with every tracked body within body_pos_threshold of the re-anchored reference and the anchor orientation within ori_threshold",

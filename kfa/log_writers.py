@@ -39,21 +39,24 @@ class JsonlLogWriter(LogWriter):
 
 class WandbLogWriter(JsonlLogWriter):
     """JSON lines plus wandb. ``mode`` online | offline | disabled (default: ``WANDB_MODE``);
-    the wandb folder goes inside the run folder; the run id is kept for resumption."""
+    the wandb folder goes inside the run folder; the run id is kept in ``wandb_id.txt`` so that a
+    run resumed from that folder (``resume_from``) continues the same wandb run."""
 
     def __init__(self, log_dir: str, project: str = "kfa", entity: str | None = None, mode: str | None = None,
                  group: str | None = None, tags: list[str] | None = None, run_name: str | None = None,
-                 config: dict | None = None, run_dir: str | None = None, **_: Any) -> None:
+                 config: dict | None = None, run_dir: str | None = None, resume_from: str | None = None,
+                 **_: Any) -> None:
         super().__init__(log_dir)
         import wandb
 
         run_dir = Path(run_dir or log_dir)
         id_file = run_dir / "wandb_id.txt"
-        run_id = id_file.read_text().strip() if id_file.is_file() else None
+        old = Path(resume_from) / "wandb_id.txt" if resume_from else None
+        run_id = old.read_text().strip() if old is not None and old.is_file() else None
         self.run = wandb.init(project=project, entity=entity, mode=mode or os.environ.get("WANDB_MODE", "offline"),
                               group=group, tags=list(tags or []), name=run_name, config=config, dir=str(run_dir),
                               id=run_id, resume="allow" if run_id else None)
-        if getattr(self.run, "id", None) and not run_id:
+        if getattr(self.run, "id", None):
             id_file.write_text(str(self.run.id))
 
     def add_scalar(self, tag: str, scalar_value: float, global_step: int) -> None:

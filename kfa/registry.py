@@ -76,6 +76,16 @@ class Registry:
             raise ConfigError(f"unknown {kind} {name!r}{where}; known: {known}{hint}")
         return table[name]
 
+    def named(self, kind: str, node: Any, key: str) -> tuple[Plugin, Any]:
+        """The plugin a ``{name: <plugin>, <params>...}`` config node selects, with its validated
+        parameters; ``key`` names the node in errors."""
+        d = OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else dict(node or {})
+        name = d.pop("name", None)
+        if name is None:
+            raise ConfigError(f"{key}.name: missing (which {kind} plugin to use)")
+        plugin = self.get(kind, str(name), key=f"{key}.name")
+        return plugin, plugin.make_params(d, key)
+
     def names(self, kind: str) -> list[str]:
         self.load(kind)
         return sorted(self._plugins[kind])

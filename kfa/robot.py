@@ -126,14 +126,7 @@ class Robot:
 
     def joint_index(self, names: list[str], key: str = "joints") -> np.ndarray:
         """Indices into the robot's joint order for names (regular expressions allowed)."""
-        out = []
-        for pat in names:
-            rx = re.compile(pat)
-            hits = [i for i, n in enumerate(self.joint_names) if rx.fullmatch(n)]
-            if not hits:
-                raise ConfigError(f"{key}: pattern {pat!r} matches no joint of the robot")
-            out += [h for h in hits if h not in out]
-        return np.array(sorted(out), dtype=int)
+        return match_joints(self.joint_names, names, key)
 
     @cached_property
     def joint_range(self) -> np.ndarray:
@@ -154,6 +147,18 @@ class Robot:
         q[3] = 1.0
         q[self.qpos_adr] = self.default_joint_pos
         return q
+
+
+def match_joints(joint_names, patterns, key: str = "joints") -> np.ndarray:
+    """Sorted indices of the joints whose names fully match any of the regular expressions."""
+    out: list[int] = []
+    for pat in patterns:
+        rx = re.compile(pat)
+        hits = [i for i, n in enumerate(joint_names) if rx.fullmatch(n)]
+        if not hits:
+            raise ConfigError(f"{key}: pattern {pat!r} matches no joint of the robot")
+        out += [h for h in hits if h not in out]
+    return np.array(sorted(out), dtype=int)
 
 
 def set_pd_gains(m: mujoco.MjModel, kp: np.ndarray, kd: np.ndarray, effort: np.ndarray) -> None:

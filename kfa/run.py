@@ -19,9 +19,7 @@ register_schema()
 
 def _remove_if_only_hydra(run_dir: Path) -> None:
     """Drop a run folder that holds nothing but Hydra's own bookkeeping (bad input)."""
-    if not run_dir.is_dir():
-        return
-    if all(p.name == ".hydra" or p.suffix == ".log" for p in run_dir.iterdir()):
+    if run_dir.is_dir() and all(p.name == ".hydra" or p.suffix == ".log" for p in run_dir.iterdir()):
         shutil.rmtree(run_dir, ignore_errors=True)
 
 
@@ -38,8 +36,7 @@ def main(cfg: DictConfig) -> None:
     except KfaError as exc:
         if os.environ.get("HYDRA_FULL_ERROR") == "1":
             raise
-        if not (run_dir / "resolved_config.yaml").exists():
-            _remove_if_only_hydra(run_dir)
+        _remove_if_only_hydra(run_dir)
         print(f"kfa: error: {exc}", file=sys.stderr)
         sys.exit(2)
 

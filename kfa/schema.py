@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from kfa.env.terms import build_terms
 from kfa.env.tracking_env import EnvConfig, env_config
@@ -69,24 +69,15 @@ def register_schema() -> None:
 LOGGERS = ("none", "wandb")
 
 
-def _named(kind: str, node: Any, key: str):
-    d = OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else dict(node or {})
-    name = d.pop("name", None)
-    if name is None:
-        raise ConfigError(f"{key}.name: missing (which {kind} plugin to use)")
-    plugin = REGISTRY.get(kind, str(name), key=f"{key}.name")
-    return plugin, plugin.make_params(d, key)
-
-
 def validate_config(cfg: DictConfig) -> None:
     """Check every plugin name and parameter of a composed config; raises ConfigError."""
     build_terms("reward", cfg.reward.get("terms"), "reward.terms")
     build_terms("termination", cfg.termination.get("terms"), "termination.terms")
     for g, body in (cfg.observation.get("groups") or {}).items():
         build_terms("observation", body.get("terms"), f"observation.groups.{g}.terms")
-    _named("sampler", cfg.sampler, "sampler")
-    _named("init_state", cfg.init_state, "init_state")
-    _named("algorithm", cfg.algo, "algo")
+    REGISTRY.named("sampler", cfg.sampler, "sampler")
+    REGISTRY.named("init_state", cfg.init_state, "init_state")
+    REGISTRY.named("algorithm", cfg.algo, "algo")
     name = cfg.logger.get("name") if cfg.logger is not None else None
     if name not in LOGGERS:
         raise ConfigError(f"logger.name: unknown logger {name!r}; known: {list(LOGGERS)}")

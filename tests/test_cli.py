@@ -55,6 +55,14 @@ def test_resume_continues_from_the_checkpoint(trained, tmp_path):
     assert its == [2] and (out / "train" / "model_2.pt").is_file()
 
 
+def test_resume_with_other_networks_is_refused_before_anything_is_written(trained, tmp_path):
+    out = tmp_path / "mismatch"
+    res = run_kfa([*SMOKE, f"resume={trained}", "compute.actor_hidden_dims=[16,16]", f"hydra.run.dir={out}"], cwd=REPO)
+    err = [line for line in res.stderr.splitlines() if line.strip()]
+    assert res.returncode == 2 and len(err) == 1 and "does not match this config's networks" in err[0], res.stderr
+    assert not out.exists()
+
+
 def test_same_seed_same_evaluation_numbers(trained, tmp_path):
     out = tmp_path / "again"
     res = run_kfa([*SMOKE, f"hydra.run.dir={out}"], cwd=REPO)
@@ -78,6 +86,11 @@ def test_reference_replay_evaluates_without_training(tmp_path, motion):
     ("reward.terms.action_rate.weight=abc", "reward.terms.action_rate.weight: expected a number"),
     ("sampler.name=adaptive", "unknown sampler 'adaptive'"),
     ("motion.path=/nonexistent/clip.npz", "/nonexistent/clip.npz: no such motion file"),
+    ("+reward.terms.motion_relative_body_position.bodies=[foo_link]",
+     "reward.terms.motion_relative_body_position: bodies ['foo_link'] are not tracked"),
+    ("+reward.terms.action_rate.joints=[foo]", "reward.terms.action_rate: joints: pattern 'foo' matches no joint"),
+    ("eval.start_frame=1000", "eval.start_frame: must be in [0, 574]"),
+    ("env.end_of_motion=loop", "env.end_of_motion: expected one of ['timeout', 'restart']"),
 ])
 def test_bad_input_is_one_line_nonzero_and_leaves_nothing(tmp_path, override, expected):
     out = tmp_path / "bad"

@@ -89,3 +89,38 @@ def test_rsl_adapter_contract(make_env):
     vec.episode_length_buf = torch.tensor([0, 100, 499, 5])
     assert env.state.episode_step.tolist() == [0, 100, 499, 5]
     assert vec.max_episode_length == 500
+
+
+def test_every_robot_reading_of_a_step_is_one_snapshot(make_env, robot):
+    """Joint angles and body poses come from the same instant: FK of the sensed joints from the
+    sensed pelvis pose reproduces every sensed body position."""
+    import mujoco
+
+    env = make_env(num_envs=2)
+    for _ in range(3):
+        env.step(np.random.default_rng(0).uniform(-0.3, 0.3, size=(2, 29)))
+    s = env.state
+    m = robot.model
+    d = mujoco.MjData(m)
+    d.qpos[0:3] = s.body_pos_w[0, s.root]
+    d.qpos[3:7] = s.body_quat_w[0, s.root]
+    d.qpos[robot.qpos_adr] = s.joint_pos[0]
+    mujoco.mj_kinematics(m, d)
+    ids = robot.body_ids(list(s.body_names))
+    np.testing.assert_allclose(d.xpos[ids], s.body_pos_w[0], atol=1e-9)
+
+
+def test_restart_at_the_end_of_the_motion_keeps_the_episode(make_env):
+    env = make_env(["env.end_of_motion=restart", "~termination.terms.bad_tracking"], num_envs=1)
+    last = env.ref.num_frames - 1
+    exact_reset(env, last - 1)
+    res = env.step(np.zeros((1, 29)))
+    assert not res.truncated[0] and not res.terminated[0]
+    assert env.state.episode_step[0] == 1 and env.state.time_idx[0] < last  # a new frame, same episode
+
+
+def test_beyondmimic_action_scale_option(make_env):
+    env = make_env(["env=tracking_beyondmimic_action_scale"], num_envs=1)
+    j = env.robot.joint_names.index
+    assert env.action_scale[j("left_hip_pitch_joint")] == 0.548 and env.action_scale[j("right_knee_joint")] == 0.351
+    assert env.action_scale[j("left_wrist_yaw_joint")] == 0.075 and env.action_scale[j("waist_pitch_joint")] == 0.439

@@ -73,6 +73,21 @@ def test_recovery_time_is_measured_after_the_first_failure(make_env, robot):
     back = first + int(np.argmax(~bad[first:]))
     t = m["trials"][0]
     assert 3 <= first < 12 and back > first
-    assert t["failed_at_frame"] == first and not t["success"]
+    assert t["failed_at_frame"] == first + 1 and not t["success"]  # trace index k holds frame k + 1
     assert t["recovery_s"] == pytest.approx((back - first) * 0.02)
     assert t["bad_frames"] == int(bad.sum()) and m["recovered"] == 1
+
+
+def test_e_mpboe_term_is_the_mean_angle_over_non_root_bodies(make_env):
+    from conftest import exact_reset
+    from kfa.evaluation import _root_relative_angle
+    from kfa.geometry import axis_angle_to_quat, quat_mul
+
+    s = exact_reset(make_env(num_envs=1, training=False), 30)
+    np.testing.assert_allclose(_root_relative_angle(s), 0.0, atol=1e-7)
+    hand = s.body_index(["left_wrist_yaw_link"])[0]
+    s.body_quat_w = s.body_quat_w.copy()
+    s.body_quat_w[0, hand] = quat_mul(axis_angle_to_quat(np.array([0.0, 0.3, 0.0])), s.body_quat_w[0, hand])
+    ang = _root_relative_angle(s)
+    assert ang.shape == (1, len(s.body_names) - 1)
+    np.testing.assert_allclose(ang.mean(), 0.3 / (len(s.body_names) - 1), rtol=1e-6)

@@ -13,7 +13,7 @@ def test_uniform_covers_every_frame():
 
 
 def test_adaptive_starts_uniform_and_concentrates_on_failures():
-    s = AdaptiveSampler(AdaptiveParams(alpha=0.05), 500, 50.0, np.random.default_rng(0))  # 10 bins of 50
+    s = AdaptiveSampler(AdaptiveParams(alpha=0.05, kernel_size=3), 500, 50.0, np.random.default_rng(0))  # 10 bins
     assert s.num_bins == 10
     np.testing.assert_allclose(s.probabilities(), 0.1)
     for _ in range(200):
@@ -21,10 +21,11 @@ def test_adaptive_starts_uniform_and_concentrates_on_failures():
     p = s.probabilities()
     assert np.isclose(p.sum(), 1.0)
     assert p.argmax() == 6 and p[6] > 0.3
-    assert p[5] > p[0] and p[7] > p[0]  # kernel smoothing spreads to neighbours
+    # BeyondMimic's kernel looks forward: the bins before the failures gain, the ones after do not
+    assert p[5] > p[4] > p[0] and np.isclose(p[7], p[0])
     assert p.min() >= 0.1 / 10 - 1e-12  # 10 % uniform floor
     t = s.sample(5000)
-    assert 0.3 < np.mean((t >= 300) & (t < 350)) < 0.42 and t.max() < 500
+    assert 0.25 < np.mean((t >= 300) & (t < 350)) < 0.45 and t.max() < 500
 
 
 def test_adaptive_ema_rate():
@@ -33,3 +34,19 @@ def test_adaptive_ema_rate():
     np.testing.assert_allclose(s.failures, [0.001, 0.0])
     s.update(np.array([], dtype=int))
     np.testing.assert_allclose(s.failures, [0.001 * 0.999, 0.0])
+
+
+def test_default_kernel_does_not_smooth():
+    s = AdaptiveSampler(AdaptiveParams(alpha=1.0), 500, 50.0, np.random.default_rng(0))
+    s.update(np.array([120]))
+    p = s.probabilities()
+    assert p.argmax() == 2 and np.allclose(np.delete(p, 2), p[0])
+
+
+def test_env_updates_the_failure_average_every_step(make_env):
+    env = make_env(["sampler=beyondmimic_adaptive", "~termination.terms.bad_tracking"], num_envs=2)
+    env.sampler.failures[:] = 1.0
+    for _ in range(3):
+        res = env.step(np.zeros((2, 29)))
+        assert not (res.terminated | res.truncated).any()
+    np.testing.assert_allclose(env.sampler.failures, 0.999 ** 3)

@@ -1,6 +1,6 @@
 # Evaluation in a fresh MuJoCo environment without randomisation (method.md §9).
 num_trials: ${compute.eval_trials}
-init_noise_scale: 0.5  # trial 0 starts exactly on the reference; trial k>0 uses this fraction of init_state noise
+init_noise_scale: 0.5  # trial 0 starts exactly on the reference; trials k>0 with this fraction of the init_state noise
 body_pos_threshold: 0.5  # m, vs the re-anchored reference
 ori_threshold: 0.8  # rad, anchor orientation vs the re-anchored reference
 start_frame: 0

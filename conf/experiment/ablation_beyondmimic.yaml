@@ -9,3 +9,9 @@ defaults:
   - override /algo: rsl_ppo
 
 run_name: ablation_beyondmimic
+env:
+  # BeyondMimic: the end of the clip re-initialises the robot at a newly sampled frame and the
+  # episode goes on (no time-out)
+  end_of_motion: restart
+  # action scale 1.0, as the KungFuAthlete authors ran every row; BeyondMimic's own per-joint scale
+  # (0.25·effort/kp) is env=tracking_beyondmimic_action_scale

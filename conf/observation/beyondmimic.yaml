@@ -1,6 +1,6 @@
-# BeyondMimic's observation groups. Each term: {type (default = key), noise (uniform ±, training
-# only)}. The actor reads `policy`, the critic `critic` (see algo.obs_groups).
-noise: true
+# BeyondMimic's observation groups. Each term: {type (default = key), noise (uniform ±, added in
+# training when env.observation_noise is true)}. The actor reads `policy`, the critic `critic`
+# (see algo.runner.obs_groups).
 groups:
   policy:
     terms:

@@ -11,4 +11,3 @@ terms:
   undesired_contacts:
     weight: -0.1
     threshold: 1.0
-    exclude: [left_ankle_roll_link, right_ankle_roll_link, left_wrist_yaw_link, right_wrist_yaw_link]

@@ -4,4 +4,3 @@ terms:
   anchor_gravity_error: {threshold: 0.8}
   body_height_error:
     threshold: 0.25
-    bodies: [left_ankle_roll_link, right_ankle_roll_link, left_wrist_yaw_link, right_wrist_yaw_link]

@@ -5,4 +5,3 @@ terms:
     pos_threshold: 0.5
     ori_threshold: 0.8
     body_threshold: 0.25
-    bodies: [left_ankle_roll_link, right_ankle_roll_link, left_wrist_yaw_link, right_wrist_yaw_link]

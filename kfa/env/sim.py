@@ -19,8 +19,11 @@ STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 @dataclass
 class SensorLayout:
-    """Slices into sensordata: body states (B tracked bodies) and contact forces (C bodies)."""
+    """Columns of sensordata: joint states (J), body states (B tracked bodies) and contact forces
+    (C bodies). All readings of one step describe the same instant (see :class:`BatchedSim`)."""
 
+    joint_pos: np.ndarray  # (J,) column indices, robot joint order
+    joint_vel: np.ndarray  # (J,)
     pos: np.ndarray  # (B, 3) column indices
     quat: np.ndarray  # (B, 4)
     lin_vel: np.ndarray  # (B, 3)
@@ -49,6 +52,9 @@ def build_sim_model(robot, timestep: float) -> tuple[mujoco.MjModel, SensorLayou
     spec = robot.spec.copy() if hasattr(robot.spec, "copy") else mujoco.MjSpec.from_file(str(robot.mjcf_path))
     S = mujoco.mjtSensor
     xbody = mujoco.mjtObj.mjOBJ_XBODY
+    for j in robot.joint_names:
+        spec.add_sensor(name=f"kfa_jointpos_{j}", type=S.mjSENS_JOINTPOS, objtype=mujoco.mjtObj.mjOBJ_JOINT, objname=j)
+        spec.add_sensor(name=f"kfa_jointvel_{j}", type=S.mjSENS_JOINTVEL, objtype=mujoco.mjtObj.mjOBJ_JOINT, objname=j)
     for b in robot.cfg.tracked_bodies:
         for kind, t in (("pos", S.mjSENS_FRAMEPOS), ("quat", S.mjSENS_FRAMEQUAT),
                         ("linvel", S.mjSENS_FRAMELINVEL), ("angvel", S.mjSENS_FRAMEANGVEL)):
@@ -76,13 +82,21 @@ def build_sim_model(robot, timestep: float) -> tuple[mujoco.MjModel, SensorLayou
         return np.array(out, dtype=int).reshape(len(names), width)
 
     tb = list(robot.cfg.tracked_bodies)
-    layout = SensorLayout(cols("pos", tb, 3), cols("quat", tb, 4), cols("linvel", tb, 3), cols("angvel", tb, 3),
+    jn = list(robot.joint_names)
+    layout = SensorLayout(cols("jointpos", jn, 1)[:, 0], cols("jointvel", jn, 1)[:, 0], cols("pos", tb, 3), cols("quat", tb, 4), cols("linvel", tb, 3), cols("angvel", tb, 3),
                           cols("contact", cbodies, 3), cbodies)
     return model, layout
 
 
 class BatchedSim:
-    """N MuJoCo environments; ``step(targets)`` advances each by ``decimation`` physics steps."""
+    """N MuJoCo environments; ``step(targets)`` advances each by ``decimation`` physics steps.
+
+    ``mujoco.rollout`` records the sensors of each physics step as ``mj_step`` computes them, i.e.
+    before that step's integration: after a control step, ``sensordata`` describes the state at the
+    start of its last physics substep (5 ms before ``state``), like a sensor latency of one substep.
+    kfa reads every robot quantity (joints and bodies) from ``sensordata`` so each step is one
+    consistent snapshot; ``state`` is only fed back to the simulator.
+    """
 
     def __init__(self, model: mujoco.MjModel, num_envs: int, decimation: int, nthread: int) -> None:
         self.model = model

@@ -7,13 +7,13 @@ environment. Frames: ``*_w`` world; quaternions wxyz. Body axis B = the robot's 
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from kfa.errors import ConfigError
 from kfa.geometry import quat_apply, quat_conj, quat_mul, yaw_quat
+from kfa.robot import match_joints
 
 
 @dataclass(eq=False)
@@ -22,6 +22,8 @@ class TrackingState:
     body_names: tuple[str, ...]
     joint_names: tuple[str, ...]
     contact_body_names: tuple[str, ...]
+    feet_bodies: tuple[str, ...]  # robot.feet_bodies: default for foot-related terms
+    hand_bodies: tuple[str, ...]  # robot.hand_bodies
     anchor: int  # index of the anchor body on the B axis
     root: int  # index of the root body (pelvis) on the B axis
     default_joint_pos: np.ndarray  # (J,)
@@ -63,13 +65,7 @@ class TrackingState:
 
     def _resolve(self, kind: str, names: tuple[str, ...]) -> np.ndarray:
         if kind == "joint":
-            out: list[int] = []
-            for p in names:
-                hits = [i for i, n in enumerate(self.joint_names) if re.fullmatch(p, n)]
-                if not hits:
-                    raise ConfigError(f"joint pattern {p!r} matches no joint")
-                out += [h for h in hits if h not in out]
-            return np.array(sorted(out), dtype=int)
+            return match_joints(self.joint_names, names, "joints")
         pool = self.body_names if kind == "body" else self.contact_body_names
         missing = [n for n in names if n not in pool]
         if missing:
@@ -90,10 +86,12 @@ class TrackingState:
         return self._lookup("joint", tuple(patterns))
 
     def update_relative(self) -> None:
-        """Re-anchor the reference bodies to the robot anchor (BeyondMimic's relative frame)."""
+        """Re-anchor the reference bodies to the robot anchor (BeyondMimic's relative frame): rotate
+        the reference about z by the heading of q_anchor·q̂_anchor⁻¹ and place its anchor at the
+        robot anchor's xy with the reference's z."""
         a = self.anchor
         ref_anchor_pos = self.ref_body_pos_w[:, a]
-        delta_quat = quat_mul(yaw_quat(self.body_quat_w[:, a]), quat_conj(yaw_quat(self.ref_body_quat_w[:, a])))
+        delta_quat = yaw_quat(quat_mul(self.body_quat_w[:, a], quat_conj(self.ref_body_quat_w[:, a])))
         delta_pos = self.body_pos_w[:, a].copy()
         delta_pos[:, 2] = ref_anchor_pos[:, 2]
         dq = delta_quat[:, None, :]

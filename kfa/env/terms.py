@@ -25,9 +25,13 @@ class Term:
     fn: Callable[..., np.ndarray]
     params: Any
     settings: dict[str, float]
+    key: str = ""
 
     def __call__(self, state) -> np.ndarray:
-        return self.fn(state, self.params)
+        try:
+            return self.fn(state, self.params)
+        except ConfigError as exc:  # a body or joint name the robot lacks, found at first use
+            raise ConfigError(f"{self.key}: {exc}") from None
 
 
 def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Term]:
@@ -55,7 +59,7 @@ def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Te
         if kind == "reward" and "weight" not in settings:
             raise ConfigError(f"{tkey}: missing 'weight'")
         known = ("type", *MANAGER_KEYS[kind])
-        out.append(Term(name, plugin.obj, plugin.make_params(body, tkey, known), settings))
+        out.append(Term(name, plugin.obj, plugin.make_params(body, tkey, known), settings, tkey))
     return out
 
 
@@ -123,7 +127,6 @@ class ObservationManager:
         if not self.groups:
             raise ConfigError("observation.groups: at least one group expected")
         self.rng = rng
-        self.noise = bool(cfg.get("noise", True))
 
     def compute(self, state, noise: bool) -> dict[str, np.ndarray]:
         out = {}
@@ -132,7 +135,7 @@ class ObservationManager:
             for t in terms:
                 v = np.asarray(t(state), dtype=float).reshape(state.num_envs, -1)
                 n = t.settings.get("noise", 0.0)
-                if noise and self.noise and n > 0:
+                if noise and n > 0:
                     v = v + self.rng.uniform(-n, n, size=v.shape)
                 parts.append(v)
             out[g] = np.concatenate(parts, axis=1).astype(np.float32)

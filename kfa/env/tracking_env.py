@@ -31,15 +31,9 @@ class EnvConfig:
     num_threads: int = 2  # MuJoCo rollout threads
     observation_noise: bool = True  # training only; evaluation never adds noise
     nonfinite_qvel: float = 1.0e3  # |qvel| above this counts as a diverged simulation
+    end_of_motion: str = "timeout"  # timeout: end the episode (bootstrapped); restart: BeyondMimic's re-initialisation at a new frame, episode goes on
 
-
-def _plugin(kind: str, cfg: Any, key: str):
-    cfg = dict(cfg)
-    name = cfg.pop("name", None)
-    if name is None:
-        raise ConfigError(f"{key}.name: missing (which {kind} plugin to use)")
-    plugin = REGISTRY.get(kind, str(name), key=f"{key}.name")
-    return plugin.obj, plugin.make_params(cfg, key)
+END_OF_MOTION = ("timeout", "restart")
 
 
 @dataclass
@@ -72,15 +66,18 @@ class TrackingEnv:
         self.rewards = RewardManager(to_dict(reward), self.num_envs, self.dt)
         self.terminations = TerminationManager(to_dict(termination), self.num_envs, self.dt)
         self.observations = ObservationManager(to_dict(observation), r_obs)
-        cls, params = _plugin("sampler", to_dict(sampler), "sampler")
-        self.sampler = cls(params, self.ref.num_frames, 1.0 / self.dt, r_sampler)
-        cls, params = _plugin("init_state", to_dict(init_state), "init_state")
-        self.init_state = cls(params, robot, self.ref, r_init)
+        plugin, params = REGISTRY.named("sampler", to_dict(sampler), "sampler")
+        self.sampler = plugin.obj(params, self.ref.num_frames, 1.0 / self.dt, r_sampler)
+        plugin, params = REGISTRY.named("init_state", to_dict(init_state), "init_state")
+        self.init_state = plugin.obj(params, robot, self.ref, r_init)
+        if env.end_of_motion not in END_OF_MOTION:
+            raise ConfigError(f"env.end_of_motion: expected one of {list(END_OF_MOTION)}, got {env.end_of_motion!r}")
         tb = list(robot.cfg.tracked_bodies)
         J = robot.num_joints
         self.state = TrackingState(
             dt=self.dt, body_names=tuple(tb), joint_names=tuple(robot.joint_names),
-            contact_body_names=tuple(self.layout.contact_bodies), anchor=tb.index(robot.cfg.anchor_body),
+            contact_body_names=tuple(self.layout.contact_bodies), feet_bodies=tuple(robot.cfg.feet_bodies),
+            hand_bodies=tuple(robot.cfg.hand_bodies), anchor=tb.index(robot.cfg.anchor_body),
             root=tb.index(robot.cfg.root_body), default_joint_pos=robot.default_joint_pos,
             joint_limits=robot.joint_range,
             action=np.zeros((self.num_envs, J)), prev_action=np.zeros((self.num_envs, J)),
@@ -112,8 +109,8 @@ class TrackingEnv:
     # -- state ----------------------------------------------------------------------------------
     def _refresh_state(self) -> None:
         s, sd, lay, ref = self.state, self.sim.sensordata, self.layout, self.ref
-        s.joint_pos = self.sim.qpos[:, self.robot.qpos_adr]
-        s.joint_vel = self.sim.qvel[:, self.robot.qvel_adr]
+        s.joint_pos = sd[:, lay.joint_pos]
+        s.joint_vel = sd[:, lay.joint_vel]
         s.body_pos_w = sd[:, lay.pos]
         s.body_quat_w = sd[:, lay.quat]
         s.body_lin_vel_w = sd[:, lay.lin_vel]
@@ -128,19 +125,23 @@ class TrackingEnv:
         s.ref_body_ang_vel_w = ref.body_ang_vel[t]
         s.update_relative()
 
+    def _place(self, ids: np.ndarray, t0: np.ndarray | None) -> None:
+        """Put ``ids`` on sampled (or given) reference frames with the init-state source."""
+        t0 = self.sampler.sample(len(ids)) if t0 is None else np.asarray(t0, dtype=int)
+        qpos, qvel = self.init_state.sample(t0)
+        self.sim.set_state(ids, qpos, qvel)
+        self.state.time_idx[ids] = t0
+        self.terminations.reset(ids)
+
     def reset(self, env_ids: np.ndarray | None = None, t0: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """Reset ``env_ids`` (all by default) to sampled (or given) reference frames."""
+        """Start new episodes for ``env_ids`` (all by default) at sampled (or given) frames."""
         ids = np.arange(self.num_envs) if env_ids is None else np.asarray(env_ids, dtype=int)
         if len(ids):
-            t0 = self.sampler.sample(len(ids)) if t0 is None else np.asarray(t0, dtype=int)
-            qpos, qvel = self.init_state.sample(t0)
-            self.sim.set_state(ids, qpos, qvel)
+            self._place(ids, t0)
             s = self.state
-            s.time_idx[ids] = t0
             s.episode_step[ids] = 0
             s.action[ids] = 0.0
             s.prev_action[ids] = 0.0
-            self.terminations.reset(ids)
         self._refresh_state()
         return self.observe()
 
@@ -172,13 +173,18 @@ class TrackingEnv:
         s = self.state
         diverged = self.advance(actions)
         terminated = self.terminations.compute(s) | diverged
-        truncated = ((s.episode_step >= self.max_episode_steps) | (s.time_idx >= self.ref.num_frames - 1)) & ~terminated
+        at_end = s.time_idx >= self.ref.num_frames - 1
+        restart = at_end & ~terminated if self.cfg.end_of_motion == "restart" else np.zeros_like(at_end)
+        truncated = ((s.episode_step >= self.max_episode_steps) | (at_end & ~restart)) & ~terminated
+        restart &= ~truncated
         reward = np.where(diverged, 0.0, self.rewards.compute(s))
+        self.sampler.update(s.time_idx[terminated])  # every step, also when nothing failed
         done = terminated | truncated
         info: dict[str, Any] = {"time_outs": truncated, "diverged": diverged}
+        if restart.any():  # BeyondMimic: a new reference frame and state, the episode goes on
+            self._place(np.flatnonzero(restart), None)
         ids = np.flatnonzero(done)
         if len(ids):
-            self.sampler.update(s.time_idx[np.flatnonzero(terminated)])
             log = self.rewards.pop_episode_sums(ids, s.episode_step[ids] * self.dt)
             for t in self.terminations.terms:
                 log[f"Episode_Termination/{t.name}"] = float(self.terminations.last[t.name][ids].mean())
@@ -188,7 +194,13 @@ class TrackingEnv:
             log.update(self.sampler.stats())
             info["log"] = log
             info["done_ids"] = ids
-        self.reset(ids) if len(ids) else self.observe()
+        if len(ids):
+            self.reset(ids)
+        elif restart.any():
+            self._refresh_state()
+            self.observe()
+        else:
+            self.observe()
         return StepResult(self.obs, reward, terminated, truncated, info)
 
     def observe(self) -> dict[str, np.ndarray]:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -46,6 +47,26 @@ class RslPpo:
         self.runner = None
         self.actor = None
 
+    def check_resume(self, path: Path) -> None:
+        """Fail before anything is written if ``resume`` points at no checkpoint or at one whose
+        networks do not match this config (layer sizes, observation groups)."""
+        ckpt = find_checkpoint(Path(path))
+        env = self.ctx.make_env(num_envs=1, training=True)
+        try:
+            with open(os.devnull, "w") as null, contextlib.redirect_stdout(null):
+                runner = self.build_runner(env, log_dir=None)
+                self._load(runner, ckpt)
+        finally:
+            env.close()
+
+    @staticmethod
+    def _load(runner, ckpt: Path) -> None:
+        try:
+            runner.load(str(ckpt))
+        except (RuntimeError, KeyError, ValueError) as exc:
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise ConfigError(f"resume: {ckpt} does not match this config's networks or observations ({first})") from None
+
     def _logger_cfg(self) -> dict[str, Any]:
         from omegaconf import OmegaConf
 
@@ -54,11 +75,15 @@ class RslPpo:
         if name == "none":
             return {"class_name": "kfa.log_writers:JsonlLogWriter"}
         if name == "wandb":
+            resumed = find_checkpoint(Path(self.ctx.resume)).parent if self.ctx.resume is not None else None
+            if resumed is not None and resumed.name == "train":
+                resumed = resumed.parent
             return {"class_name": "kfa.log_writers:WandbLogWriter", "run_name": self.ctx.cfg.run_name,
-                    "run_dir": str(self.ctx.run_dir), "config": OmegaConf.to_container(self.ctx.cfg, resolve=True), **lg}
+                    "run_dir": str(self.ctx.run_dir), "resume_from": str(resumed) if resumed else None,
+                    "config": OmegaConf.to_container(self.ctx.cfg, resolve=True), **lg}
         raise ConfigError(f"logger.name: unknown logger {name!r}; known: ['none', 'wandb']")
 
-    def build_runner(self, env) -> Any:
+    def build_runner(self, env, log_dir: Path | None | str = "default") -> Any:
         from rsl_rl.runners import OnPolicyRunner
 
         import kfa
@@ -68,7 +93,8 @@ class RslPpo:
         cfg["logger"] = self._logger_cfg()
         cfg["run_name"] = str(self.ctx.cfg.run_name)
         vec = RslVecEnv(env, device=self.p.device, cfg={"kfa": "see resolved_config.yaml"})
-        runner = OnPolicyRunner(vec, cfg, log_dir=str(self.ctx.run_dir / "train"), device=self.p.device)
+        log_dir = str(self.ctx.run_dir / "train") if log_dir == "default" else log_dir
+        runner = OnPolicyRunner(vec, cfg, log_dir=log_dir, device=self.p.device)
         runner.add_git_repo_to_log(kfa.__file__)
         return runner
 
@@ -80,7 +106,7 @@ class RslPpo:
         with contextlib.redirect_stdout(log):  # rsl-rl prints models and a block per iteration
             runner = self.build_runner(env)
             if self.ctx.resume is not None:
-                runner.load(str(find_checkpoint(Path(self.ctx.resume))))
+                self._load(runner, find_checkpoint(Path(self.ctx.resume)))
         start = 0 if runner.current_learning_iteration is None else runner.current_learning_iteration + 1
         todo = max(0, self.p.max_iterations - start)
         bar = tqdm(total=self.p.max_iterations, initial=start, desc="train (PPO)", disable=not self.ctx.progress,

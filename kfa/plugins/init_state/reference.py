@@ -1,12 +1,12 @@
 """Initial state = the reference state at t0 plus uniform noise (method.md §4): joints ±0.1 rad
 (clipped to the joint range), root position ±(0.05, 0.05, 0.01) m, root roll/pitch/yaw
-±(0.1, 0.1, 0.2) rad, root linear velocity ±(0.1, 0.1, 0.05) m/s (world), angular ±0.1 rad/s."""
+±(0.1, 0.1, 0.2) rad, root linear velocity ±(0.1, 0.1, 0.05) m/s and angular ±0.1 rad/s (world frame)."""
 
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from kfa.geometry import quat_from_euler_xyz, quat_mul
+from kfa.geometry import quat_apply, quat_apply_inv, quat_from_euler_xyz, quat_mul
 from kfa.registry import register
 
 
@@ -42,6 +42,9 @@ class ReferenceInitState:
         lo, hi = rob.joint_range[:, 0], rob.joint_range[:, 1]
         qpos[:, rob.qpos_adr] = np.clip(ref.joint_pos[t0] + u(p.joint_pos, rob.num_joints), lo, hi)
         qvel[:, 0:3] = ref.root_lin_vel[t0] + u(p.root_lin_vel, 3)
-        qvel[:, 3:6] = ref.root_ang_vel_b[t0] + u(p.root_ang_vel, 3)
+        # free-joint angular velocity is in the root frame: noise in the world frame, as the linear
+        # velocity, then expressed in the (noise-rotated) root frame
+        ang_w = quat_apply(ref.root_quat[t0], ref.root_ang_vel_b[t0]) + u(p.root_ang_vel, 3)
+        qvel[:, 3:6] = quat_apply_inv(qpos[:, 3:7], ang_w)
         qvel[:, rob.qvel_adr] = ref.joint_vel[t0]
         return qpos, qvel

@@ -11,11 +11,12 @@ from kfa.registry import register
 @dataclass
 class Params:
     threshold: float = 8.0  # N, vertical contact force
-    feet: list[str] = field(default_factory=lambda: ["left_ankle_roll_link", "right_ankle_roll_link"])
+    feet: list[str] = field(default_factory=list)  # empty: robot.feet_bodies
 
 
 @register("reward", "feet_slip", params=Params)
 def feet_slip(state, p: Params) -> np.ndarray:
-    speed = np.linalg.norm(state.body_lin_vel_w[:, state.body_index(p.feet), :2], axis=-1)
-    loaded = np.abs(state.contact_force_w[:, state.contact_index(p.feet), 2]) > p.threshold
+    feet = p.feet or state.feet_bodies
+    speed = np.linalg.norm(state.body_lin_vel_w[:, state.body_index(feet), :2], axis=-1)
+    loaded = np.abs(state.contact_force_w[:, state.contact_index(feet), 2]) > p.threshold
     return np.sum(np.sqrt(speed) * loaded, axis=-1)

@@ -1,7 +1,7 @@
-"""Σ_b 1[‖F_b‖ > threshold] over bodies with collision geometry except ``exclude`` (MuJoCo net
-contact force per body, N). Use a negative weight."""
+"""Σ_b 1[‖F_b‖ > threshold] over bodies with collision geometry except ``exclude`` (default: the
+robot's feet and hands), from MuJoCo's net contact force per body (N). Use a negative weight."""
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -11,12 +11,13 @@ from kfa.registry import register
 @dataclass
 class Params:
     threshold: float = 1.0  # N
-    exclude: list[str] = field(default_factory=lambda: ["left_ankle_roll_link", "right_ankle_roll_link",
-                                                        "left_wrist_yaw_link", "right_wrist_yaw_link"])
+    exclude: list[str] | None = None  # None: robot.feet_bodies + robot.hand_bodies
 
 
 @register("reward", "undesired_contacts", params=Params)
 def undesired_contacts(state, p: Params) -> np.ndarray:
-    keep = [n for n in state.contact_body_names if n not in set(p.exclude)]
+    exclude = (state.feet_bodies + state.hand_bodies) if p.exclude is None else tuple(p.exclude)
+    state.contact_index(exclude)  # every excluded name must be a body with collision geometry
+    keep = [n for n in state.contact_body_names if n not in set(exclude)]
     f = np.linalg.norm(state.contact_force_w[:, state.contact_index(keep)], axis=-1)
     return np.sum(f > p.threshold, axis=-1).astype(float)

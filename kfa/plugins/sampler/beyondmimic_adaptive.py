@@ -1,7 +1,9 @@
 """BeyondMimic's adaptive sampler: frames grouped into bins of ≈ ``bin_s`` seconds; every step the
 failure counts c of the bins where episodes failed enter an EMA b ← (1−α)b + α·c; bins are drawn
 with p ∝ kernel-smoothed (b + ε), mixed with ``uniform_ratio`` of uniform, then a frame uniformly
-inside the bin."""
+inside the bin. The kernel looks forward, as BeyondMimic's: bin i gets Σ_k λ^k·(b + ε)[i + k]
+(k < ``kernel_size``, the last bin repeated past the end), so episodes start ahead of the frames
+where they fail."""
 
 from dataclasses import dataclass
 
@@ -16,8 +18,8 @@ class Params:
     alpha: float = 0.001
     epsilon: float = 0.001
     uniform_ratio: float = 0.1
-    kernel_size: int = 1  # bins to each side
-    kernel_lambda: float = 0.8  # kernel weight λ^k for a bin k steps away
+    kernel_size: int = 1  # kernel length in bins (1: no smoothing, BeyondMimic's default)
+    kernel_lambda: float = 0.8  # weight λ^k of the bin k steps later
 
 
 @register("sampler", "beyondmimic_adaptive", params=Params)
@@ -29,14 +31,13 @@ class AdaptiveSampler:
         self.bin_len = max(1, int(round(params.bin_s * fps)))
         self.num_bins = int(np.ceil(num_frames / self.bin_len))
         self.failures = np.zeros(self.num_bins)
-        k = np.arange(-params.kernel_size, params.kernel_size + 1)
-        self.kernel = params.kernel_lambda ** np.abs(k)
+        self.kernel = params.kernel_lambda ** np.arange(max(1, params.kernel_size))
         self.kernel /= self.kernel.sum()
 
     def probabilities(self) -> np.ndarray:
-        # kernel smoothing, renormalised at the clip's ends so that equal counts stay uniform
-        smooth = np.convolve(self.failures + self.p.epsilon, self.kernel, mode="same")
-        smooth /= np.convolve(np.ones(self.num_bins), self.kernel, mode="same")
+        b = self.failures + self.p.epsilon
+        padded = np.concatenate([b, np.full(len(self.kernel) - 1, b[-1])])
+        smooth = np.correlate(padded, self.kernel, mode="valid")  # smooth[i] = Σ_k w_k b[i + k]
         prob = smooth / smooth.sum()
         return (1 - self.p.uniform_ratio) * prob + self.p.uniform_ratio / self.num_bins
 

@@ -22,7 +22,7 @@ class UniformSampler:
         return self.rng.integers(0, self.num_frames, size=n)
 
     def update(self, failed_frames: np.ndarray) -> None:
-        """Frames at which episodes failed this step (unused)."""
+        """Called every step with the frames at which episodes failed (unused)."""
 
     def stats(self) -> dict[str, float]:
         return {}

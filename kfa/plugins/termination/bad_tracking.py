@@ -15,8 +15,7 @@ class Params:
     pos_threshold: float = 0.5
     ori_threshold: float = 0.8
     body_threshold: float = 0.25
-    bodies: list[str] = field(default_factory=lambda: ["left_ankle_roll_link", "right_ankle_roll_link",
-                                                       "left_wrist_yaw_link", "right_wrist_yaw_link"])
+    bodies: list[str] = field(default_factory=list)  # empty: robot.feet_bodies + robot.hand_bodies
 
 
 @register("termination", "bad_tracking", params=Params)
@@ -24,6 +23,6 @@ def bad_tracking(state, p: Params) -> np.ndarray:
     a = state.anchor
     pos_bad = np.linalg.norm(state.ref_body_pos_w[:, a] - state.body_pos_w[:, a], axis=-1) > p.pos_threshold
     ori_bad = gravity_z_difference(state) > p.ori_threshold
-    b = state.body_index(p.bodies)
+    b = state.body_index(p.bodies or state.feet_bodies + state.hand_bodies)
     body_bad = np.any(np.linalg.norm(state.ref_body_pos_rel[:, b] - state.body_pos_w[:, b], axis=-1) > p.body_threshold, axis=-1)
     return pos_bad | ori_bad | body_bad

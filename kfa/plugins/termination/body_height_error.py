@@ -1,5 +1,5 @@
 """Any listed body's height differs from its re-anchored reference by > threshold (m)
-(BeyondMimic's end-effector check: ankles and wrists)."""
+(BeyondMimic's end-effector check; default bodies: the robot's feet and hands)."""
 
 from dataclasses import dataclass, field
 
@@ -11,12 +11,11 @@ from kfa.registry import register
 @dataclass
 class Params:
     threshold: float = 0.25
-    bodies: list[str] = field(default_factory=lambda: ["left_ankle_roll_link", "right_ankle_roll_link",
-                                                       "left_wrist_yaw_link", "right_wrist_yaw_link"])
+    bodies: list[str] = field(default_factory=list)  # empty: robot.feet_bodies + robot.hand_bodies
 
 
 @register("termination", "body_height_error", params=Params)
 def body_height_error(state, p: Params) -> np.ndarray:
-    b = state.body_index(p.bodies)
+    b = state.body_index(p.bodies or state.feet_bodies + state.hand_bodies)
     err = np.abs(state.ref_body_pos_rel[:, b, 2] - state.body_pos_w[:, b, 2])
     return np.any(err > p.threshold, axis=-1)
