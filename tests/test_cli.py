@@ -134,6 +134,11 @@ def test_wandb_offline_run_lands_in_the_run_folder(tmp_path):
                   env={"WANDB_MODE": "offline", "WANDB_DIR": str(tmp_path / "elsewhere")})
     assert res.returncode == 0, res.stderr[-3000:]
     assert list((out / "wandb").glob("offline-run-*")) and (out / "wandb_id.txt").is_file()
+    again = tmp_path / "wb_resumed"
+    res = run_kfa([*SMOKE, "logger=wandb", f"resume={out}", "algo.max_iterations=3", f"hydra.run.dir={again}"],
+                  cwd=REPO, env={"WANDB_MODE": "offline", "WANDB_DIR": str(tmp_path / "elsewhere")})
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert (again / "wandb_id.txt").read_text() == (out / "wandb_id.txt").read_text()  # the same wandb run
 
 
 def test_external_reward_plugin_selected_by_override(tmp_path):
