@@ -85,16 +85,27 @@ class TrackingState:
         """Sorted joint indices matching any of the regular expressions ``patterns``."""
         return self._lookup("joint", tuple(patterns))
 
-    def update_relative(self) -> None:
+    def update_relative(self, ids: np.ndarray | None = None) -> None:
         """Re-anchor the reference bodies to the robot anchor (BeyondMimic's relative frame): rotate
         the reference about z by the heading of q_anchor·q̂_anchor⁻¹ and place its anchor at the
-        robot anchor's xy with the reference's z."""
-        a = self.anchor
-        ref_anchor_pos = self.ref_body_pos_w[:, a]
-        delta_quat = yaw_quat(quat_mul(self.body_quat_w[:, a], quat_conj(self.ref_body_quat_w[:, a])))
-        delta_pos = self.body_pos_w[:, a].copy()
-        delta_pos[:, 2] = ref_anchor_pos[:, 2]
-        dq = delta_quat[:, None, :]
-        self.ref_body_pos_rel = delta_pos[:, None, :] + quat_apply(np.broadcast_to(dq, self.ref_body_quat_w.shape),
-                                                                    self.ref_body_pos_w - ref_anchor_pos[:, None, :])
-        self.ref_body_quat_rel = quat_mul(np.broadcast_to(dq, self.ref_body_quat_w.shape), self.ref_body_quat_w)
+        robot anchor's xy with the reference's z. ``ids`` updates only those environments."""
+        rel_pos, rel_quat = relative_reference(self.body_pos_w if ids is None else self.body_pos_w[ids],
+                                               self.body_quat_w if ids is None else self.body_quat_w[ids],
+                                               self.ref_body_pos_w if ids is None else self.ref_body_pos_w[ids],
+                                               self.ref_body_quat_w if ids is None else self.ref_body_quat_w[ids],
+                                               self.anchor)
+        if ids is None:
+            self.ref_body_pos_rel, self.ref_body_quat_rel = rel_pos, rel_quat
+        else:
+            self.ref_body_pos_rel[ids], self.ref_body_quat_rel[ids] = rel_pos, rel_quat
+
+
+def relative_reference(pos: np.ndarray, quat: np.ndarray, ref_pos: np.ndarray, ref_quat: np.ndarray,
+                       anchor: int) -> tuple[np.ndarray, np.ndarray]:
+    """(N, B, 3), (N, B, 4): reference bodies re-anchored to the robot anchor (see update_relative)."""
+    ref_anchor_pos = ref_pos[:, anchor]
+    delta_quat = yaw_quat(quat_mul(quat[:, anchor], quat_conj(ref_quat[:, anchor])))
+    delta_pos = pos[:, anchor].copy()
+    delta_pos[:, 2] = ref_anchor_pos[:, 2]
+    dq = np.broadcast_to(delta_quat[:, None, :], ref_quat.shape)
+    return delta_pos[:, None, :] + quat_apply(dq, ref_pos - ref_anchor_pos[:, None, :]), quat_mul(dq, ref_quat)

@@ -107,23 +107,26 @@ class TrackingEnv:
         self.sim.close()
 
     # -- state ----------------------------------------------------------------------------------
-    def _refresh_state(self) -> None:
-        s, sd, lay, ref = self.state, self.sim.sensordata, self.layout, self.ref
-        s.joint_pos = sd[:, lay.joint_pos]
-        s.joint_vel = sd[:, lay.joint_vel]
-        s.body_pos_w = sd[:, lay.pos]
-        s.body_quat_w = sd[:, lay.quat]
-        s.body_lin_vel_w = sd[:, lay.lin_vel]
-        s.body_ang_vel_w = sd[:, lay.ang_vel]
-        s.contact_force_w = sd[:, lay.contact]
-        t = s.time_idx
-        s.ref_joint_pos = ref.joint_pos[t]
-        s.ref_joint_vel = ref.joint_vel[t]
-        s.ref_body_pos_w = ref.body_pos[t]
-        s.ref_body_quat_w = ref.body_quat[t]
-        s.ref_body_lin_vel_w = ref.body_lin_vel[t]
-        s.ref_body_ang_vel_w = ref.body_ang_vel[t]
-        s.update_relative()
+    def _refresh_state(self, ids: np.ndarray | None = None) -> None:
+        """Fill the shared state from the sensors and the reference (only ``ids`` when given)."""
+        s, lay, ref = self.state, self.layout, self.ref
+        sd = self.sim.sensordata if ids is None else self.sim.sensordata[ids]
+        t = s.time_idx if ids is None else s.time_idx[ids]
+        values = {
+            "joint_pos": sd[:, lay.joint_pos], "joint_vel": sd[:, lay.joint_vel],
+            "body_pos_w": sd[:, lay.pos], "body_quat_w": sd[:, lay.quat],
+            "body_lin_vel_w": sd[:, lay.lin_vel], "body_ang_vel_w": sd[:, lay.ang_vel],
+            "contact_force_w": sd[:, lay.contact],
+            "ref_joint_pos": ref.joint_pos[t], "ref_joint_vel": ref.joint_vel[t],
+            "ref_body_pos_w": ref.body_pos[t], "ref_body_quat_w": ref.body_quat[t],
+            "ref_body_lin_vel_w": ref.body_lin_vel[t], "ref_body_ang_vel_w": ref.body_ang_vel[t],
+        }
+        for name, v in values.items():
+            if ids is None:
+                setattr(s, name, v)
+            else:
+                getattr(s, name)[ids] = v
+        s.update_relative(ids)
 
     def _place(self, ids: np.ndarray, t0: np.ndarray | None) -> None:
         """Put ``ids`` on sampled (or given) reference frames with the init-state source."""
@@ -142,7 +145,7 @@ class TrackingEnv:
             s.episode_step[ids] = 0
             s.action[ids] = 0.0
             s.prev_action[ids] = 0.0
-        self._refresh_state()
+        self._refresh_state(None if env_ids is None or self.state.joint_pos is None else ids)
         return self.observe()
 
     # -- stepping -------------------------------------------------------------------------------
@@ -194,13 +197,15 @@ class TrackingEnv:
             log.update(self.sampler.stats())
             info["log"] = log
             info["done_ids"] = ids
+        moved = np.flatnonzero(done | restart)
         if len(ids):
-            self.reset(ids)
-        elif restart.any():
-            self._refresh_state()
-            self.observe()
-        else:
-            self.observe()
+            s.episode_step[ids] = 0
+            s.action[ids] = 0.0
+            s.prev_action[ids] = 0.0
+            self._place(ids, None)
+        if len(moved):
+            self._refresh_state(moved)
+        self.observe()
         return StepResult(self.obs, reward, terminated, truncated, info)
 
     def observe(self) -> dict[str, np.ndarray]:
