@@ -25,7 +25,7 @@ hydra:
     dir: outputs/${run_name}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
     dir: multirun/${run_name}/${now:%Y-%m-%d_%H-%M-%S}
-    subdir: ${hydra.job.num}_${hydra.job.override_dirname}
+    subdir: ${hydra.job.num}_${run_name}_${hydra.job.override_dirname}
   job:
     config:
       override_dirname:
