@@ -81,10 +81,6 @@ def quat_angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return 2.0 * np.arccos(np.clip(dot, 0.0, 1.0))
 
 
-def quat_error_magnitude(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Same as quat_angle; named after the BeyondMimic reward's ``quat_error_magnitude``."""
-    return quat_angle(a, b)
-
 
 def yaw_quat(q: np.ndarray) -> np.ndarray:
     """Heading-only part of q (rotation about world z)."""

@@ -196,7 +196,6 @@ class TrackingEnv:
             log["Episode/length_s"] = float(np.mean(s.episode_step[ids]) * self.dt)
             log.update(self.sampler.stats())
             info["log"] = log
-            info["done_ids"] = ids
         moved = np.flatnonzero(done | restart)
         if len(ids):
             s.episode_step[ids] = 0

@@ -12,3 +12,8 @@ def exp_kernel(err: np.ndarray, std: float) -> np.ndarray:
 def bodies_or_all(state, bodies: list[str]) -> np.ndarray | slice:
     """Indices on the tracked-body axis for ``bodies``; all tracked bodies when empty."""
     return state.body_index(bodies) if bodies else slice(None)
+
+
+def mean_squared_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(N,) mean over bodies of ‖a_b − b_b‖² for (N, B, 3) arrays."""
+    return np.sum((a - b) ** 2, axis=-1).mean(axis=-1)

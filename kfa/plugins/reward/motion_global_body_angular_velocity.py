@@ -4,7 +4,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from kfa.plugins.reward._common import bodies_or_all, exp_kernel
+from kfa.plugins.reward._common import bodies_or_all, exp_kernel, mean_squared_distance
 from kfa.registry import register
 
 
@@ -17,5 +17,5 @@ class Params:
 @register("reward", "motion_global_body_angular_velocity", params=Params)
 def motion_global_body_angular_velocity(state, p: Params) -> np.ndarray:
     b = bodies_or_all(state, p.bodies)
-    err = np.sum((state.ref_body_ang_vel_w[:, b] - state.body_ang_vel_w[:, b]) ** 2, axis=-1).mean(axis=-1)
+    err = mean_squared_distance(state.ref_body_ang_vel_w[:, b], state.body_ang_vel_w[:, b])
     return exp_kernel(err, p.std)
