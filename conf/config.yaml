@@ -21,6 +21,10 @@ run_name: kfa  # experiments set their own; names the output folder and the wand
 resume: null  # a checkpoint file or a run folder to continue training from
 
 hydra:
+  callbacks:
+    # on bad input, remove only what this run created (never a folder that existed before)
+    kfa_run_dir_guard:
+      _target_: kfa.run_dirs.RunDirGuard
   run:
     dir: outputs/${run_name}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:

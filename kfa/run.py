@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import shutil
 import sys
 from pathlib import Path
 
@@ -12,15 +11,10 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from kfa.errors import KfaError
+from kfa.run_dirs import record_for_job, remove_created
 from kfa.schema import register_schema
 
 register_schema()
-
-
-def _remove_if_only_hydra(run_dir: Path) -> None:
-    """Drop a run folder that holds nothing but Hydra's own bookkeeping (bad input)."""
-    if run_dir.is_dir() and all(p.name == ".hydra" or p.suffix == ".log" for p in run_dir.iterdir()):
-        shutil.rmtree(run_dir, ignore_errors=True)
 
 
 @hydra.main(version_base="1.3", config_path="pkg://kfa.conf", config_name="config")
@@ -36,7 +30,7 @@ def main(cfg: DictConfig) -> None:
     except KfaError as exc:
         if os.environ.get("HYDRA_FULL_ERROR") == "1":
             raise
-        _remove_if_only_hydra(run_dir)
+        remove_created(run_dir, record_for_job(run_dir, hc))
         print(f"kfa: error: {exc}", file=sys.stderr)
         sys.exit(2)
 
