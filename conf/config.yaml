@@ -10,6 +10,7 @@ defaults:
   - observation: beyondmimic
   - sampler: uniform
   - init_state: reference
+  - recovery: none
   - algo: rsl_ppo
   - eval: default
   - logger: none

@@ -22,9 +22,10 @@ class RunContext:
     progress: bool = True
 
     def make_env(self, num_envs: int | None = None, training: bool = True, init_scale: float | None = None,
-                 seed_offset: int = 0) -> TrackingEnv:
+                 seed_offset: int = 0, recovery: Any = None) -> TrackingEnv:
         """A fresh TrackingEnv from the run's config. Evaluation uses ``training=False``: no
-        observation noise and (with ``init_scale``) scaled init-state noise."""
+        observation noise and (with ``init_scale``) scaled init-state noise; ``recovery`` replaces
+        the run's ``recovery`` node (evaluation's tracking and recovery trials)."""
         cfg = self.cfg
         overrides: dict[str, Any] = {}
         if num_envs is not None:
@@ -33,4 +34,5 @@ class RunContext:
         if init_scale is not None:  # a fraction of the configured init-state noise
             init_state["scale"] = float(init_state.get("scale", 1.0)) * float(init_scale)
         return TrackingEnv(self.robot, self.motion, env_config(cfg.env, **overrides), cfg.reward, cfg.termination,
-                           cfg.observation, cfg.sampler, init_state, seed=self.seed + seed_offset, training=training)
+                           cfg.observation, cfg.sampler, init_state, seed=self.seed + seed_offset, training=training,
+                           recovery=recovery if recovery is not None else cfg.recovery)

@@ -2,7 +2,7 @@
 
 Core nodes (robot, motion, env, eval, compute) are dataclasses, so a misspelt key or a wrong type
 fails while Hydra composes the config. Plugin nodes (reward, termination, observation, sampler,
-init_state, algo, logger) are validated against each plugin's own parameter dataclass by
+init_state, recovery.fallen, algo, logger) are validated against each plugin's own parameter dataclass by
 :func:`validate_config` before anything is simulated.
 """
 
@@ -14,6 +14,7 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig
 
+from kfa.env.recovery import RecoveryConfig, recovery_config
 from kfa.env.terms import build_terms
 from kfa.env.tracking_env import EnvConfig, env_config
 from kfa.errors import ConfigError
@@ -58,6 +59,7 @@ class KfaConfig:
     observation: Any = None
     sampler: Any = None
     init_state: Any = None
+    recovery: RecoveryConfig = field(default_factory=RecoveryConfig)
     algo: Any = None
     logger: Any = None
 
@@ -77,6 +79,7 @@ def validate_config(cfg: DictConfig) -> None:
         build_terms("observation", body.get("terms"), f"observation.groups.{g}.terms")
     REGISTRY.named("sampler", cfg.sampler, "sampler")
     REGISTRY.named("init_state", cfg.init_state, "init_state")
+    recovery_config(cfg.recovery)
     REGISTRY.named("algorithm", cfg.algo, "algo")
     name = cfg.logger.get("name") if cfg.logger is not None else None
     if name not in LOGGERS:

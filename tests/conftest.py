@@ -67,7 +67,7 @@ def make_env(robot, default_motion):
         cfg = compose(["compute=smoke", *(overrides or [])])
         env = TrackingEnv(robot, motion or default_motion, env_config(cfg.env, num_envs=num_envs, num_threads=1),
                           cfg.reward, cfg.termination, cfg.observation, cfg.sampler, cfg.init_state,
-                          seed=seed, training=training)
+                          seed=seed, training=training, recovery=cfg.recovery)
         made.append(env)
         return env
 

@@ -3,7 +3,7 @@
 The physics state of every environment lives in one (N, nstate) array; one control step runs
 ``decimation`` physics steps with a constant PD target and returns the sensor readings of the last
 one. Sensors (added here, per tracked body: framepos, framequat, framelinvel, frameangvel; per
-collision body: net contact force) give every body state without Python forward kinematics.
+collision body: net contact force; the whole-robot centre of mass) give every body state without Python forward kinematics.
 """
 
 from __future__ import annotations
@@ -30,6 +30,7 @@ class SensorLayout:
     ang_vel: np.ndarray  # (B, 3)
     contact: np.ndarray  # (C, 3) net contact force, world frame
     contact_bodies: list[str]
+    com: np.ndarray  # (3,) whole-robot centre of mass (subtree of the root body), world frame
 
 
 def contact_bodies(model: mujoco.MjModel, floor_geom: str) -> list[str]:
@@ -64,6 +65,8 @@ def build_sim_model(robot, timestep: float) -> tuple[mujoco.MjModel, SensorLayou
         # intprm: data = force (bit 1), reduce = netforce (3), num = 1
         spec.add_sensor(name=f"kfa_contact_{b}", type=S.mjSENS_CONTACT, objtype=mujoco.mjtObj.mjOBJ_BODY,
                         objname=b, intprm=[1 << 1, 3, 1])
+    spec.add_sensor(name="kfa_com", type=S.mjSENS_SUBTREECOM, objtype=mujoco.mjtObj.mjOBJ_BODY,
+                    objname=robot.cfg.root_body)
     model = spec.compile()
     model.opt.timestep = timestep
     # a diverging simulation must surface as NaN so the environment can reset it and count it,
@@ -75,7 +78,7 @@ def build_sim_model(robot, timestep: float) -> tuple[mujoco.MjModel, SensorLayou
     def cols(prefix: str, names: list[str], width: int) -> np.ndarray:
         out = []
         for n in names:
-            sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, f"kfa_{prefix}_{n}")
+            sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, f"kfa_{prefix}_{n}" if n else f"kfa_{prefix}")
             adr = model.sensor_adr[sid]
             assert model.sensor_dim[sid] == width, (prefix, n, model.sensor_dim[sid])
             out.append(np.arange(adr, adr + width))
@@ -84,7 +87,7 @@ def build_sim_model(robot, timestep: float) -> tuple[mujoco.MjModel, SensorLayou
     tb = list(robot.cfg.tracked_bodies)
     jn = list(robot.joint_names)
     layout = SensorLayout(cols("jointpos", jn, 1)[:, 0], cols("jointvel", jn, 1)[:, 0], cols("pos", tb, 3), cols("quat", tb, 4), cols("linvel", tb, 3), cols("angvel", tb, 3),
-                          cols("contact", cbodies, 3), cbodies)
+                          cols("contact", cbodies, 3), cbodies, cols("com", [""], 3)[0])
     return model, layout
 
 

@@ -3,6 +3,11 @@
 Computed once per control step (mjlab's MotionCommand idea). Arrays are numpy, leading axis =
 environment. Frames: ``*_w`` world; quaternions wxyz. Body axis B = the robot's tracked bodies
 (``robot.tracked_bodies``), in that order; ``body_index(names)`` maps names to that axis.
+
+Recovery (method.md §2): ``recovery_episode`` marks episodes that started from a fallen state;
+``shoulder_gap`` = mean reference shoulder height − mean robot shoulder height (m, > 0: the robot is
+lower); ``recovering`` is the per-step indicator 1_rc = |shoulder_gap| > ``shoulder_threshold``
+(τ_h). Reward terms can be gated by :data:`GATES` (see :meth:`TrackingState.gate`).
 """
 
 from __future__ import annotations
@@ -14,6 +19,10 @@ import numpy as np
 from kfa.errors import ConfigError
 from kfa.geometry import quat_apply, quat_conj, quat_mul, yaw_quat
 from kfa.robot import match_joints
+
+GATES = ("always", "recovering", "below_reference")
+"""Reward gates: every step; only while 1_rc; only while the shoulders are more than
+``stand_epsilon`` below the reference (shoulder_gap > ε)."""
 
 
 @dataclass(eq=False)
@@ -28,6 +37,9 @@ class TrackingState:
     root: int  # index of the root body (pelvis) on the B axis
     default_joint_pos: np.ndarray  # (J,)
     joint_limits: np.ndarray  # (J, 2)
+    shoulder_bodies: tuple[str, ...] = ()  # robot.shoulder_bodies (on the B axis)
+    shoulder_threshold: float = 1.0  # τ_h (m): 1_rc = |shoulder_gap| > τ_h
+    stand_epsilon: float = 0.1  # ε (m): the below_reference gate is shoulder_gap > ε
     # robot
     joint_pos: np.ndarray = field(default=None)  # (N, J)
     joint_vel: np.ndarray = field(default=None)
@@ -36,6 +48,9 @@ class TrackingState:
     body_lin_vel_w: np.ndarray = field(default=None)
     body_ang_vel_w: np.ndarray = field(default=None)
     contact_force_w: np.ndarray = field(default=None)  # (N, C, 3) net contact force per body
+    com_w: np.ndarray = field(default=None)  # (N, 3) whole-robot centre of mass
+    prev_body_pos_w: np.ndarray = field(default=None)  # (N, B, 3) one control step earlier
+    prev_com_w: np.ndarray = field(default=None)  # (N, 3) one control step earlier
     # reference at the current frame of each environment
     time_idx: np.ndarray = field(default=None)  # (N,) int
     ref_joint_pos: np.ndarray = field(default=None)
@@ -50,7 +65,12 @@ class TrackingState:
     # actions (policy units)
     action: np.ndarray = field(default=None)  # (N, J)
     prev_action: np.ndarray = field(default=None)
+    prev_prev_action: np.ndarray = field(default=None)
     episode_step: np.ndarray = field(default=None)  # (N,) int
+    # recovery
+    recovery_episode: np.ndarray = field(default=None)  # (N,) bool: this episode started fallen
+    shoulder_gap: np.ndarray = field(default=None)  # (N,) m, reference minus robot
+    recovering: np.ndarray = field(default=None)  # (N,) bool, 1_rc
     _index_cache: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -84,6 +104,28 @@ class TrackingState:
     def joint_index(self, patterns) -> np.ndarray:
         """Sorted joint indices matching any of the regular expressions ``patterns``."""
         return self._lookup("joint", tuple(patterns))
+
+    def gate(self, name: str) -> np.ndarray:
+        """(N,) float mask of the reward gate ``name`` (one of :data:`GATES`)."""
+        if name == "always":
+            return np.ones(self.num_envs)
+        if name == "recovering":
+            return self.recovering.astype(float)
+        if name == "below_reference":
+            return (self.shoulder_gap > self.stand_epsilon).astype(float)
+        raise ConfigError(f"unknown gate {name!r}; expected one of {list(GATES)}")
+
+    def update_recovery(self, ids: np.ndarray | None = None) -> None:
+        """Shoulder-height gap and 1_rc from the current robot and reference bodies."""
+        sh = self.body_index(self.shoulder_bodies)
+        sel = slice(None) if ids is None else ids
+        gap = self.ref_body_pos_w[sel][:, sh, 2].mean(axis=-1) - self.body_pos_w[sel][:, sh, 2].mean(axis=-1)
+        if ids is None:
+            self.shoulder_gap = gap
+            self.recovering = np.abs(gap) > self.shoulder_threshold
+        else:
+            self.shoulder_gap[ids] = gap
+            self.recovering[ids] = np.abs(gap) > self.shoulder_threshold
 
     def update_relative(self, ids: np.ndarray | None = None) -> None:
         """Re-anchor the reference bodies to the robot anchor (BeyondMimic's relative frame): rotate

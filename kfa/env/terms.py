@@ -1,8 +1,12 @@
 """Term managers: rewards, terminations and observations built from registry plugins.
 
 A term's config is ``{type: <plugin name, default = the key>, <manager keys>, <plugin params>}``;
-manager keys are ``weight`` (rewards), ``patience_s`` (terminations), ``noise`` (observations).
-Every plugin is a pure function ``fn(state, params) -> array`` over all environments.
+manager keys are ``weight`` and ``gate`` (rewards: ``always``, ``recovering`` = only while 1_rc,
+``below_reference`` = only while the shoulders are more than ε below the reference),
+``patience_s`` and ``patience_episodes`` (terminations: ``recovery`` = the patience applies only
+in episodes that started fallen, the others end at the first bad step; ``all``), ``noise``
+(observations). Every plugin is a pure function ``fn(state, params) -> array`` over all
+environments.
 """
 
 from __future__ import annotations
@@ -13,10 +17,15 @@ from typing import Any, Callable
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
+from kfa.env.state import GATES
 from kfa.errors import ConfigError
 from kfa.registry import REGISTRY
 
-MANAGER_KEYS = {"reward": {"weight": float}, "termination": {"patience_s": float}, "observation": {"noise": float}}
+PATIENCE_EPISODES = ("all", "recovery")
+MANAGER_KEYS = {"reward": {"weight": float, "gate": str},
+                "termination": {"patience_s": float, "patience_episodes": str},
+                "observation": {"noise": float}}
+CHOICES = {"gate": GATES, "patience_episodes": PATIENCE_EPISODES}
 
 
 @dataclass
@@ -51,20 +60,28 @@ def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Te
         plugin = REGISTRY.get(kind, str(body.pop("type", name)), key=tkey)
         settings = {}
         for mk, typ in MANAGER_KEYS[kind].items():
-            if mk in body:
-                try:
-                    settings[mk] = typ(body.pop(mk))
-                except (TypeError, ValueError):
-                    raise ConfigError(f"{tkey}.{mk}: expected a number") from None
+            if mk not in body:
+                continue
+            value = body.pop(mk)
+            if mk in CHOICES:
+                if value not in CHOICES[mk]:
+                    raise ConfigError(f"{tkey}.{mk}: unknown {mk} {value!r}; expected one of {list(CHOICES[mk])}")
+                settings[mk] = value
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ConfigError(f"{tkey}.{mk}: expected a number, got {value!r}")
+            settings[mk] = typ(value)
         if kind == "reward" and "weight" not in settings:
             raise ConfigError(f"{tkey}: missing 'weight'")
+        if settings.get("patience_s", 0.0) < 0:
+            raise ConfigError(f"{tkey}.patience_s: must be >= 0 (s), got {settings['patience_s']}")
         known = ("type", *MANAGER_KEYS[kind])
         out.append(Term(name, plugin.obj, plugin.make_params(body, tkey, known), settings, tkey))
     return out
 
 
 class RewardManager:
-    """Σ_terms weight · r_term · dt, with per-term episode sums for logging."""
+    """Σ_terms weight · gate · r_term · dt, with per-term episode sums for logging."""
 
     def __init__(self, cfg, num_envs: int, dt: float) -> None:
         self.terms = build_terms("reward", cfg.get("terms"), "reward.terms")
@@ -75,6 +92,9 @@ class RewardManager:
         total = np.zeros(state.num_envs)
         for t in self.terms:
             r = t.settings["weight"] * np.asarray(t(state), dtype=float) * self.dt
+            gate = t.settings.get("gate", "always")
+            if gate != "always":
+                r = r * state.gate(gate)
             total += r
             self.episode_sums[t.name] += r
         return total
@@ -90,7 +110,9 @@ class RewardManager:
 
 class TerminationManager:
     """OR of termination terms; a term with ``patience_s`` fires after that many seconds of its
-    condition holding without a break (the recovery tolerance L(k) ≥ τ_bad of method.md §6)."""
+    condition holding without a break (the recovery tolerance L(k) ≥ τ_bad of method.md §6): in
+    every episode (``patience_episodes: all``, the default) or only in episodes that started
+    fallen (``recovery``; the others end at the first bad step)."""
 
     def __init__(self, cfg, num_envs: int, dt: float) -> None:
         self.terms = build_terms("termination", cfg.get("terms"), "termination.terms")
@@ -104,8 +126,10 @@ class TerminationManager:
             bad = np.asarray(t(state), dtype=bool)
             c = self.counters[t.name]
             c[:] = np.where(bad, c + 1, 0)
-            fire = c * self.dt >= t.settings.get("patience_s", 0.0) - 1e-9
-            fire &= bad
+            patience = t.settings.get("patience_s", 0.0)
+            if t.settings.get("patience_episodes", "all") == "recovery":
+                patience = np.where(state.recovery_episode, patience, 0.0)
+            fire = (c * self.dt >= patience - 1e-9) & bad
             self.last[t.name] = fire
             done |= fire
         return done

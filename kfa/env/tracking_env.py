@@ -4,6 +4,8 @@ termination and observation terms from the registry. Numpy in, numpy out; see
 
 Per control step: actions → PD targets (default pose + scale·a) → ``decimation`` physics steps →
 one shared :class:`TrackingState` → terminations, time-outs, rewards → resets → observations.
+Episodes start from the reference or, with probability 1 − ``recovery.p_reference``, from a fallen
+state (``kfa.env.recovery``).
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from kfa.env.recovery import fallen_source, recovery_config
 from kfa.env.reference import Reference
 from kfa.env.sim import BatchedSim, build_sim_model
 from kfa.env.state import TrackingState
@@ -47,7 +50,7 @@ class StepResult:
 
 class TrackingEnv:
     def __init__(self, robot, motion, env: EnvConfig, reward: Any, termination: Any, observation: Any,
-                 sampler: Any, init_state: Any, seed: int = 0, training: bool = True) -> None:
+                 sampler: Any, init_state: Any, seed: int = 0, training: bool = True, recovery: Any = None) -> None:
         from omegaconf import OmegaConf
 
         to_dict = lambda c: OmegaConf.to_container(c, resolve=True) if not isinstance(c, dict) else dict(c)  # noqa: E731
@@ -59,7 +62,7 @@ class TrackingEnv:
         self.ref = Reference.build(robot, motion, self.dt)
         self.max_episode_steps = int(round(env.episode_length_s / self.dt))
         rng = np.random.default_rng(seed)
-        r_sampler, r_init, r_obs = rng.spawn(3)
+        r_sampler, r_init, r_obs, r_fallen, self._r_start = rng.spawn(5)
         model, self.layout = build_sim_model(robot, env.physics_dt)
         self.sim = BatchedSim(model, self.num_envs, env.decimation, env.num_threads)
         self.action_scale = self._action_scale(env.action_scale)
@@ -70,6 +73,8 @@ class TrackingEnv:
         self.sampler = plugin.obj(params, self.ref.num_frames, 1.0 / self.dt, r_sampler)
         plugin, params = REGISTRY.named("init_state", to_dict(init_state), "init_state")
         self.init_state = plugin.obj(params, robot, self.ref, r_init)
+        self.recovery = recovery_config(recovery)
+        self.fallen = fallen_source(self.recovery, robot, self.ref, r_fallen)
         if env.end_of_motion not in END_OF_MOTION:
             raise ConfigError(f"env.end_of_motion: expected one of {list(END_OF_MOTION)}, got {env.end_of_motion!r}")
         tb = list(robot.cfg.tracked_bodies)
@@ -79,10 +84,15 @@ class TrackingEnv:
             contact_body_names=tuple(self.layout.contact_bodies), feet_bodies=tuple(robot.cfg.feet_bodies),
             hand_bodies=tuple(robot.cfg.hand_bodies), anchor=tb.index(robot.cfg.anchor_body),
             root=tb.index(robot.cfg.root_body), default_joint_pos=robot.default_joint_pos,
-            joint_limits=robot.joint_range,
+            joint_limits=robot.joint_range, shoulder_bodies=tuple(robot.cfg.shoulder_bodies),
+            shoulder_threshold=self.recovery.shoulder_threshold, stand_epsilon=self.recovery.stand_epsilon,
             action=np.zeros((self.num_envs, J)), prev_action=np.zeros((self.num_envs, J)),
+            prev_prev_action=np.zeros((self.num_envs, J)),
             time_idx=np.zeros(self.num_envs, dtype=int), episode_step=np.zeros(self.num_envs, dtype=int),
+            recovery_episode=np.zeros(self.num_envs, dtype=bool),
         )
+        self.state.body_index(self.state.shoulder_bodies)  # robot.shoulder_bodies must be tracked
+        self._step_counts = np.zeros(3)  # env-steps, 1_rc steps, below-reference steps since the last log
         self.nonfinite_resets = 0
         self.obs: dict[str, np.ndarray] = {}
         self.reset()
@@ -107,8 +117,10 @@ class TrackingEnv:
         self.sim.close()
 
     # -- state ----------------------------------------------------------------------------------
-    def _refresh_state(self, ids: np.ndarray | None = None) -> None:
-        """Fill the shared state from the sensors and the reference (only ``ids`` when given)."""
+    def _refresh_state(self, ids: np.ndarray | None = None, placed: bool = False) -> None:
+        """Fill the shared state from the sensors and the reference (only ``ids`` when given).
+        ``placed``: these environments were just (re)placed, so their previous-step quantities
+        are their current ones."""
         s, lay, ref = self.state, self.layout, self.ref
         sd = self.sim.sensordata if ids is None else self.sim.sensordata[ids]
         t = s.time_idx if ids is None else s.time_idx[ids]
@@ -116,7 +128,7 @@ class TrackingEnv:
             "joint_pos": sd[:, lay.joint_pos], "joint_vel": sd[:, lay.joint_vel],
             "body_pos_w": sd[:, lay.pos], "body_quat_w": sd[:, lay.quat],
             "body_lin_vel_w": sd[:, lay.lin_vel], "body_ang_vel_w": sd[:, lay.ang_vel],
-            "contact_force_w": sd[:, lay.contact],
+            "contact_force_w": sd[:, lay.contact], "com_w": sd[:, lay.com],
             "ref_joint_pos": ref.joint_pos[t], "ref_joint_vel": ref.joint_vel[t],
             "ref_body_pos_w": ref.body_pos[t], "ref_body_quat_w": ref.body_quat[t],
             "ref_body_lin_vel_w": ref.body_lin_vel[t], "ref_body_ang_vel_w": ref.body_ang_vel[t],
@@ -127,13 +139,25 @@ class TrackingEnv:
             else:
                 getattr(s, name)[ids] = v
         s.update_relative(ids)
+        s.update_recovery(ids)
+        if placed or s.prev_body_pos_w is None:
+            if ids is None or s.prev_body_pos_w is None:
+                s.prev_body_pos_w, s.prev_com_w = s.body_pos_w.copy(), s.com_w.copy()
+            else:
+                s.prev_body_pos_w[ids], s.prev_com_w[ids] = s.body_pos_w[ids], s.com_w[ids]
 
     def _place(self, ids: np.ndarray, t0: np.ndarray | None) -> None:
         """Put ``ids`` on sampled (or given) reference frames with the init-state source."""
         t0 = self.sampler.sample(len(ids)) if t0 is None else np.asarray(t0, dtype=int)
         qpos, qvel = self.init_state.sample(t0)
+        fallen = np.zeros(len(ids), dtype=bool)
+        if self.fallen is not None:
+            fallen = self._r_start.random(len(ids)) >= self.recovery.p_reference
+            if fallen.any():
+                qpos[fallen], qvel[fallen] = self.fallen.sample(t0[fallen])
         self.sim.set_state(ids, qpos, qvel)
         self.state.time_idx[ids] = t0
+        self.state.recovery_episode[ids] = fallen
         self.terminations.reset(ids)
 
     def reset(self, env_ids: np.ndarray | None = None, t0: np.ndarray | None = None) -> dict[str, np.ndarray]:
@@ -145,7 +169,8 @@ class TrackingEnv:
             s.episode_step[ids] = 0
             s.action[ids] = 0.0
             s.prev_action[ids] = 0.0
-        self._refresh_state(None if env_ids is None or self.state.joint_pos is None else ids)
+            s.prev_prev_action[ids] = 0.0
+        self._refresh_state(None if env_ids is None or self.state.joint_pos is None else ids, placed=True)
         return self.observe()
 
     # -- stepping -------------------------------------------------------------------------------
@@ -158,8 +183,10 @@ class TrackingEnv:
         if actions.shape != (self.num_envs, self.num_actions):
             raise ValueError(f"actions: expected shape {(self.num_envs, self.num_actions)}, got {actions.shape}")
         actions = np.nan_to_num(actions, nan=0.0, posinf=0.0, neginf=0.0)
+        s.prev_prev_action = s.prev_action
         s.prev_action = s.action
         s.action = actions
+        s.prev_body_pos_w, s.prev_com_w = s.body_pos_w, s.com_w
         self.sim.step(self.robot.default_joint_pos + self.action_scale * actions)
         diverged = ~np.isfinite(self.sim.state).all(axis=1) | (np.abs(self.sim.qvel) > self.cfg.nonfinite_qvel).any(axis=1)
         if diverged.any():  # replace by a finite state so no NaN reaches terms or the learner
@@ -186,26 +213,44 @@ class TrackingEnv:
         info: dict[str, Any] = {"time_outs": truncated, "diverged": diverged}
         if restart.any():  # BeyondMimic: a new reference frame and state, the episode goes on
             self._place(np.flatnonzero(restart), None)
+        self._step_counts += (s.num_envs, s.recovering.sum(), np.sum(s.shoulder_gap > s.stand_epsilon))
         ids = np.flatnonzero(done)
         if len(ids):
-            log = self.rewards.pop_episode_sums(ids, s.episode_step[ids] * self.dt)
-            for t in self.terminations.terms:
-                log[f"Episode_Termination/{t.name}"] = float(self.terminations.last[t.name][ids].mean())
-            log["Episode_Termination/time_out"] = float(truncated[ids].mean())
-            log["Episode_Termination/diverged"] = float(diverged[ids].mean())
-            log["Episode/length_s"] = float(np.mean(s.episode_step[ids]) * self.dt)
-            log.update(self.sampler.stats())
-            info["log"] = log
+            info["log"] = self._episode_log(ids, truncated, diverged)
         moved = np.flatnonzero(done | restart)
         if len(ids):
             s.episode_step[ids] = 0
             s.action[ids] = 0.0
             s.prev_action[ids] = 0.0
+            s.prev_prev_action[ids] = 0.0
             self._place(ids, None)
         if len(moved):
-            self._refresh_state(moved)
+            self._refresh_state(moved, placed=True)
         self.observe()
         return StepResult(self.obs, reward, terminated, truncated, info)
+
+    def _episode_log(self, ids: np.ndarray, truncated: np.ndarray, diverged: np.ndarray) -> dict[str, float]:
+        """Per-episode statistics of the episodes ``ids`` that just ended: reward sums, the share
+        each termination ended (all, and split by episode kind), length, sampler, recovery shares."""
+        s = self.state
+        log = self.rewards.pop_episode_sums(ids, s.episode_step[ids] * self.dt)
+        ended = {t.name: self.terminations.last[t.name] for t in self.terminations.terms}
+        ended.update(time_out=truncated, diverged=diverged)
+        kinds = {"recovery": s.recovery_episode[ids], "tracking": ~s.recovery_episode[ids]} if self.fallen else {}
+        for name, mask in ended.items():
+            log[f"Episode_Termination/{name}"] = float(mask[ids].mean())
+            for kind, sel in kinds.items():
+                if sel.any():
+                    log[f"Episode_Termination/{name}/{kind}"] = float(mask[ids][sel].mean())
+        log["Episode/length_s"] = float(np.mean(s.episode_step[ids]) * self.dt)
+        if self.fallen is not None:
+            log["Episode/recovery_share"] = float(s.recovery_episode[ids].mean())
+        n, rc, below = self._step_counts
+        log["Recovery/rc_step_share"] = float(rc / max(n, 1))
+        log["Recovery/below_reference_step_share"] = float(below / max(n, 1))
+        self._step_counts[:] = 0
+        log.update(self.sampler.stats())
+        return log
 
     def observe(self) -> dict[str, np.ndarray]:
         """Recompute the observation groups from the current state."""

@@ -1,0 +1,43 @@
+"""The recovery task's episode starts (method.md §2): each episode draws z ~ Bernoulli(p_reference);
+z = 1 starts from the reference init-state source (``init_state``), z = 0 from the fallen source
+(``recovery.fallen``, e.g. ``grsi``) while the reference still starts at the sampled t0."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from kfa.errors import ConfigError
+from kfa.registry import REGISTRY, validate_params
+
+
+@dataclass
+class RecoveryConfig:
+    p_reference: float = 1.0  # probability of a reference start; 1.0: tracking only, no recovery episodes
+    fallen: Any = None  # init_state plugin node of the fallen starts, e.g. {name: grsi}
+    shoulder_threshold: float = 1.0  # τ_h (m): 1_rc = |h_ref − h_robot| > τ_h, h = mean shoulder height
+    stand_epsilon: float = 0.1  # ε (m): the below_reference gate fires while h_ref − h_robot > ε
+
+
+def recovery_config(node: Any) -> RecoveryConfig:
+    """Validated :class:`RecoveryConfig` from the ``recovery`` config node (None: tracking only)."""
+    cfg = validate_params(RecoveryConfig, node, "recovery")
+    if not 0.0 <= cfg.p_reference <= 1.0:
+        raise ConfigError(f"recovery.p_reference: must be in [0, 1], got {cfg.p_reference}")
+    for key in ("shoulder_threshold", "stand_epsilon"):
+        if getattr(cfg, key) < 0:
+            raise ConfigError(f"recovery.{key}: must be >= 0 (m), got {getattr(cfg, key)}")
+    if cfg.p_reference < 1.0:
+        if not cfg.fallen:
+            raise ConfigError("recovery.fallen: an init_state source for fallen starts (e.g. {name: grsi}) is "
+                              f"required when recovery.p_reference < 1 (got {cfg.p_reference})")
+        REGISTRY.named("init_state", cfg.fallen, "recovery.fallen")
+    return cfg
+
+
+def fallen_source(cfg: RecoveryConfig, robot, reference, rng) -> Any:
+    """The fallen init-state plugin instance, or None when every episode starts from the reference."""
+    if cfg.p_reference >= 1.0:
+        return None
+    plugin, params = REGISTRY.named("init_state", cfg.fallen, "recovery.fallen")
+    return plugin.obj(params, robot, reference, rng)
