@@ -1,8 +1,11 @@
-"""Control steps per second of kfa's TrackingEnv with every baseline reward and observation on,
-against raw ``mujoco.rollout`` stepping of the same model measured in the same run.
+"""Control steps per second of kfa's TrackingEnv with an experiment's rewards, terminations,
+observations and episode starts on, against raw ``mujoco.rollout`` stepping of the same model
+measured in the same run.
 
-    python benchmarks/env_throughput.py [--envs 64 256] [--steps 200] [--threads 2]
+    python benchmarks/env_throughput.py [--experiment ablation_beyondmimic|kfa|...] [--envs 64 256]
+        [--steps 200] [--threads 2]
 
+``--experiment kfa`` has every paper term plus the recovery task on (GRSI starts, gates).
 Both sides step the same states with the same thread pool; the ratio is what kfa's per-step work
 (observations, rewards, terminations, resets, reference lookups) costs. Target ratio ≥ 0.6.
 """
@@ -15,7 +18,7 @@ import time
 import numpy as np
 
 
-def build(num_envs: int, threads: int):
+def build(num_envs: int, threads: int, experiment: str):
     from hydra import compose, initialize_config_module
 
     from kfa.context import RunContext
@@ -26,15 +29,15 @@ def build(num_envs: int, threads: int):
 
     register_schema()
     with initialize_config_module(version_base="1.3", config_module="kfa.conf"):
-        cfg = compose("config", overrides=["+experiment=ablation_beyondmimic", f"compute.num_envs={num_envs}",
+        cfg = compose("config", overrides=[f"+experiment={experiment}", f"compute.num_envs={num_envs}",
                                            f"compute.sim_threads={threads}"])
     robot = robot_from_config(cfg.robot)
     ctx = RunContext(cfg=cfg, robot=robot, motion=load_motion(SHIPPED, robot), run_dir=None, seed=0)
     return ctx.make_env(training=True)
 
 
-def measure(num_envs: int, steps: int, threads: int, repeats: int) -> tuple[float, float, int]:
-    env = build(num_envs, threads)
+def measure(num_envs: int, steps: int, threads: int, repeats: int, experiment: str) -> tuple[float, float, int]:
+    env = build(num_envs, threads, experiment)
     rng = np.random.default_rng(0)
     actions = rng.uniform(-0.2, 0.2, size=(steps, num_envs, env.num_actions))
     for k in range(20):
@@ -60,14 +63,16 @@ def measure(num_envs: int, steps: int, threads: int, repeats: int) -> tuple[floa
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--experiment", default="ablation_beyondmimic")
     ap.add_argument("--envs", type=int, nargs="+", default=[64, 256])
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
+    print(f"experiment={args.experiment}")
     print(f"{'envs':>6} {'kfa env steps/s':>16} {'raw rollout steps/s':>20} {'ratio':>7} {'resets':>7}")
     for n in args.envs:
-        env_sps, raw_sps, resets = measure(n, args.steps, args.threads, args.repeats)
+        env_sps, raw_sps, resets = measure(n, args.steps, args.threads, args.repeats, args.experiment)
         print(f"{n:>6} {env_sps:>16.0f} {raw_sps:>20.0f} {env_sps / raw_sps:>7.2f} {resets:>7}")
 
 

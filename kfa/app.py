@@ -21,7 +21,9 @@ from omegaconf import DictConfig, OmegaConf
 
 from kfa.context import RunContext
 from kfa.errors import ConfigError
+from kfa.env.recovery import recovery_config
 from kfa.evaluation import EvalConfig, evaluate, format_table, plot_tracking
+from kfa.evaluation_recovery import check_recovery_seed, evaluate_recovery, heldout_states
 from kfa.motion.default_motion import SHIPPED as DEFAULT_MOTION
 from kfa.motion.io import atomic_write, load_motion
 from kfa.provenance import provenance
@@ -54,6 +56,20 @@ def write_video(ctx: RunContext, path: Path, robot_qpos: np.ndarray, ref_qpos: n
                       "set MUJOCO_GL=egl or osmesa, or eval.video=false", stacklevel=2)
 
 
+def write_sampler_state(ctx: RunContext, run_dir: Path) -> None:
+    """``sampler.json`` and ``sampler_weights.png``: the training sampler's final weights."""
+    snapshot = getattr(getattr(ctx.training_env, "sampler", None), "snapshot", None)
+    if snapshot is None:
+        return
+    snap = snapshot()
+    write_json(run_dir / "sampler.json", snap)
+    from kfa.sampler_plot import plot_sampler
+
+    dt = float(ctx.cfg.env.physics_dt) * int(ctx.cfg.env.decimation)
+    atomic_write(run_dir / "sampler_weights.png",
+                 lambda tmp: plot_sampler(snap, tmp, dt, f"{ctx.cfg.run_name}: {snap['sampler']} sampler after training"))
+
+
 def setup(cfg: DictConfig, run_dir: Path, progress: bool = True) -> tuple[RunContext, Any]:
     """Everything that can fail on bad input, before any file is written."""
     validate_config(cfg)
@@ -72,6 +88,10 @@ def setup(cfg: DictConfig, run_dir: Path, progress: bool = True) -> tuple[RunCon
                           f"got {eval_cfg.start_frame}")
     if eval_cfg.max_frames is not None and eval_cfg.max_frames < 1:
         raise ConfigError(f"eval.max_frames: must be >= 1 or null, got {eval_cfg.max_frames}")
+    for key in ("recovery_trials", "recovery_time_s", "recovery_hold_s"):
+        if getattr(eval_cfg, key) < 0:
+            raise ConfigError(f"eval.{key}: must be >= 0, got {getattr(eval_cfg, key)}")
+    check_recovery_seed(eval_cfg, recovery_config(cfg.recovery))
     check_resume = getattr(algo, "check_resume", None)
     if resume is not None and check_resume is not None:
         check_resume(resume)
@@ -96,6 +116,11 @@ def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget
     torch.set_num_threads(int(cfg.compute.torch_threads))
     seed_everything(int(cfg.seed))
     ctx, algo = setup(cfg, run_dir, progress)
+    eval_cfg: EvalConfig = validate_params(EvalConfig, cfg.eval, "eval")
+    rec_cfg = recovery_config(cfg.recovery)
+    # held-out fallen states for the recovery trials: generated (or read from the cache) and
+    # validated before anything is written
+    heldout = heldout_states(ctx.robot, eval_cfg, rec_cfg, progress) if eval_cfg.recovery_trials > 0 else None
     log.info("motion %s: %d frames at %g fps; algorithm %s; %s", ctx.motion.source, ctx.motion.num_frames,
              ctx.motion.fps, cfg.algo.name, budget)
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -103,11 +128,23 @@ def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget
     write_json(run_dir / "provenance.json", provenance())
 
     train_summary = algo.train()
-    eval_cfg: EvalConfig = validate_params(EvalConfig, cfg.eval, "eval")
-    result = evaluate(lambda n, s: ctx.make_env(num_envs=n, training=False, init_scale=s, seed_offset=10_000),
+    write_sampler_state(ctx, run_dir)
+    tracking_only = {**OmegaConf.to_container(cfg.recovery, resolve=True), "p_reference": 1.0, "fallen": None}
+    result = evaluate(lambda n, s: ctx.make_env(num_envs=n, training=False, init_scale=s, seed_offset=10_000,
+                                                recovery=tracking_only),
                       algo.policy(), eval_cfg, seed=int(cfg.seed), progress=progress)
     trace = result.pop("_pos_err_trace")
     trial0 = result.pop("_trial0_qpos"), result.pop("_trial0_ref_qpos")
+    recovery_video = None
+    if heldout is not None:
+        qpos, source, states_file = heldout
+        rec = evaluate_recovery(lambda n: ctx.make_env(num_envs=n, training=False, init_scale=0.0, seed_offset=20_000,
+                                                       recovery=tracking_only),
+                                algo.policy(), eval_cfg, qpos, source, progress=progress)
+        recovery_video = rec.pop("_video_qpos"), rec.pop("_video_ref_qpos")
+        rec["video_trial"] = rec.pop("_video_trial")
+        rec["states_file"] = states_file
+        result["recovery"] = rec
     metrics = {
         "run_name": str(cfg.run_name),
         "algorithm": str(cfg.algo.name),
@@ -126,6 +163,8 @@ def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget
                                                f"{cfg.run_name}: {cfg.algo.name}"))
     if eval_cfg.video:
         write_video(ctx, run_dir / "eval_trial0.gif", *trial0)
+        if recovery_video is not None:
+            write_video(ctx, run_dir / "eval_recovery.gif", *recovery_video)
     log.info("evaluation:\n%s", table)
     log.info("run folder: %s", run_dir)
     return metrics

@@ -20,6 +20,7 @@ class RunContext:
     seed: int
     resume: Path | None = None
     progress: bool = True
+    training_env: TrackingEnv | None = None  # the last full-size training env made (its sampler's final state)
 
     def make_env(self, num_envs: int | None = None, training: bool = True, init_scale: float | None = None,
                  seed_offset: int = 0, recovery: Any = None) -> TrackingEnv:
@@ -33,6 +34,9 @@ class RunContext:
         init_state = OmegaConf.to_container(cfg.init_state, resolve=True)
         if init_scale is not None:  # a fraction of the configured init-state noise
             init_state["scale"] = float(init_state.get("scale", 1.0)) * float(init_scale)
-        return TrackingEnv(self.robot, self.motion, env_config(cfg.env, **overrides), cfg.reward, cfg.termination,
-                           cfg.observation, cfg.sampler, init_state, seed=self.seed + seed_offset, training=training,
-                           recovery=recovery if recovery is not None else cfg.recovery)
+        env = TrackingEnv(self.robot, self.motion, env_config(cfg.env, **overrides), cfg.reward, cfg.termination,
+                          cfg.observation, cfg.sampler, init_state, seed=self.seed + seed_offset, training=training,
+                          recovery=recovery if recovery is not None else cfg.recovery)
+        if training and num_envs is None:
+            self.training_env = env
+        return env

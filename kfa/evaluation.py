@@ -38,6 +38,10 @@ class EvalConfig:
     continue_after_failure: bool = False
     plot: bool = True
     video: bool = True  # GIF of trial 0 beside its reference (MuJoCo offscreen rendering)
+    recovery_trials: int = 8  # held-out fallen (GRSI) starts; 0: no recovery trials
+    recovery_seed: int = 1_000_003  # GRSI seed of the held-out states; training never uses it
+    recovery_time_s: float = 10.0  # a trial must be back to tracking within this time
+    recovery_hold_s: float = 0.5  # ... and stay there this long without a break
 
 
 Policy = Callable[[Any], np.ndarray]  # env → actions (N, J)
@@ -153,11 +157,27 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
 def format_table(rows: list[tuple[str, dict[str, Any]]], budget: str) -> str:
     """Markdown table of evaluation results (one row per policy)."""
     lines = [f"Evaluation ({budget}; measured by kfa, not the paper's numbers)", "",
-             "| policy | E_mpboe (1e-2 rad) | Succ. | Smooth | tracked (s) | clip (s) |",
-             "| --- | --- | --- | --- | --- | --- |"]
+             "| policy | E_mpboe (1e-2 rad) | Succ. | Smooth | tracked (s) | clip (s) | Recov. | median / p95 time (s) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for name, m in rows:
+        rec = m.get("recovery")
+        if rec:
+            fmt = lambda v: "–" if v is None else f"{v:.2f}"  # noqa: E731
+            rec_cols = f"{rec['recovered']}/{rec['num_trials']} | {fmt(rec['median_time_s'])} / {fmt(rec['p95_time_s'])}"
+        else:
+            rec_cols = "– | –"
         lines.append(f"| {name} | {m['e_mpboe']:.2f} | {m['successes']}/{m['num_trials']} | {m['smoothness']:.3f} "
-                     f"| {m['mean_tracked_s']:.2f} | {m['clip_s']:.2f} |")
+                     f"| {m['mean_tracked_s']:.2f} | {m['clip_s']:.2f} | {rec_cols} |")
+    recs = [(name, m["recovery"]) for name, m in rows if m.get("recovery")]
+    for name, rec in recs:
+        lines += ["", f"Recovery trials of {name} (held-out GRSI states; limit {rec['time_limit_s']:.0f} s, "
+                      f"hold {rec['hold_s']:.2f} s):", "",
+                  "| trial | source | start torso height (m) | recovered | time (s) | final shoulder gap (m) |",
+                  "| --- | --- | --- | --- | --- | --- |"]
+        for t in rec["trials"]:
+            time = "–" if t["time_s"] is None else f"{t['time_s']:.2f}"
+            lines.append(f"| {t['trial']} | {'recombined' if t['source'] else 'drop'} | {t['start_torso_height_m']:.2f} "
+                         f"| {'yes' if t['recovered'] else 'no'} | {time} | {t['final_shoulder_gap_m']:.2f} |")
     return "\n".join(lines) + "\n"
 
 

@@ -42,6 +42,7 @@ class ComputeConfig:
     critic_hidden_dims: list[int] = field(default_factory=lambda: [256, 128, 64])
     init_std: float = 0.5
     eval_trials: int = 6
+    eval_recovery_trials: int = 8
 
 
 @dataclass

@@ -11,3 +11,4 @@ actor_hidden_dims: [256, 128, 64]
 critic_hidden_dims: [256, 128, 64]
 init_std: 0.5
 eval_trials: 6
+eval_recovery_trials: 16

@@ -11,3 +11,4 @@ actor_hidden_dims: [512, 256, 128]
 critic_hidden_dims: [512, 256, 128]
 init_std: 1.0
 eval_trials: 6
+eval_recovery_trials: 64

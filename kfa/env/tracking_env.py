@@ -70,7 +70,7 @@ class TrackingEnv:
         self.terminations = TerminationManager(to_dict(termination), self.num_envs, self.dt)
         self.observations = ObservationManager(to_dict(observation), r_obs)
         plugin, params = REGISTRY.named("sampler", to_dict(sampler), "sampler")
-        self.sampler = plugin.obj(params, self.ref.num_frames, 1.0 / self.dt, r_sampler)
+        self.sampler = plugin.obj(params, self.ref.num_frames, 1.0 / self.dt, r_sampler, reference=self.ref)
         plugin, params = REGISTRY.named("init_state", to_dict(init_state), "init_state")
         self.init_state = plugin.obj(params, robot, self.ref, r_init)
         self.recovery = recovery_config(recovery)
@@ -155,16 +155,29 @@ class TrackingEnv:
             fallen = self._r_start.random(len(ids)) >= self.recovery.p_reference
             if fallen.any():
                 qpos[fallen], qvel[fallen] = self.fallen.sample(t0[fallen])
+        self.set_episode_state(ids, t0, qpos, qvel, fallen)
+
+    def set_episode_state(self, ids: np.ndarray, t0: np.ndarray, qpos: np.ndarray, qvel: np.ndarray,
+                          fallen: np.ndarray) -> None:
+        """Put ``ids`` in the given physics state (qpos (n, nq), qvel (n, nv); world frame, wxyz)
+        at reference frames ``t0``; ``fallen`` marks recovery episodes. Shared state is refreshed
+        by the caller (``reset`` does both)."""
         self.sim.set_state(ids, qpos, qvel)
         self.state.time_idx[ids] = t0
         self.state.recovery_episode[ids] = fallen
         self.terminations.reset(ids)
 
-    def reset(self, env_ids: np.ndarray | None = None, t0: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """Start new episodes for ``env_ids`` (all by default) at sampled (or given) frames."""
+    def reset(self, env_ids: np.ndarray | None = None, t0: np.ndarray | None = None,
+              states: tuple[np.ndarray, np.ndarray] | None = None) -> dict[str, np.ndarray]:
+        """Start new episodes for ``env_ids`` (all by default) at sampled (or given) frames, from the
+        init-state sources or, with ``states`` = (qpos, qvel), from those fallen states."""
         ids = np.arange(self.num_envs) if env_ids is None else np.asarray(env_ids, dtype=int)
         if len(ids):
-            self._place(ids, t0)
+            if states is None:
+                self._place(ids, t0)
+            else:
+                t0 = self.sampler.sample(len(ids)) if t0 is None else np.asarray(t0, dtype=int)
+                self.set_episode_state(ids, t0, *states, np.ones(len(ids), dtype=bool))
             s = self.state
             s.episode_step[ids] = 0
             s.action[ids] = 0.0

@@ -24,7 +24,8 @@ class Params:
 
 @register("sampler", "beyondmimic_adaptive", params=Params)
 class AdaptiveSampler:
-    def __init__(self, params: Params, num_frames: int, fps: float, rng: np.random.Generator) -> None:
+    def __init__(self, params: Params, num_frames: int, fps: float, rng: np.random.Generator,
+                 reference=None) -> None:
         self.p = params
         self.num_frames = num_frames
         self.rng = rng
@@ -55,3 +56,8 @@ class AdaptiveSampler:
         prob = self.probabilities()
         entropy = -np.sum(prob * np.log(prob + 1e-12)) / np.log(max(self.num_bins, 2))
         return {"Sampler/entropy": float(entropy), "Sampler/top_bin": float(np.argmax(prob))}
+
+    def snapshot(self) -> dict:
+        """Bin start frames, sampling probabilities and failure EMA (for sampler.json / plot)."""
+        return {"sampler": "beyondmimic_adaptive", "frames": (np.arange(self.num_bins) * self.bin_len).tolist(),
+                "weights": self.probabilities().tolist(), "failures": self.failures.tolist()}

@@ -14,7 +14,8 @@ class Params:
 
 @register("sampler", "uniform", params=Params)
 class UniformSampler:
-    def __init__(self, params: Params, num_frames: int, fps: float, rng: np.random.Generator) -> None:
+    def __init__(self, params: Params, num_frames: int, fps: float, rng: np.random.Generator,
+                 reference=None) -> None:
         self.num_frames = num_frames
         self.rng = rng
 

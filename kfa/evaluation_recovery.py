@@ -1,0 +1,107 @@
+"""Recovery trials of the evaluation (method.md §9, Q3): the policy starts from held-out fallen
+states (GRSI, generated with ``eval.recovery_seed``, which training never uses) while the
+reference starts at ``eval.start_frame``; a trial has recovered once, within
+``eval.recovery_time_s``, the robot is back to tracking for ``eval.recovery_hold_s`` without a
+break: shoulder height within τ_h of the reference (1_rc clear) and every bad-tracking flag of
+method.md §6 clear (anchor position ≤ 0.5 m, |Δ gravity_z| ≤ 0.8, ankles and wrists ≤ 0.25 m
+from the re-anchored reference). Its time is when that hold began.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import numpy as np
+from tqdm import tqdm
+
+from kfa.errors import ConfigError
+from kfa.registry import REGISTRY
+
+DEFINITIONS = {
+    "recovered": "the robot returns to tracking within recovery_time_s and stays there for recovery_hold_s: "
+                 "|shoulder height gap| <= tau_h (recovery.shoulder_threshold) and the bad-tracking flags of method.md "
+                 "section 6 clear (anchor position error <= 0.5 m, gravity-z difference <= 0.8, ankles and wrists within "
+                 "0.25 m of the re-anchored reference)",
+    "time_s": "seconds from the fallen start to the beginning of that hold",
+}
+
+
+def heldout_states(robot, eval_cfg, recovery_cfg, progress: bool = True) -> tuple[np.ndarray, np.ndarray, str]:
+    """(qpos (n, nq), source (n,), file) of ``eval.recovery_trials`` held-out GRSI states: the
+    training source's generation parameters (when it is ``grsi``) with ``eval.recovery_seed``."""
+    from kfa.grsi import GrsiParams, ensure_states, load_states
+    from kfa.registry import validate_params
+
+    fallen = dict(recovery_cfg.fallen or {})
+    generate = dict(fallen.get("generate") or {}) if fallen.get("name") == "grsi" else {}
+    params = validate_params(GrsiParams, {**generate, "num_states": int(eval_cfg.recovery_trials),
+                                          "seed": int(eval_cfg.recovery_seed)}, "eval.recovery")
+    path = ensure_states(robot, params, progress=progress)
+    states = load_states(path, robot)
+    n = int(eval_cfg.recovery_trials)
+    return states.qpos[:n].copy(), np.asarray(states.source)[:n], str(path)
+
+
+def check_recovery_seed(eval_cfg, recovery_cfg) -> None:
+    """The held-out seed must differ from the training GRSI seed."""
+    fallen = dict(recovery_cfg.fallen or {})
+    if eval_cfg.recovery_trials > 0 and fallen.get("name") == "grsi" and \
+            int(fallen.get("seed", 0)) == int(eval_cfg.recovery_seed):
+        raise ConfigError(f"eval.recovery_seed: {eval_cfg.recovery_seed} is the training GRSI seed "
+                          "(recovery.fallen.seed); held-out states need a seed training never uses")
+
+
+def evaluate_recovery(make_env: Callable[[int], Any], policy: Callable[[Any], np.ndarray], eval_cfg,
+                      qpos: np.ndarray, source: np.ndarray, progress: bool = True) -> dict[str, Any]:
+    """Run one recovery trial per fallen state ``qpos`` (n, nq; root xy placed on the reference)."""
+    n = len(qpos)
+    env = make_env(n)
+    try:
+        dt = env.dt
+        t0 = np.full(n, eval_cfg.start_frame)
+        start = qpos.copy()
+        start[:, 0:2] += env.ref.root_pos[t0, 0:2]
+        env.reset(np.arange(n), t0, states=(start, np.zeros((n, env.robot.model.nv))))
+        start_height = env.state.body_pos_w[:, env.state.anchor, 2].copy()
+        bad_tracking = REGISTRY.get("termination", "bad_tracking")
+        bt_params = bad_tracking.make_params({}, "eval.recovery")
+        steps = int(round(eval_cfg.recovery_time_s / dt))
+        hold = max(1, int(round(eval_cfg.recovery_hold_s / dt)))
+        run = np.zeros(n, dtype=int)
+        began = np.full(n, -1)
+        qpos_trace = [env.sim.qpos.copy()]
+        frames = [env.state.time_idx.copy()]
+        for k in tqdm(range(steps), desc="evaluate recovery", disable=not progress, leave=False):
+            diverged = env.advance(policy(env))
+            s = env.state
+            ok = ~s.recovering & ~np.asarray(bad_tracking.obj(s, bt_params), dtype=bool) & ~diverged
+            run = np.where(ok, run + 1, 0)
+            began = np.where((began < 0) & (run >= hold), k + 1 - hold + 1, began)
+            qpos_trace.append(env.sim.qpos.copy())
+            frames.append(s.time_idx.copy())
+            env.observe()
+        trials = [{"trial": i, "source": int(source[i]), "recovered": bool(began[i] >= 0),
+                   "time_s": float(began[i] * dt) if began[i] >= 0 else None,
+                   "final_shoulder_gap_m": float(env.state.shoulder_gap[i]),
+                   "start_torso_height_m": float(start_height[i])} for i in range(n)]
+        times = np.array([t["time_s"] for t in trials if t["recovered"]])
+        qpos_trace, frames = np.array(qpos_trace), np.array(frames)
+        by_time = np.flatnonzero(began >= 0)[np.argsort(began[began >= 0], kind="stable")]
+        shown = int(by_time[len(by_time) // 2]) if len(by_time) else 0  # the median get-up, else trial 0
+        ref_qpos = env.ref.qpos(env.robot)
+        return {
+            "num_trials": n,
+            "recovered": int(len(times)),
+            "share": float(len(times) / max(n, 1)),
+            "median_time_s": float(np.median(times)) if len(times) else None,
+            "p95_time_s": float(np.percentile(times, 95)) if len(times) else None,
+            "time_limit_s": float(steps * dt),
+            "hold_s": float(hold * dt),
+            "trials": trials,
+            "definitions": DEFINITIONS,
+            "_video_trial": shown,
+            "_video_qpos": qpos_trace[:, shown],
+            "_video_ref_qpos": ref_qpos[frames[:, shown]],
+        }
+    finally:
+        env.close()

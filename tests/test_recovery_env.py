@@ -1,0 +1,135 @@
+"""The recovery task in the env (method.md §2, §6): episode-start mixing, the shoulder-gap
+indicator 1_rc, reward gates, patience only in recovery episodes, and their logs."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from conftest import compose, exact_reset
+from kfa.env.terms import RewardManager, TerminationManager
+from kfa.errors import ConfigError
+
+# a fallen source that needs no GRSI file: the reference start itself, marked as a recovery episode
+REF_AS_FALLEN = "recovery.fallen={name:reference,scale:0.0}"
+
+
+def test_episodes_start_fallen_with_probability_one_minus_p(make_env):
+    env = make_env(["recovery.p_reference=0.25", REF_AS_FALLEN], num_envs=200)
+    shares = []
+    for _ in range(5):
+        env.reset()
+        shares.append(env.state.recovery_episode.mean())
+    assert abs(np.mean(shares) - 0.75) < 0.05
+
+
+def test_tracking_only_has_no_recovery_episodes(make_env):
+    env = make_env(num_envs=4)
+    assert env.fallen is None and not env.state.recovery_episode.any()
+
+
+@pytest.mark.parametrize("override,expected", [
+    ("recovery.p_reference=1.5", "recovery.p_reference: must be in [0, 1], got 1.5"),
+    ("recovery.p_reference=-0.1", "recovery.p_reference: must be in [0, 1]"),
+    ("recovery.p_reference=0.5", "recovery.fallen: an init_state source for fallen starts"),
+    ("recovery.shoulder_threshold=-1", "recovery.shoulder_threshold: must be >= 0"),
+    ("recovery.stand_epsilon=-0.1", "recovery.stand_epsilon: must be >= 0"),
+    ("+reward.terms.action_rate.gate=sometimes", "reward.terms.action_rate.gate: unknown gate 'sometimes'; expected one of ['always', 'recovering', 'below_reference']"),
+    ("termination.terms.bad_tracking.patience_episodes=some", "termination.terms.bad_tracking.patience_episodes: unknown patience_episodes 'some'"),
+    ("termination.terms.bad_tracking.patience_s=-3", "termination.terms.bad_tracking.patience_s: must be >= 0"),
+    ("reward.terms.action_rate.weight=true", "reward.terms.action_rate.weight: expected a number, got True"),
+])
+def test_bad_recovery_settings_are_one_line_errors(override, expected):
+    from kfa.schema import validate_config
+
+    with pytest.raises(ConfigError) as exc:
+        validate_config(compose(["+experiment=ablation_beyondmimic", "termination=kfa_paper", override]))
+    assert expected in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_shoulder_gap_and_the_recovery_indicator(make_env):
+    env = make_env(num_envs=3)
+    s = exact_reset(env, 100)
+    np.testing.assert_allclose(s.shoulder_gap, 0.0, atol=1e-9)
+    assert not s.recovering.any()
+    sh = s.body_index(s.shoulder_bodies)
+    s.body_pos_w = s.body_pos_w.copy()
+    s.body_pos_w[1][sh, 2] -= 1.05  # lying: shoulders 1.05 m below the reference
+    s.body_pos_w[2][sh, 2] -= 0.5  # sitting
+    s.update_recovery()
+    np.testing.assert_allclose(s.shoulder_gap, [0.0, 1.05, 0.5], atol=1e-9)
+    assert s.recovering.tolist() == [False, True, False]  # τ_h = 1.0
+    np.testing.assert_array_equal(s.gate("below_reference"), [0.0, 1.0, 1.0])  # ε = 0.1
+    np.testing.assert_array_equal(s.gate("recovering"), [0.0, 1.0, 0.0])
+
+
+def test_a_gated_reward_counts_only_where_its_gate_is_open(make_env):
+    env = make_env(num_envs=3)
+    s = exact_reset(env, 100)
+    s.action = np.ones_like(s.action)  # action rate = 29 in every env
+    s.recovering = np.array([False, True, False])
+    s.shoulder_gap = np.array([0.0, 1.2, 0.05])
+    cfg = {"terms": {"a": {"type": "action_rate", "weight": -1.0, "gate": "recovering"},
+                     "b": {"type": "action_rate", "weight": -1.0, "gate": "below_reference"},
+                     "c": {"type": "action_rate", "weight": -1.0}}}
+    rm = RewardManager(cfg, 3, env.dt)
+    total = rm.compute(s)
+    np.testing.assert_allclose(rm.episode_sums["a"], [0.0, -29 * env.dt, 0.0])
+    np.testing.assert_allclose(rm.episode_sums["b"], [0.0, -29 * env.dt, 0.0])  # 0.05 m is not below ε
+    np.testing.assert_allclose(rm.episode_sums["c"], -29 * env.dt)
+    np.testing.assert_allclose(total, [-29 * env.dt, -87 * env.dt, -29 * env.dt])
+
+
+@pytest.mark.parametrize("episodes,fires_at", [("recovery", [3, 1]), ("all", [3, 3])])
+def test_patience_applies_to_recovery_episodes_only(make_env, episodes, fires_at):
+    env = make_env(num_envs=2)
+    s = exact_reset(env, 100)
+    s.recovery_episode = np.array([True, False])
+    cfg = {"terms": {"bad_tracking": {"patience_s": 3 * env.dt, "patience_episodes": episodes}}}
+    tm = TerminationManager(cfg, 2, env.dt)
+    s.body_pos_w = s.body_pos_w.copy()
+    s.body_pos_w[:, s.anchor, 2] -= 1.0  # anchor 1 m below the reference: bad tracking in both
+    first = [None, None]
+    for k in range(1, 6):
+        done = tm.compute(s)
+        for i in range(2):
+            if done[i] and first[i] is None:
+                first[i] = k
+    assert first == fires_at
+
+
+def test_termination_shares_are_logged_by_episode_kind(make_env):
+    env = make_env(["+experiment=ablation_beyondmimic", "termination=kfa_paper", "recovery.p_reference=0.5",
+                    REF_AS_FALLEN, "termination.terms.bad_tracking.patience_s=0.2"], num_envs=16)
+    rng = np.random.default_rng(0)
+    keys = set()
+    for _ in range(150):
+        res = env.step(rng.uniform(-1.5, 1.5, size=(16, env.num_actions)))
+        keys |= set(res.info.get("log", {}))
+    assert {"Episode_Termination/bad_tracking/recovery", "Episode_Termination/bad_tracking/tracking",
+            "Episode/recovery_share", "Recovery/rc_step_share"} <= keys
+
+
+def test_com_sensor_is_the_whole_robot_centre_of_mass(make_env):
+    env = make_env(num_envs=2)
+    env.step(np.zeros((2, env.num_actions)))
+    d = mujoco.MjData(env.sim.model)
+    mujoco.mj_setState(env.sim.model, d, env.sim.state[0], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    mujoco.mj_forward(env.sim.model, d)
+    m = env.sim.model
+    com = (m.body_mass[:, None] * d.xipos).sum(axis=0) / m.body_mass.sum()
+    # sensors describe the start of the last physics substep (kfa.env.sim): within one substep of motion
+    assert np.linalg.norm(env.state.com_w[0] - com) < 5e-3
+
+
+def test_previous_step_quantities(make_env):
+    env = make_env(num_envs=2)
+    s = exact_reset(env, 100)
+    np.testing.assert_array_equal(s.prev_body_pos_w, s.body_pos_w)
+    before, a1 = s.body_pos_w.copy(), np.full((2, env.num_actions), 0.1)
+    env.step(a1)
+    np.testing.assert_array_equal(env.state.prev_body_pos_w, before)
+    env.step(2 * a1)
+    env.step(3 * a1)
+    np.testing.assert_array_equal(env.state.prev_prev_action, a1)
+    np.testing.assert_array_equal(env.state.prev_action, 2 * a1)
+    np.testing.assert_array_equal(env.state.action, 3 * a1)
