@@ -87,3 +87,34 @@ def validate_config(cfg: DictConfig) -> None:
         raise ConfigError(f"logger.name: unknown logger {name!r}; known: {list(LOGGERS)}")
     env_config(cfg.env)
     validate_params(EvalConfig, cfg.eval, "eval")
+    check_devices(cfg)
+
+
+def _device_keys(node: Any, prefix: str = "") -> list[tuple[str, str]]:
+    """(key, value) of every config key named ``device``, depth first."""
+    out = []
+    if isinstance(node, DictConfig):
+        for k in node.keys():
+            key = f"{prefix}.{k}" if prefix else str(k)
+            if k == "device" and isinstance(node.get(k), str):
+                out.append((key, node.get(k)))
+            else:
+                out += _device_keys(node.get(k), key)
+    return out
+
+
+def check_devices(cfg: DictConfig) -> None:
+    """Every ``device`` key must name a device this torch build has (one line otherwise)."""
+    import torch
+
+    for key, dev in _device_keys(cfg):
+        try:
+            d = torch.device(dev)
+        except (RuntimeError, TypeError) as exc:
+            raise ConfigError(f"{key}: {dev!r} is not a torch device ({exc})") from None
+        if d.type == "cuda" and not torch.cuda.is_available():
+            build = "a CPU-only build" if torch.version.cuda is None else "a CUDA build, but no GPU is visible"
+            raise ConfigError(f"{key}: {dev!r} requested but torch {torch.__version__} is {build}; install a CUDA build "
+                              "of torch on a machine with an NVIDIA GPU, or use compute=cpu")
+        if d.type == "cuda" and d.index is not None and d.index >= torch.cuda.device_count():
+            raise ConfigError(f"{key}: {dev!r} requested but only {torch.cuda.device_count()} CUDA device(s) are visible")

@@ -67,7 +67,7 @@ def test_bad_plugin_config_fails_before_simulation(override, expected):
 
 def test_unknown_plugin_lists_known_names():
     cfg = compose(["sampler.name=nope"])
-    with pytest.raises(ConfigError, match=r"known: \['beyondmimic_adaptive', 'uniform'\]"):
+    with pytest.raises(ConfigError, match=r"known: \['beyondmimic_adaptive', 'low_kinetic_energy', 'uniform'\]"):
         validate_config(cfg)
 
 
@@ -75,3 +75,18 @@ def test_unknown_plugin_lists_known_names():
 def test_schema_rejects_wrong_types_and_keys_at_compose_time(override):
     with pytest.raises((ConfigCompositionException, ValidationError)):
         compose([override])
+
+
+@pytest.mark.parametrize("override,expected", [
+    ("compute=gpu", "compute.device: 'cuda' requested but torch"),
+    ("algo.device=cuda:0", "algo.device: 'cuda:0' requested but torch"),
+    ("compute.device=tpu9", "compute.device: 'tpu9' is not a torch device"),
+])
+def test_a_device_this_torch_lacks_is_one_line(override, expected):
+    import torch
+
+    if torch.cuda.is_available() and "cuda" in override + expected:
+        pytest.skip("this machine has CUDA: the configured device exists")
+    with pytest.raises(ConfigError) as exc:
+        validate_config(compose(["+experiment=ablation_beyondmimic", override]))
+    assert expected in str(exc.value) and "\n" not in str(exc.value)
