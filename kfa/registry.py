@@ -13,10 +13,12 @@ import difflib
 import importlib
 import importlib.metadata
 import pkgutil
+import types
+import typing
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, ListConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from kfa.errors import ConfigError
@@ -128,16 +130,79 @@ def validate_params(schema: type | None, values: dict | DictConfig | None, key: 
             raise ConfigError(f"{key}: unknown parameter {k!r}{hint}; {expected}")
     if schema is None:
         return None
+    hints = _field_types(schema)
+    for k, v in values.items():
+        _check_shape(hints.get(k), v, f"{key}.{k}")
     try:
         merged = OmegaConf.merge(OmegaConf.structured(schema), values)
     except OmegaConfBaseException as exc:
         sub = getattr(exc, "key", None)
+        if sub in hints:
+            raise ConfigError(f"{key}.{sub}: expected {_type_name(hints[sub])}, got {values.get(sub)!r}") from None
         msg = str(getattr(exc, "msg", None) or exc).splitlines()[0]
         raise ConfigError(f"{key}.{sub}: {msg}" if sub else f"{key}: {msg}") from None
     missing = sorted(OmegaConf.missing_keys(merged))
     if missing:
         raise ConfigError(f"{key}: missing required parameter(s) {missing}")
     return OmegaConf.to_object(merged)
+
+
+def _field_types(schema: type) -> dict[str, Any]:
+    try:
+        return typing.get_type_hints(schema)
+    except Exception:  # unresolvable annotations: fall back to OmegaConf's own messages
+        return {}
+
+
+def _strip_optional(t: Any) -> tuple[Any, bool]:
+    if typing.get_origin(t) in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(t) if a is not type(None)]
+        if len(args) == 1:
+            return args[0], True
+    return t, False
+
+
+def _type_name(t: Any) -> str:
+    """A reader's name of a field type: 'a number', 'a list of str', 'a mapping', ..."""
+    t, optional = _strip_optional(t)
+    origin = typing.get_origin(t)
+    if origin in (list, tuple):
+        args = typing.get_args(t)
+        name = f"a list of {getattr(args[0], '__name__', str(args[0]))}" if args else "a list"
+    elif origin is dict or t is dict:
+        name = "a mapping"
+    elif t is float:
+        name = "a number"
+    elif t is int:
+        name = "an integer"
+    elif t is bool:
+        name = "true or false"
+    elif t is str:
+        name = "a string"
+    else:
+        name = getattr(t, "__name__", str(t))
+    return f"{name} or null" if optional else name
+
+
+def _check_shape(t: Any, value: Any, key: str) -> None:
+    """Lists and mappings must be given as such (a bare string where a list is expected is the
+    usual slip: ``joints: ".*_knee_joint"``); numbers must not be booleans."""
+    if t is None:
+        return
+    base, optional = _strip_optional(t)
+    if value is None and optional:
+        return
+    origin = typing.get_origin(base) or base
+    hint = ""
+    if origin in (list, tuple) and not isinstance(value, (list, tuple, ListConfig)):
+        hint = f" (write [{value!r}])" if isinstance(value, str) else ""
+    elif origin is dict and not isinstance(value, (dict, DictConfig)):
+        pass
+    elif base in (float, int) and isinstance(value, bool):
+        pass
+    else:
+        return
+    raise ConfigError(f"{key}: expected {_type_name(t)}, got {value!r}{hint}")
 
 
 REGISTRY = Registry()

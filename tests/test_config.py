@@ -50,7 +50,7 @@ def test_compute_budgets_select_sizes():
 
 @pytest.mark.parametrize("override,expected", [
     ("+reward.terms.undesired_contacts.threshhold=3", "did you mean 'threshold'"),
-    ("reward.terms.undesired_contacts.threshold=abc", "could not be converted"),
+    ("reward.terms.undesired_contacts.threshold=abc", "reward.terms.undesired_contacts.threshold: expected a number, got 'abc'"),
     ("sampler.name=beyondmimic_adaptve", "did you mean 'beyondmimic_adaptive'"),
     ("+reward.terms.feet_slp={weight:-1.0}", "unknown reward 'feet_slp'"),
     ("algo.name=fast_sac", "unknown algorithm 'fast_sac'"),

@@ -52,8 +52,10 @@ def test_params_are_typed():
     assert validate_params(P, {"threshold": "3"}, "k").threshold == 3.0
     with pytest.raises(ConfigError, match="k: unknown parameter 'treshold' \\(did you mean 'threshold'\\?\\)"):
         validate_params(P, {"treshold": 3}, "k")
-    with pytest.raises(ConfigError, match="could not be converted"):
+    with pytest.raises(ConfigError, match="k.threshold: expected a number, got 'high'"):
         validate_params(P, {"threshold": "high"}, "k")
+    with pytest.raises(ConfigError, match="k.threshold: expected a number, got True"):
+        validate_params(P, {"threshold": True}, "k")
     with pytest.raises(ConfigError, match="it takes no parameters"):
         validate_params(None, {"x": 1}, "k")
 

@@ -51,7 +51,8 @@ def test_bad_tracking_checks_anchor_position_and_bodies(state):
 
 
 def test_patience_delays_termination(make_env):
-    env = make_env(["termination.terms.bad_tracking.patience_s=0.1"], num_envs=2)
+    env = make_env(["termination.terms.bad_tracking.patience_s=0.1", "termination.terms.bad_tracking.patience_episodes=all"],
+                   num_envs=2)
     exact_reset(env, 0)
     mgr = env.terminations
     s = env.state
