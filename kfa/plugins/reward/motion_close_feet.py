@@ -1,0 +1,27 @@
+"""max(0, min_distance − ‖(f_left − f_right)_xy‖) (m): how far the two feet are closer than
+``min_distance`` in the horizontal plane (world frame). Horizontal, as holosoma's
+``penalty_close_feet_xy`` (which uses the feet's xy only): a foot lifted above the other one
+counts as close, since landing there would cross the legs. Use with weight −1000 (paper)."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from kfa.errors import ConfigError
+from kfa.registry import register
+
+
+@dataclass
+class Params:
+    min_distance: float = 0.16  # m
+    feet: list[str] = field(default_factory=list)  # [left, right]; empty: robot.feet_bodies
+
+
+@register("reward", "motion_close_feet", params=Params)
+def motion_close_feet(state, p: Params) -> np.ndarray:
+    feet = p.feet or state.feet_bodies
+    if len(feet) != 2:
+        raise ConfigError(f"feet: expected two feet bodies, got {list(feet)}")
+    f = np.take(state.body_pos_w, state.body_index(feet), axis=1)
+    d = f[:, 0, :2] - f[:, 1, :2]
+    return np.maximum(p.min_distance - np.sqrt(np.sum(d * d, axis=-1)), 0.0)
