@@ -29,13 +29,11 @@ DEFINITIONS = {
 def heldout_states(robot, eval_cfg, recovery_cfg, progress: bool = True) -> tuple[np.ndarray, np.ndarray, str]:
     """(qpos (n, nq), source (n,), file) of ``eval.recovery_trials`` held-out GRSI states: the
     training source's generation parameters (when it is ``grsi``) with ``eval.recovery_seed``."""
-    from kfa.grsi import GrsiParams, ensure_states, load_states
-    from kfa.registry import validate_params
+    from kfa.grsi import ensure_states, load_states, params_from_config
 
     fallen = dict(recovery_cfg.fallen or {})
     generate = dict(fallen.get("generate") or {}) if fallen.get("name") == "grsi" else {}
-    params = validate_params(GrsiParams, {**generate, "num_states": int(eval_cfg.recovery_trials),
-                                          "seed": int(eval_cfg.recovery_seed)}, "eval.recovery")
+    params = params_from_config(generate, eval_cfg.recovery_trials, eval_cfg.recovery_seed, "recovery.fallen")
     path = ensure_states(robot, params, progress=progress)
     states = load_states(path, robot)
     n = int(eval_cfg.recovery_trials)

@@ -14,6 +14,17 @@ SHARED = REPO.parent / "shared"
 SHARED_MOTIONS = SHARED / "motions"
 
 
+@pytest.fixture(scope="session")
+def _grsi_cache(tmp_path_factory):
+    """One GRSI cache for the whole test session (generated on first use), never the user's."""
+    return tmp_path_factory.mktemp("kfa_cache")
+
+
+@pytest.fixture(autouse=True)
+def _test_cache(_grsi_cache, monkeypatch):
+    monkeypatch.setenv("KFA_CACHE_DIR", str(_grsi_cache))
+
+
 @pytest.fixture(autouse=True)
 def _quiet_wandb(tmp_path, monkeypatch):
     monkeypatch.setenv("WANDB_MODE", "disabled")

@@ -4,6 +4,7 @@ z = 1 starts from the reference init-state source (``init_state``), z = 0 from t
 
 from __future__ import annotations
 
+import inspect
 from dataclasses import dataclass
 from typing import Any
 
@@ -40,4 +41,6 @@ def fallen_source(cfg: RecoveryConfig, robot, reference, rng) -> Any:
     if cfg.p_reference >= 1.0:
         return None
     plugin, params = REGISTRY.named("init_state", cfg.fallen, "recovery.fallen")
+    if "key" in inspect.signature(plugin.obj).parameters:  # lets the source name this node in its errors
+        return plugin.obj(params, robot, reference, rng, key="recovery.fallen")
     return plugin.obj(params, robot, reference, rng)
