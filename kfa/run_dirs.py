@@ -121,6 +121,12 @@ class RunDirGuard(Callback):
             finish_sweep(str(path))
 
 
+def _only_bookkeeping(job_dir: Path) -> bool:
+    """True for a job folder with nothing but ``.hydra`` and job logs (a job that failed, or was
+    stopped, before it wrote anything)."""
+    return all(e.name == ".hydra" or e.suffix == ".log" for e in job_dir.iterdir())
+
+
 def finish_sweep(path: str) -> None:
     """Drop the sweep record; when every job failed on bad input, drop what the sweep created."""
     sweep_dir = Path(os.path.abspath(path))
@@ -129,6 +135,9 @@ def finish_sweep(path: str) -> None:
         return
     rec = DirRecord(**json.loads(rec_file.read_text()))
     rec_file.unlink(missing_ok=True)
+    for entry in sweep_dir.iterdir():  # job folders this sweep made that hold only Hydra's bookkeeping
+        if entry.name not in rec.entries and entry.is_dir() and _only_bookkeeping(entry):
+            shutil.rmtree(entry, ignore_errors=True)
     left = {e.name for e in sweep_dir.iterdir()} - set(rec.entries)
     if left <= HYDRA_SWEEP_FILES:  # every job failed on bad input (or there were none)
         if rec.existed:

@@ -54,10 +54,10 @@ def test_shoulder_gap_and_the_recovery_indicator(make_env):
     sh = s.body_index(s.shoulder_bodies)
     s.body_pos_w = s.body_pos_w.copy()
     s.body_pos_w[1][sh, 2] -= 1.05  # lying: shoulders 1.05 m below the reference
-    s.body_pos_w[2][sh, 2] -= 0.5  # sitting
+    s.body_pos_w[2][sh, 2] -= 0.4  # kneeling
     s.update_recovery()
-    np.testing.assert_allclose(s.shoulder_gap, [0.0, 1.05, 0.5], atol=1e-9)
-    assert s.recovering.tolist() == [False, True, False]  # τ_h = 1.0
+    np.testing.assert_allclose(s.shoulder_gap, [0.0, 1.05, 0.4], atol=1e-9)
+    assert s.recovering.tolist() == [False, True, False]  # τ_h = 0.5
     np.testing.assert_array_equal(s.gate("below_reference"), [0.0, 1.0, 1.0])  # ε = 0.1
     np.testing.assert_array_equal(s.gate("recovering"), [0.0, 1.0, 0.0])
 

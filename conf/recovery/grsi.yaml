@@ -5,5 +5,7 @@
 p_reference: 0.5
 fallen:
   name: grsi
-shoulder_threshold: 1.0  # τ_h (m): the paper's value; 1_rc = |h_ref − h_robot| > τ_h
+shoulder_threshold: 0.5  # τ_h (m), 1_rc = |h_ref − h_robot| > τ_h. The paper states 1.0, which flags none of
+  # kfa's fallen G1 states (standing shoulders are at 1.03 m, lying 0.05–0.2 m: gaps 0.55–0.99 m);
+  # 0.5 flags lying and low sitting. shoulder_threshold=1.0 is the paper's literal value (docs/recovery.md)
 stand_epsilon: 0.1  # ε (m): the authors' "before stand" threshold

@@ -16,7 +16,7 @@ from kfa.registry import REGISTRY, validate_params
 class RecoveryConfig:
     p_reference: float = 1.0  # probability of a reference start; 1.0: tracking only, no recovery episodes
     fallen: Any = None  # init_state plugin node of the fallen starts, e.g. {name: grsi}
-    shoulder_threshold: float = 1.0  # τ_h (m): 1_rc = |h_ref − h_robot| > τ_h, h = mean shoulder height
+    shoulder_threshold: float = 0.5  # τ_h (m): 1_rc = |h_ref − h_robot| > τ_h, h = mean shoulder height (paper: 1.0)
     stand_epsilon: float = 0.1  # ε (m): the below_reference gate fires while h_ref − h_robot > ε
 
 

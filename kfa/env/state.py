@@ -38,7 +38,7 @@ class TrackingState:
     default_joint_pos: np.ndarray  # (J,)
     joint_limits: np.ndarray  # (J, 2)
     shoulder_bodies: tuple[str, ...] = ()  # robot.shoulder_bodies (on the B axis)
-    shoulder_threshold: float = 1.0  # τ_h (m): 1_rc = |shoulder_gap| > τ_h
+    shoulder_threshold: float = 0.5  # τ_h (m): 1_rc = |shoulder_gap| > τ_h
     stand_epsilon: float = 0.1  # ε (m): the below_reference gate is shoulder_gap > ε
     # robot
     joint_pos: np.ndarray = field(default=None)  # (N, J)

@@ -128,7 +128,7 @@ class _Run:
         need = _drops_needed(M) if p.recombine else M
         n = math.ceil(p.drop_fraction * M) if p.recombine else M
         got = _Pieces()
-        with tqdm(total=n, desc="grsi drops", unit="state", disable=not progress, leave=False) as bar:
+        with tqdm(total=n, desc="grsi drops", unit="state", disable=None if progress else True, leave=False) as bar:  # None: off when not a terminal
             for _ in range(self.p.max_rounds):
                 q0 = sample_starts(self.robot, p, self.rng_start, n)
                 got.add(**self.simulate(q0, p.timeout, self.crit, "drops_", 0, np.full((n, 2), -1), bar))
@@ -155,7 +155,7 @@ class _Run:
         used = np.zeros(0, dtype=np.int64)
         got = _Pieces()
         duration, crit = (p.timeout, self.crit) if p.resettle_until_settled else (p.resettle_time, None)
-        with tqdm(total=missing, desc="grsi recombine", unit="state", disable=not progress, leave=False) as bar:
+        with tqdm(total=missing, desc="grsi recombine", unit="state", disable=None if progress else True, leave=False) as bar:  # None: off when not a terminal
             for _ in range(p.max_rounds):
                 need = missing - len(got)
                 n = min(pairs - len(used), math.ceil(need * p.recombine_oversample))
