@@ -43,6 +43,7 @@ class ComputeConfig:
     init_std: float = 0.5
     eval_trials: int = 6
     eval_recovery_trials: int = 8
+    eval_recovery_time_s: float = 10.0
 
 
 @dataclass

@@ -12,3 +12,4 @@ critic_hidden_dims: [256, 128, 64]
 init_std: 0.5
 eval_trials: 6
 eval_recovery_trials: 16
+eval_recovery_time_s: 10.0

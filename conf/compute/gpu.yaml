@@ -12,3 +12,4 @@ critic_hidden_dims: [512, 256, 128]
 init_std: 1.0
 eval_trials: 6
 eval_recovery_trials: 64
+eval_recovery_time_s: 10.0

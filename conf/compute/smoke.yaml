@@ -11,3 +11,4 @@ critic_hidden_dims: [32, 32]
 init_std: 0.5
 eval_trials: 2
 eval_recovery_trials: 2
+eval_recovery_time_s: 2.0

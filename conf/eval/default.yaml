@@ -11,5 +11,5 @@ video: true  # eval_trial0.gif: trial 0 beside its reference (MuJoCo offscreen r
 # Recovery trials (method.md §9 Q3): held-out fallen GRSI states, the reference at start_frame
 recovery_trials: ${compute.eval_recovery_trials}  # 0: none
 recovery_seed: 1000003  # GRSI seed of the held-out states; must differ from recovery.fallen.seed
-recovery_time_s: 10.0  # back to tracking within this time (shoulder gap within tau_h, bad-tracking flags clear) ...
+recovery_time_s: ${compute.eval_recovery_time_s}  # 10 s except under compute=smoke; back to tracking within this time (shoulder gap within tau_h, bad-tracking flags clear) ...
 recovery_hold_s: 0.5  # ... and staying there this long; eval_recovery.gif shows the median get-up

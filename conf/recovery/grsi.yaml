@@ -1,10 +1,12 @@
 # The recovery task (method.md §2): each episode starts from the reference with probability
-# p_reference, otherwise from a gravity-settled fallen state (GRSI) while the reference starts
-# at the sampled t0. The authors weighted tracking : recovery 1 : 1 (969) and 1 : 3 (0203,
-# p_reference = 0.25).
+# p_reference, otherwise from a gravity-settled fallen state (GRSI; `fallen` is the init_state/grsi
+# config) while the reference starts at the sampled t0. The authors weighted tracking : recovery
+# 1 : 1 (969) and 1 : 3 (0203, p_reference = 0.25).
+defaults:
+  - /init_state@fallen: grsi
+  - _self_
+
 p_reference: 0.5
-fallen:
-  name: grsi
 shoulder_threshold: 0.5  # τ_h (m), 1_rc = |h_ref − h_robot| > τ_h. The paper states 1.0, which flags none of
   # kfa's fallen G1 states (standing shoulders are at 1.03 m, lying 0.05–0.2 m: gaps 0.55–0.99 m);
   # 0.5 flags lying and low sitting. shoulder_threshold=1.0 is the paper's literal value (docs/recovery.md)
