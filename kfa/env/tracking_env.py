@@ -173,18 +173,22 @@ class TrackingEnv:
         init-state sources or, with ``states`` = (qpos, qvel), from those fallen states."""
         ids = np.arange(self.num_envs) if env_ids is None else np.asarray(env_ids, dtype=int)
         if len(ids):
-            if states is None:
-                self._place(ids, t0)
-            else:
-                t0 = self.sampler.sample(len(ids)) if t0 is None else np.asarray(t0, dtype=int)
-                self.set_episode_state(ids, t0, *states, np.ones(len(ids), dtype=bool))
-            s = self.state
-            s.episode_step[ids] = 0
-            s.action[ids] = 0.0
-            s.prev_action[ids] = 0.0
-            s.prev_prev_action[ids] = 0.0
+            self._begin(ids, t0, states)
         self._refresh_state(None if env_ids is None or self.state.joint_pos is None else ids, placed=True)
         return self.observe()
+
+    def _begin(self, ids: np.ndarray, t0: np.ndarray | None = None,
+               states: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+        """New episodes for ``ids``: placed (see :meth:`reset`), step counter and actions zeroed."""
+        if states is None:
+            self._place(ids, t0)
+        else:
+            t0 = self.sampler.sample(len(ids)) if t0 is None else np.asarray(t0, dtype=int)
+            self.set_episode_state(ids, t0, *states, np.ones(len(ids), dtype=bool))
+        s = self.state
+        s.episode_step[ids] = 0
+        for a in (s.action, s.prev_action, s.prev_prev_action):
+            a[ids] = 0.0
 
     # -- stepping -------------------------------------------------------------------------------
     def advance(self, actions: np.ndarray) -> np.ndarray:
@@ -232,11 +236,7 @@ class TrackingEnv:
             info["log"] = self._episode_log(ids, truncated, diverged)
         moved = np.flatnonzero(done | restart)
         if len(ids):
-            s.episode_step[ids] = 0
-            s.action[ids] = 0.0
-            s.prev_action[ids] = 0.0
-            s.prev_prev_action[ids] = 0.0
-            self._place(ids, None)
+            self._begin(ids)
         if len(moved):
             self._refresh_state(moved, placed=True)
         self.observe()
