@@ -23,6 +23,9 @@ DEFINITIONS = {
                  "section 6 clear (anchor position error <= 0.5 m, gravity-z difference <= 0.8, ankles and wrists within "
                  "0.25 m of the re-anchored reference)",
     "time_s": "seconds from the fallen start to the beginning of that hold",
+    "stood": "the shoulders come within stand_epsilon (recovery.stand_epsilon) of the reference height and stay "
+             "there for recovery_hold_s (standing up, wherever the robot is in the plane; HoST-style)",
+    "stood_s": "seconds from the fallen start to the beginning of that hold",
 }
 
 
@@ -65,8 +68,8 @@ def evaluate_recovery(make_env: Callable[[int], Any], policy: Callable[[Any], np
         bt_params = bad_tracking.make_params({}, "eval.recovery")
         steps = int(round(eval_cfg.recovery_time_s / dt))
         hold = max(1, int(round(eval_cfg.recovery_hold_s / dt)))
-        run = np.zeros(n, dtype=int)
-        began = np.full(n, -1)
+        run, stand_run = np.zeros(n, dtype=int), np.zeros(n, dtype=int)
+        began, stood = np.full(n, -1), np.full(n, -1)
         qpos_trace = [env.sim.qpos.copy()]
         frames = [env.state.time_idx.copy()]
         for k in tqdm(range(steps), desc="evaluate recovery", disable=not progress, leave=False):
@@ -75,11 +78,14 @@ def evaluate_recovery(make_env: Callable[[int], Any], policy: Callable[[Any], np
             ok = ~s.recovering & ~np.asarray(bad_tracking.obj(s, bt_params), dtype=bool) & ~diverged
             run = np.where(ok, run + 1, 0)
             began = np.where((began < 0) & (run >= hold), k + 1 - hold + 1, began)
+            stand_run = np.where(s.shoulder_gap <= s.stand_epsilon, stand_run + 1, 0)
+            stood = np.where((stood < 0) & (stand_run >= hold), k + 1 - hold + 1, stood)
             qpos_trace.append(env.sim.qpos.copy())
             frames.append(s.time_idx.copy())
             env.observe()
         trials = [{"trial": i, "source": int(source[i]), "recovered": bool(began[i] >= 0),
                    "time_s": float(began[i] * dt) if began[i] >= 0 else None,
+                   "stood": bool(stood[i] >= 0), "stood_s": float(stood[i] * dt) if stood[i] >= 0 else None,
                    "final_shoulder_gap_m": float(env.state.shoulder_gap[i]),
                    "start_torso_height_m": float(start_height[i])} for i in range(n)]
         times = np.array([t["time_s"] for t in trials if t["recovered"]])
@@ -93,6 +99,8 @@ def evaluate_recovery(make_env: Callable[[int], Any], policy: Callable[[Any], np
             "share": float(len(times) / max(n, 1)),
             "median_time_s": float(np.median(times)) if len(times) else None,
             "p95_time_s": float(np.percentile(times, 95)) if len(times) else None,
+            "stood": int((stood >= 0).sum()),
+            "median_stood_s": float(np.median(stood[stood >= 0] * dt)) if (stood >= 0).any() else None,
             "time_limit_s": float(steps * dt),
             "hold_s": float(hold * dt),
             "trials": trials,

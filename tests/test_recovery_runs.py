@@ -111,7 +111,9 @@ def test_recovery_trials_on_real_physics(make_env, robot):
                             _eval_cfg(recovery_time_s=2.0, recovery_hold_s=0.5), qpos, np.array([0, 0]), progress=False)
     t = res["trials"]
     assert t[0]["recovered"] and t[0]["time_s"] == pytest.approx(0.02)
+    assert t[0]["stood"] and t[0]["stood_s"] == pytest.approx(0.02)
     assert not t[1]["recovered"] and t[1]["time_s"] is None and t[1]["final_shoulder_gap_m"] > 0.5
+    assert not t[1]["stood"] and t[1]["stood_s"] is None and res["stood"] == 1
     assert res["recovered"] == 1 and res["share"] == 0.5 and res["median_time_s"] == pytest.approx(0.02)
     assert res["_video_qpos"].shape == (101, robot.model.nq)
 
