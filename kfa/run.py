@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import difflib
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -35,5 +37,30 @@ def main(cfg: DictConfig) -> None:
         sys.exit(2)
 
 
+def check_experiments(argv: list[str]) -> None:
+    """Unknown ``experiment=`` names end with one line listing the known ones (Hydra's own
+    message spans several lines). Sweep functions (``choice(...)``, ``glob(...)``) are left to Hydra."""
+    names = []
+    for arg in argv:
+        m = re.fullmatch(r"\+{0,2}experiment=(.+)", arg)
+        if m and "(" not in m.group(1):
+            names += [n.strip() for n in m.group(1).split(",") if n.strip()]
+    if not names:
+        return
+    from hydra import initialize_config_module
+    from hydra.core.global_hydra import GlobalHydra
+
+    with initialize_config_module(version_base="1.3", config_module="kfa.conf"):
+        known = sorted(GlobalHydra.instance().hydra.config_loader.get_group_options("experiment"))
+    for name in names:
+        if name not in known:
+            close = difflib.get_close_matches(name, known, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            print(f"kfa: error: experiment={name}: no config experiment/{name}.yaml on the search path; "
+                  f"known: {known}{hint}", file=sys.stderr)
+            sys.exit(2)
+
+
 if __name__ == "__main__":
+    check_experiments(sys.argv[1:])
     main()

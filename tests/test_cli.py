@@ -214,3 +214,11 @@ def test_installed_wheel_carries_configs_and_assets(tmp_path):
             "kfa/assets/robots/g1/g1_29dof.xml", "kfa/assets/robots/g1/NOTICE",
             "kfa/assets/motions/default_horse_punch_single_leg.npz"} <= names
     assert any(n.startswith("kfa/plugins/reward/") for n in names)
+
+
+def test_unknown_experiment_is_one_line_with_a_hint(tmp_path):
+    res = run_kfa(["+experiment=ablation_feet_slip_w4", f"hydra.run.dir={tmp_path / 'o'}"], cwd=tmp_path)
+    err = [line for line in res.stderr.splitlines() if line.strip()]
+    assert res.returncode == 2 and len(err) == 1, res.stderr
+    assert "experiment/ablation_feet_slip_w4.yaml" in err[0] and "did you mean 'ablation_feet_slip_w5'?" in err[0]
+    assert not (tmp_path / "o").exists()
