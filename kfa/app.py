@@ -8,6 +8,7 @@ Run folder contents: ``.hydra/`` (Hydra: config, overrides), ``resolved_config.y
 
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import random
@@ -54,6 +55,37 @@ def write_video(ctx: RunContext, path: Path, robot_qpos: np.ndarray, ref_qpos: n
     except Exception as exc:  # rendering is a convenience: never lose the numbers over it
         warnings.warn(f"{path.name} not written: offscreen rendering failed ({type(exc).__name__}: {exc}); "
                       "set MUJOCO_GL=egl or osmesa, or eval.video=false", stacklevel=2)
+
+
+def _file_record(path: str | Path) -> dict[str, Any]:
+    p = Path(str(path)).expanduser().resolve()
+    digest = hashlib.sha256(p.read_bytes()).hexdigest() if p.is_file() else None
+    return {"path": str(p), "sha256": digest}
+
+
+def input_files(cfg: DictConfig, heldout_file: str | None) -> dict[str, Any]:
+    """Absolute paths and SHA-256 of the files a run read: motion, policy, fallen states."""
+    out: dict[str, Any] = {"motion": _file_record(cfg.motion.path or DEFAULT_MOTION)}
+    if cfg.algo.get("path"):
+        out["policy"] = _file_record(cfg.algo.path)
+    fallen = cfg.recovery.get("fallen") or {}
+    if cfg.recovery.p_reference < 1.0 and fallen.get("path"):
+        out["fallen_states"] = _file_record(fallen.path)
+    if heldout_file is not None:
+        out["heldout_states"] = _file_record(heldout_file)
+    return out
+
+
+def effective_budget(cfg: DictConfig) -> dict[str, Any]:
+    """The budget values that ran (an ``env.num_envs=4`` override wins over ``compute.num_envs``)."""
+    algo = cfg.algo
+    runner = algo.get("runner") or {}
+    return {"num_envs": int(cfg.env.num_envs), "sim_threads": int(cfg.env.num_threads),
+            "torch_threads": int(cfg.compute.torch_threads), "device": str(algo.get("device", cfg.compute.device)),
+            "max_iterations": algo.get("max_iterations"), "num_steps_per_env": runner.get("num_steps_per_env"),
+            "actor_hidden_dims": list((runner.get("actor") or {}).get("hidden_dims") or []) or None,
+            "critic_hidden_dims": list((runner.get("critic") or {}).get("hidden_dims") or []) or None,
+            "eval_trials": int(cfg.eval.num_trials), "eval_recovery_trials": int(cfg.eval.recovery_trials)}
 
 
 def write_sampler_state(ctx: RunContext, run_dir: Path) -> None:
@@ -149,8 +181,9 @@ def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget
         "run_name": str(cfg.run_name),
         "algorithm": str(cfg.algo.name),
         "motion": str(ctx.motion.source),
+        "inputs": input_files(cfg, heldout[2] if heldout is not None else None),
         "seed": int(cfg.seed),
-        "budget": {"label": budget, "compute": OmegaConf.to_container(cfg.compute, resolve=True), **train_summary},
+        "budget": {"label": budget, "ran": effective_budget(cfg), **train_summary},
         **result,
     }
     write_json(run_dir / "metrics.json", metrics)

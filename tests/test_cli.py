@@ -222,3 +222,23 @@ def test_unknown_experiment_is_one_line_with_a_hint(tmp_path):
     assert res.returncode == 2 and len(err) == 1, res.stderr
     assert "experiment/ablation_feet_slip_w4.yaml" in err[0] and "did you mean 'ablation_feet_slip_w5'?" in err[0]
     assert not (tmp_path / "o").exists()
+
+
+def test_run_record_holds_the_values_that_ran_and_absolute_input_paths(tmp_path):
+    import hashlib
+    import shutil
+
+    from kfa.motion.default_motion import SHIPPED
+
+    shutil.copy(SHIPPED, tmp_path / "clip.npz")
+    out = tmp_path / "rec"
+    res = run_kfa(["+experiment=ablation_beyondmimic", "compute=smoke", "algo=reference_replay", "env.num_envs=4",
+                   "motion.path=clip.npz", "eval.num_trials=1", "eval.recovery_trials=1", "eval.video=false",
+                   f"hydra.run.dir={out}"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    m = _metrics(out)
+    assert m["budget"]["ran"]["num_envs"] == 4 and m["budget"]["label"] == "compute=smoke"
+    motion = m["inputs"]["motion"]
+    assert motion["path"] == str((tmp_path / "clip.npz").resolve())
+    assert motion["sha256"] == hashlib.sha256(SHIPPED.read_bytes()).hexdigest()
+    assert Path(m["inputs"]["heldout_states"]["path"]).is_absolute()
