@@ -27,11 +27,15 @@ hydra:
     kfa_run_dir_guard:
       _target_: kfa.run_dirs.RunDirGuard
   run:
-    dir: outputs/${run_name}/${now:%Y-%m-%d_%H-%M-%S}
+    # variants get their own folders: outputs/ablation_beyondmimic/<date>_algo=reference_replay
+    dir: outputs/${run_name}/${now:%Y-%m-%d_%H-%M-%S}${kfa_suffix:${hydra.job.override_dirname}}
   sweep:
-    dir: multirun/${run_name}/${now:%Y-%m-%d_%H-%M-%S}
-    subdir: ${hydra.job.num}_${run_name}_${hydra.job.override_dirname}
+    # one sweep root holds every job, whichever experiment each runs
+    dir: multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}_${run_name}${kfa_suffix:${hydra.job.override_dirname}}
   job:
     config:
       override_dirname:
+        kv_sep: "="
+        item_sep: "__"
         exclude_keys: [experiment, hydra.launcher.n_jobs, compute]

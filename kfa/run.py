@@ -13,10 +13,11 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from kfa.errors import KfaError
-from kfa.run_dirs import record_for_job, remove_created
+from kfa.run_dirs import record_for_job, register_resolvers, remove_created
 from kfa.schema import register_schema
 
 register_schema()
+register_resolvers()
 
 
 @hydra.main(version_base="1.3", config_path="pkg://kfa.conf", config_name="config")

@@ -242,3 +242,17 @@ def test_run_record_holds_the_values_that_ran_and_absolute_input_paths(tmp_path)
     assert motion["path"] == str((tmp_path / "clip.npz").resolve())
     assert motion["sha256"] == hashlib.sha256(SHIPPED.read_bytes()).hexdigest()
     assert Path(m["inputs"]["heldout_states"]["path"]).is_absolute()
+
+
+def test_variants_get_their_own_clean_folder_names(tmp_path):
+    args = ["+experiment=ablation_beyondmimic", "compute=smoke", "algo=reference_replay", "eval.num_trials=1",
+            "eval.recovery_trials=0", "eval.video=false", "eval.plot=false"]
+    res = run_kfa(["-m", *args, '+reward.terms.knee_rate={type:action_rate,weight:-0.2,joints:[".*_knee_joint"]}',
+                   "seed=0,1"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    roots = list((tmp_path / "multirun").iterdir())
+    assert len(roots) == 1  # one sweep root holds every job
+    jobs = sorted(p.name for p in roots[0].iterdir() if p.is_dir())
+    assert len(jobs) == 2 and all("algo=reference_replay" in j and "knee_rate" in j for j in jobs)
+    assert jobs[0].startswith("0_ablation_beyondmimic_") and "seed=0" in jobs[0] and "seed=1" in jobs[1]
+    assert not any(c in j for j in jobs for c in "{}[],'\"")
