@@ -247,12 +247,21 @@ def test_run_record_holds_the_values_that_ran_and_absolute_input_paths(tmp_path)
 def test_variants_get_their_own_clean_folder_names(tmp_path):
     args = ["+experiment=ablation_beyondmimic", "compute=smoke", "algo=reference_replay", "eval.num_trials=1",
             "eval.recovery_trials=0", "eval.video=false", "eval.plot=false"]
-    res = run_kfa(["-m", *args, '+reward.terms.knee_rate={type:action_rate,weight:-0.2,joints:[".*_knee_joint"]}',
-                   "seed=0,1"], cwd=tmp_path)
+    res = run_kfa(["-m", *args, '+reward.terms.kr={type:action_rate,weight:-0.2}', "seed=0,1"], cwd=tmp_path)
     assert res.returncode == 0, res.stderr[-3000:]
     roots = list((tmp_path / "multirun").iterdir())
     assert len(roots) == 1  # one sweep root holds every job
     jobs = sorted(p.name for p in roots[0].iterdir() if p.is_dir())
-    assert len(jobs) == 2 and all("algo=reference_replay" in j and "knee_rate" in j for j in jobs)
+    assert len(jobs) == 2 and all("algo=reference_replay" in j and "reward.terms.kr=" in j for j in jobs)
     assert jobs[0].startswith("0_ablation_beyondmimic_") and "seed=0" in jobs[0] and "seed=1" in jobs[1]
     assert not any(c in j for j in jobs for c in "{}[],'\"")
+
+
+def test_folder_suffix_is_clean_and_bounded():
+    from kfa.run_dirs import MAX_SUFFIX, folder_suffix
+
+    assert folder_suffix("") == ""
+    assert folder_suffix("algo=reference_replay__seed=1") == "_algo=reference_replay__seed=1"
+    long_a, long_b = "x=" + "a" * 300, "x=" + "a" * 299 + "b"
+    assert len(folder_suffix(long_a)) == MAX_SUFFIX + 1 and folder_suffix(long_a) != folder_suffix(long_b)
+    assert folder_suffix("+r={type:a,w:[1,2]}__p='q'") == "_+r=-type-a-w-1-2-__p=-q"
