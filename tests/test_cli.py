@@ -1,6 +1,7 @@
 """End-to-end runs of ``python -m kfa.run`` in subprocesses (compute=smoke: seconds each)."""
 
 import json
+import os
 import math
 import subprocess
 import sys
@@ -201,6 +202,15 @@ def test_external_reward_plugin_selected_by_override(tmp_path):
     assert res.returncode == 0, res.stderr[-3000:]
     keys = set().union(*(json.loads(x) for x in (out / "train" / "metrics.jsonl").read_text().splitlines()))
     assert {"Episode_Reward/upright_bonus", "Episode_Reward/action_rate"} <= keys
+    env = {**os.environ, "PYTHONPATH": str(site)}
+    listed = subprocess.run([sys.executable, "-m", "kfa.plugins", "list", "reward"], cwd=tmp_path, capture_output=True,
+                            text=True, env=env, timeout=120)
+    assert listed.returncode == 0, listed.stderr
+    lines = {line.split()[0]: line for line in listed.stdout.splitlines()[1:]}
+    assert "[kfa-ext-demo]" in lines["upright_bonus"] and "[kfa]" in lines["feet_slip"]
+    shown = subprocess.run([sys.executable, "-m", "kfa.plugins", "show", "reward", "upright_bonus"], cwd=tmp_path,
+                           capture_output=True, text=True, env=env, timeout=120)
+    assert shown.returncode == 0 and "height  float  default 0.5" in shown.stdout, shown.stdout + shown.stderr
 
 
 def test_installed_wheel_carries_configs_and_assets(tmp_path):

@@ -1,0 +1,31 @@
+"""``python -m kfa.plugins list|show``: what a plugin author looks up."""
+
+import subprocess
+import sys
+
+from kfa.plugins.__main__ import main, parameters, summary
+from kfa.registry import KINDS, REGISTRY
+
+
+def test_list_names_every_registered_plugin_of_every_kind(capsys):
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    for kind in KINDS:
+        assert f"{kind} ({len(REGISTRY.names(kind))}):" in out
+    assert "low_kinetic_energy    [kfa]" in out
+
+
+def test_show_gives_parameters_types_defaults_and_the_docstring(capsys):
+    assert main(["show", "sampler", "low_kinetic_energy"]) == 0
+    out = capsys.readouterr().out
+    assert "alpha          float  default 0.1" in out and "w_max          float  default 10.0" in out
+    assert "anchors b_k are the local" in out
+    assert parameters(REGISTRY.get("reward", "action_rate")) == [("joints", "list[str]", "['.*']")]
+    assert summary(REGISTRY.get("sampler", "uniform")).startswith("t0 ~ U{0 .. T−1}")
+
+
+def test_unknown_plugin_is_one_line_exit_2(tmp_path):
+    res = subprocess.run([sys.executable, "-m", "kfa.plugins", "show", "reward", "feet_slipp"], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=120)
+    err = [line for line in res.stderr.splitlines() if line.strip()]
+    assert res.returncode == 2 and len(err) == 1 and "did you mean 'feet_slip'?" in err[0]
