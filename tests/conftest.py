@@ -103,3 +103,11 @@ def run_kfa(args: list[str], cwd: Path, timeout: int = 600, env: dict | None = N
     full_env = {**os.environ, **(env or {})}
     return subprocess.run([sys.executable, "-m", "kfa.run", *args], cwd=cwd, capture_output=True, text=True,
                           timeout=timeout, env=full_env)
+
+
+def reward_term(name: str, **params):
+    """The registered reward ``name`` with ``params`` as a function of the state."""
+    from kfa.registry import REGISTRY
+
+    p = REGISTRY.get("reward", name)
+    return lambda state: p.obj(state, p.make_params(params, name))

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
-from conftest import compose, exact_reset
+from conftest import compose, exact_reset, reward_term
 from kfa.env.terms import RewardManager, build_terms
 from kfa.errors import ConfigError
 from kfa.geometry import axis_angle_to_quat, quat_apply, quat_mul
@@ -23,9 +23,7 @@ LEFT, RIGHT = "left_ankle_roll_link", "right_ankle_roll_link"
 EPS = 0.1  # recovery.stand_epsilon of the default config
 
 
-def term(name, **params):
-    p = REGISTRY.get("reward", name)
-    return lambda state: p.obj(state, p.make_params(params, name))
+term = reward_term
 
 
 @pytest.fixture

@@ -3,18 +3,15 @@
 import numpy as np
 import pytest
 
-from conftest import exact_reset
+from conftest import exact_reset, reward_term
 from kfa.geometry import axis_angle_to_quat, quat_mul
-from kfa.registry import REGISTRY
 
 TRACKING = ["motion_global_anchor_position", "motion_global_anchor_orientation", "motion_relative_body_position",
             "motion_relative_body_orientation", "motion_global_body_linear_velocity",
             "motion_global_body_angular_velocity"]
 
 
-def term(name, **params):
-    p = REGISTRY.get("reward", name)
-    return lambda state: p.obj(state, p.make_params(params, name))
+term = reward_term
 
 
 @pytest.fixture

@@ -1,7 +1,5 @@
 """A failed run removes only what it created (issue: a config error deleted the user's folders)."""
 
-import subprocess
-
 import pytest
 
 from conftest import REPO, run_kfa

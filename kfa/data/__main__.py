@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from kfa.cli import run_cli
 from kfa.data.batch import default_jobs, process_dir, run_many
 from kfa.data.classify import FLOOR_MODES, SUPPORT_MODES, ContactParams
 from kfa.data.height import GROUND_AT, LANDING, TAU_MODES, HeightParams
@@ -320,12 +321,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    try:
-        return args.func(args)
-    except KfaError as exc:
-        print(f"{PROG}: error: {exc}".replace("\n", " "), file=sys.stderr)
-        return 2
+    return run_cli(build_parser, argv, PROG)
 
 
 if __name__ == "__main__":

@@ -17,6 +17,7 @@ import json
 import sys
 import time
 
+from kfa.cli import run_cli
 from kfa.errors import KfaError
 from kfa.grsi.params import GrsiParams
 
@@ -131,12 +132,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    try:
-        return args.func(args)
-    except KfaError as exc:
-        print(f"{PROG}: error: {exc}".replace("\n", " "), file=sys.stderr)
-        return 2
+    return run_cli(build_parser, argv, PROG)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,20 @@
+"""The shared shape of kfa's argparse command lines (``kfa.data``, ``kfa.grsi``): parse, run the
+subcommand, and turn a :class:`~kfa.errors.KfaError` into one line on stderr with exit code 2."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Callable
+
+
+def run_cli(build_parser: Callable[[], argparse.ArgumentParser], argv: list[str] | None, prog: str) -> int:
+    """Parse ``argv`` with the parser ``build_parser`` makes and call the chosen ``func(args)``."""
+    from kfa.errors import KfaError
+
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except KfaError as exc:
+        print(f"{prog}: error: {exc}".replace("\n", " "), file=sys.stderr)
+        return 2
