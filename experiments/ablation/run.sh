@@ -2,7 +2,7 @@
 # Paper Table 3 rows under compute=cpu, one after the other (2 cores: parallel runs only slow each
 # other down). Usage, from anywhere:  bash experiments/ablation/run.sh [SEEDS] [MOTION]
 #   SEEDS: space-separated seeds (default "0 1 2"); MOTION: a motion file (default: kfa's default motion)
-# Each run lands in outputs/ablation/<motion tag>/<row>_s<seed>/; collect.py builds the table.
+# ROWS="kfa ablation_beyondmimic" limits the rows. Each run lands in outputs/ablation/<motion tag>/<row>_s<seed>/; collect.py builds the table.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 seeds=${1:-"0 1 2"}
@@ -14,7 +14,7 @@ if [ -n "$motion" ]; then
   tag=$(basename "$motion" .npz)
   extra=("motion.path=$motion")
 fi
-rows="ablation_beyondmimic ablation_recover ablation_feet_slip_w3 ablation_feet_slip_w5 kfa"
+rows=${ROWS:-"ablation_beyondmimic ablation_recover ablation_feet_slip_w3 ablation_feet_slip_w5 kfa"}
 for seed in $seeds; do
   for row in $rows; do
     out="$repo/outputs/ablation/$tag/${row}_s${seed}"
