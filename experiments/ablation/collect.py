@@ -32,8 +32,9 @@ def table(outputs: Path, copy: Path | None) -> str:
     lines = []
     for motion_dir in sorted(p for p in outputs.iterdir() if p.is_dir()):
         lines += [f"### motion: {motion_dir.name}", "",
-                  "| row | seeds | E_mpboe (1e-2 rad) | Succ. | Smooth | recovered | median time to recover (s) |",
-                  "| --- | --- | --- | --- | --- | --- | --- |"]
+                  "| row | seeds | E_mpboe (1e-2 rad) | Succ. | Smooth | tracked (s) | recovered | stood up "
+                  "| median time to recover (s) |",
+                  "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
         for row in ROWS:
             runs = sorted(motion_dir.glob(f"{row}_s*/metrics.json"))
             if not runs:
@@ -47,8 +48,10 @@ def table(outputs: Path, copy: Path | None) -> str:
             times = [t["time_s"] for r in recs for t in r["trials"] if t["recovered"]]
             seeds = ",".join(str(m["seed"]) for m in ms)
             med = f"{np.median(times):.2f}" if times else "–"
+            stood = sum(r.get("stood", 0) for r in recs)
             lines.append(f"| {LABELS[row]} | {seeds} | {mean_std([m['e_mpboe'] for m in ms])} | {succ}/{trials} "
-                         f"| {mean_std([m['smoothness'] for m in ms])} | {rec}/{rec_n} | {med} |")
+                         f"| {mean_std([m['smoothness'] for m in ms])} | {mean_std([m['mean_tracked_s'] for m in ms])} "
+                         f"| {rec}/{rec_n} | {stood}/{rec_n} | {med} |")
             if copy is not None:
                 for p in runs:
                     dest = copy / motion_dir.name
