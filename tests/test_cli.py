@@ -56,6 +56,15 @@ def test_resume_continues_from_the_checkpoint(trained, tmp_path):
     assert its == [2] and (out / "train" / "model_2.pt").is_file()
 
 
+def test_resume_with_nothing_left_to_train_says_so_and_keeps_the_checkpoint(trained, tmp_path):
+    out = tmp_path / "nothing"
+    res = run_kfa([*SMOKE, f"resume={trained}", "algo.max_iterations=2", "eval.video=false", f"hydra.run.dir={out}"],
+                  cwd=REPO)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert "already at algo.max_iterations=2; nothing to train" in res.stdout + res.stderr
+    assert (out / "train" / "model_1.pt").is_file() and (out / "metrics.json").is_file()
+
+
 def test_resume_with_other_networks_is_refused_before_anything_is_written(trained, tmp_path):
     out = tmp_path / "mismatch"
     res = run_kfa([*SMOKE, f"resume={trained}", "compute.actor_hidden_dims=[16,16]", f"hydra.run.dir={out}"], cwd=REPO)

@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import logging
 import os
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -109,6 +111,13 @@ class RslPpo:
                 self._load(runner, find_checkpoint(Path(self.ctx.resume)))
         start = 0 if runner.current_learning_iteration is None else runner.current_learning_iteration + 1
         todo = max(0, self.p.max_iterations - start)
+        if todo == 0 and self.ctx.resume is not None:  # nothing to train: keep the evaluated checkpoint
+            ckpt = find_checkpoint(Path(self.ctx.resume))
+            shutil.copy2(ckpt, console.parent / ckpt.name)
+            log_msg = (f"resume: {ckpt} is at iteration {start - 1}, already at algo.max_iterations="
+                       f"{self.p.max_iterations}; nothing to train, evaluating that checkpoint (copied to train/). "
+                       f"Raise algo.max_iterations to train on.")
+            logging.getLogger("kfa").warning(log_msg)
         bar = tqdm(total=self.p.max_iterations, initial=start, desc="train (PPO)", disable=not self.ctx.progress,
                    unit="it", dynamic_ncols=True)
 
