@@ -15,3 +15,7 @@ class MotionFileError(KfaError):
 
 class ConfigError(KfaError):
     """A config key has an unknown name, an unknown parameter or a wrong value type."""
+
+
+class PluginError(KfaError):
+    """A plugin misbehaved: it raised, or returned a wrong shape or non-finite values."""

@@ -60,7 +60,9 @@ class Registry:
         def deco(obj: Any) -> Any:
             old = self._plugins[kind].get(name)
             if old is not None and old.obj is not obj and _qualname(old.obj) != _qualname(obj):
-                raise ValueError(f"{kind} {name!r} is registered twice ({_qualname(old.obj)} and {_qualname(obj)})")
+                raise ConfigError(f"{kind} plugin name {name!r} is registered twice: by {_qualname(old.obj)} "
+                                  f"({source_package(old.obj)}) and by {_qualname(obj)} ({source_package(obj)}); "
+                                  "rename one")
             self._plugins[kind][name] = Plugin(kind, name, obj, params)
             return obj
 
@@ -109,6 +111,14 @@ class Registry:
                 ep.load()
             except Exception as exc:  # an external package failing to import must be named
                 raise ConfigError(f"kfa.plugins entry point {ep.name!r} ({ep.value}) failed to load: {exc}") from exc
+
+
+def source_package(obj: Any) -> str:
+    """The installed distribution that ships ``obj`` (``kfa`` for in-tree plugins), else its
+    top-level module."""
+    top = (getattr(obj, "__module__", "") or "?").split(".")[0]
+    dists = importlib.metadata.packages_distributions().get(top)
+    return dists[0] if dists else top
 
 
 def _qualname(obj: Any) -> str:

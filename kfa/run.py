@@ -33,7 +33,10 @@ def main(cfg: DictConfig) -> None:
     except KfaError as exc:
         if os.environ.get("HYDRA_FULL_ERROR") == "1":
             raise
-        remove_created(run_dir, record_for_job(run_dir, hc))
+        if not (run_dir / "resolved_config.yaml").is_file():  # bad input: nothing of this run is kept
+            remove_created(run_dir, record_for_job(run_dir, hc))
+        else:  # the run had started (e.g. a plugin failed mid-training): keep its checkpoints and logs
+            print(f"kfa: the run folder {run_dir} keeps what was written before the error", file=sys.stderr)
         print(f"kfa: error: {exc}", file=sys.stderr)
         sys.exit(2)
 

@@ -35,7 +35,7 @@ def test_decorator_registration_and_duplicates():
         return p.gain
 
     assert reg.get("reward", "mine").obj is mine
-    with pytest.raises(ValueError, match="registered twice"):
+    with pytest.raises(ConfigError, match=r"reward plugin name 'mine' is registered twice: by .*mine \(.*\) and by .*<lambda>"):
         reg.register("reward", "mine")(lambda s, p: 0)
     with pytest.raises(ValueError, match="unknown plugin kind"):
         reg.register("rewards", "x")

@@ -18,7 +18,7 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from kfa.env.state import GATES
-from kfa.errors import ConfigError
+from kfa.errors import ConfigError, PluginError
 from kfa.registry import REGISTRY
 
 PATIENCE_EPISODES = ("all", "recovery")
@@ -35,12 +35,30 @@ class Term:
     params: Any
     settings: dict[str, float]
     key: str = ""
+    kind: str = "reward"
 
     def __call__(self, state) -> np.ndarray:
+        """The term's (N,) values ((N, ...) for observations), checked: a wrong shape, a
+        non-finite value or an exception inside the plugin is a one-line error naming the term
+        and the module it comes from."""
         try:
-            return self.fn(state, self.params)
+            out = np.asarray(self.fn(state, self.params))
         except ConfigError as exc:  # a body or joint name the robot lacks, found at first use
             raise ConfigError(f"{self.key}: {exc}") from None
+        except Exception as exc:
+            msg = " ".join(str(exc).split())
+            raise PluginError(f"{self.key}: {self.where()} raised {type(exc).__name__}: {msg}") from exc
+        n = state.num_envs
+        if (out.shape[:1] != (n,)) or (self.kind != "observation" and out.shape != (n,)):
+            want = f"({n}, ...)" if self.kind == "observation" else f"({n},)"
+            raise PluginError(f"{self.key}: {self.where()} returned shape {out.shape}; expected {want}, one value per environment")
+        if self.kind != "termination" and not np.isfinite(out).all():
+            bad = int((~np.isfinite(out.reshape(n, -1))).any(axis=1).sum())
+            raise PluginError(f"{self.key}: {self.where()} returned non-finite values (NaN or inf) in {bad} of {n} environments")
+        return out
+
+    def where(self) -> str:
+        return f"{self.kind} plugin {getattr(self.fn, '__name__', self.name)!r} ({getattr(self.fn, '__module__', '?')})"
 
 
 def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Term]:
@@ -76,7 +94,7 @@ def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Te
         if settings.get("patience_s", 0.0) < 0:
             raise ConfigError(f"{tkey}.patience_s: must be >= 0 (s), got {settings['patience_s']}")
         known = ("type", *MANAGER_KEYS[kind])
-        out.append(Term(name, plugin.obj, plugin.make_params(body, tkey, known), settings, tkey))
+        out.append(Term(name, plugin.obj, plugin.make_params(body, tkey, known), settings, tkey, kind))
     return out
 
 

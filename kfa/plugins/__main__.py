@@ -6,21 +6,13 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import importlib.metadata
 import inspect
 import re
 import sys
 import typing
 
 from kfa.errors import KfaError
-from kfa.registry import KINDS, REGISTRY, Plugin
-
-
-def source_package(plugin: Plugin) -> str:
-    """The distribution that ships a plugin (``kfa`` for in-tree ones), else its top-level module."""
-    top = (getattr(plugin.obj, "__module__", "") or "?").split(".")[0]
-    dists = importlib.metadata.packages_distributions().get(top)
-    return dists[0] if dists else top
+from kfa.registry import KINDS, REGISTRY, Plugin, source_package
 
 
 def summary(plugin: Plugin, width: int = 100) -> str:
@@ -63,12 +55,12 @@ def cmd_list(kinds: list[str]) -> None:
         width = max((len(n) for n in names), default=0)
         for name in names:
             p = REGISTRY.get(kind, name)
-            print(f"  {name:<{width}}  [{source_package(p)}]  {summary(p)}")
+            print(f"  {name:<{width}}  [{source_package(p.obj)}]  {summary(p)}")
 
 
 def cmd_show(kind: str, name: str) -> None:
     p = REGISTRY.get(kind, name, key=f"{kind} {name}")
-    print(f"{kind} {name}  [{source_package(p)}: {p.obj.__module__}]")
+    print(f"{kind} {name}  [{source_package(p.obj)}: {p.obj.__module__}]")
     doc = inspect.getdoc(sys.modules.get(p.obj.__module__)) or inspect.getdoc(p.obj) or ""
     if doc:
         print()
