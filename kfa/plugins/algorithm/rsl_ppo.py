@@ -8,6 +8,7 @@ import copy
 import logging
 import os
 import shutil
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -121,11 +122,19 @@ class RslPpo:
         bar = tqdm(total=self.p.max_iterations, initial=start, desc="train (PPO)", disable=not self.ctx.progress,
                    unit="it", dynamic_ncols=True)
 
+        every = max(1, self.p.max_iterations // 20)  # progress records when there is no progress bar
+        t_start = time.monotonic()
+
         def on_iteration(r, it, loss, stats) -> None:
             latest = getattr(r.logger.writer, "latest", {}) or {}
-            bar.set_postfix(reward=f"{latest.get('Training/mean_reward', float('nan')):.2f}",
-                            ep_len=f"{latest.get('Training/mean_episode_length', float('nan')):.0f}")
+            reward = latest.get("Training/mean_reward", float("nan"))
+            ep_len = latest.get("Training/mean_episode_length", float("nan"))
+            bar.set_postfix(reward=f"{reward:.2f}", ep_len=f"{ep_len:.0f}")
             bar.update(1)
+            if not self.ctx.progress and ((it + 1) % every == 0 or it + 1 == self.p.max_iterations):
+                logging.getLogger("kfa").info("train: iteration %d/%d, mean reward %.2f, episode length %.0f steps, "
+                                              "%.0f s", it + 1, self.p.max_iterations, reward, ep_len,
+                                              time.monotonic() - t_start)
 
         runner.iteration_callbacks.append(on_iteration)
         try:
