@@ -88,6 +88,16 @@ def effective_budget(cfg: DictConfig) -> dict[str, Any]:
             "eval_trials": int(cfg.eval.num_trials), "eval_recovery_trials": int(cfg.eval.recovery_trials)}
 
 
+def write_training_curves(ctx: RunContext, run_dir: Path) -> None:
+    """``train_curves.png`` from ``train/metrics.jsonl`` when the algorithm logged one."""
+    jsonl = run_dir / "train" / "metrics.jsonl"
+    if jsonl.is_file():
+        from kfa.training_plot import plot_training
+
+        atomic_write(run_dir / "train_curves.png",
+                     lambda tmp: plot_training(jsonl, tmp, f"{ctx.cfg.run_name}: {ctx.cfg.algo.name} training"))
+
+
 def write_sampler_state(ctx: RunContext, run_dir: Path) -> None:
     """``sampler.json`` and ``sampler_weights.png``: the training sampler's final weights."""
     snapshot = getattr(getattr(ctx.training_env, "sampler", None), "snapshot", None)
@@ -161,6 +171,7 @@ def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget
 
     train_summary = algo.train()
     write_sampler_state(ctx, run_dir)
+    write_training_curves(ctx, run_dir)
     tracking_only = {**OmegaConf.to_container(cfg.recovery, resolve=True), "p_reference": 1.0, "fallen": None}
     result = evaluate(lambda n, s: ctx.make_env(num_envs=n, training=False, init_scale=s, seed_offset=10_000,
                                                 recovery=tracking_only),

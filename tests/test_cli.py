@@ -44,6 +44,7 @@ def test_main_job_leaves_a_complete_run_folder(trained):
     with Image.open(trained / "eval_trial0.gif") as gif:  # trial 0 beside its reference, up to its failure
         assert gif.n_frames >= 2 and gif.size == (640, 240)
     assert "train: iteration 2/2, mean reward" in (trained / "run.log").read_text()  # no terminal: progress records
+    assert (trained / "train_curves.png").stat().st_size > 1000
     lines = (trained / "train" / "metrics.jsonl").read_text().splitlines()
     assert [json.loads(x)["iteration"] for x in lines] == [0, 1]
     assert any("Episode_Reward/motion_relative_body_position" in json.loads(x) for x in lines)

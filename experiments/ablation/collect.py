@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from kfa.training_plot import plot_training
+
 ROWS = ["ablation_beyondmimic", "ablation_recover", "ablation_feet_slip_w3", "ablation_feet_slip_w5", "kfa"]
 LABELS = {"ablation_beyondmimic": "BeyondMimic", "ablation_recover": "+ recovery task",
           "ablation_feet_slip_w3": "+ recovery + feet slip (w = 3)", "ablation_feet_slip_w5": "+ recovery + feet slip (w = 5)",
@@ -61,6 +63,9 @@ def table(outputs: Path, copy: Path | None) -> str:
                                         ("sampler_weights.png", "sampler.png")):
                         if (p.parent / src).is_file():
                             shutil.copy(p.parent / src, dest / f"{name}_{suffix}")
+                    if (p.parent / "train" / "metrics.jsonl").is_file():
+                        plot_training(p.parent / "train" / "metrics.jsonl", dest / f"{name}_training.png",
+                                      f"{name} ({motion_dir.name}): rsl_ppo training")
         lines.append("")
     return "\n".join(lines)
 
