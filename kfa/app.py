@@ -209,6 +209,11 @@ def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget
         write_video(ctx, run_dir / "eval_trial0.gif", *trial0)
         if recovery_video is not None:
             write_video(ctx, run_dir / "eval_recovery.gif", *recovery_video)
+    if cfg.logger.get("name") == "wandb":
+        from kfa.log_writers import finish_wandb
+
+        finish_wandb(metrics, {"tracking": run_dir / "eval_tracking.png", "training": run_dir / "train_curves.png",
+                               "sampler": run_dir / "sampler_weights.png"})
     log.info("evaluation:\n%s", table)
     log.info("run folder: %s", run_dir)
     return metrics

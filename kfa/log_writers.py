@@ -68,9 +68,29 @@ class WandbLogWriter(JsonlLogWriter):
         self.run.summary["last_checkpoint"] = model_path
 
     def stop(self) -> None:
+        """The end of training: the run stays open for the evaluation (see :func:`finish_wandb`)."""
         super().stop()
-        self.run.finish()
 
     def abort(self) -> None:
         super().stop()
         self.run.finish(exit_code=1)
+
+
+def finish_wandb(metrics: dict[str, Any], images: dict[str, Path]) -> None:
+    """Log the evaluation (scalars under ``eval/`` in the summary, plots as images) to the wandb
+    run training opened, then finish it. Nothing happens without an open run."""
+    import sys
+
+    wandb = sys.modules.get("wandb")
+    run = getattr(wandb, "run", None) if wandb is not None else None
+    if run is None:
+        return
+    flat = {f"eval/{k}": v for k, v in metrics.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
+    rec = metrics.get("recovery") or {}
+    flat.update({f"eval/recovery_{k}": v for k, v in rec.items()
+                 if isinstance(v, (int, float)) and not isinstance(v, bool)})
+    run.summary.update(flat)
+    logged = {f"eval/{name}": wandb.Image(str(p)) for name, p in images.items() if Path(p).is_file()}
+    if logged:
+        run.log(logged)
+    run.finish()

@@ -146,6 +146,8 @@ def test_wandb_offline_run_lands_in_the_run_folder(tmp_path):
                   env={"WANDB_MODE": "offline", "WANDB_DIR": str(tmp_path / "elsewhere")})
     assert res.returncode == 0, res.stderr[-3000:]
     assert list((out / "wandb").glob("offline-run-*")) and (out / "wandb_id.txt").is_file()
+    # the evaluation reaches the same wandb run: its plots are in that run's media
+    assert list((out / "wandb").glob("offline-run-*/files/media/images/eval/tracking_*.png"))
     again = tmp_path / "wb_resumed"
     res = run_kfa([*SMOKE, "logger=wandb", f"resume={out}", "algo.max_iterations=3", f"hydra.run.dir={again}"],
                   cwd=REPO, env={"WANDB_MODE": "offline", "WANDB_DIR": str(tmp_path / "elsewhere")})
