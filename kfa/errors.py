@@ -17,5 +17,15 @@ class ConfigError(KfaError):
     """A config key has an unknown name, an unknown parameter or a wrong value type."""
 
 
+class ParamError(ConfigError):
+    """Raise from a plugin parameter dataclass's ``__post_init__``: ``ParamError("w_max", "must be
+    >= w_min (1.0), got 0.5")``. kfa prefixes the config key the parameters came from, so the user
+    reads one line such as ``sampler.w_max: must be >= w_min (1.0), got 0.5``."""
+
+    def __init__(self, param: str, message: str) -> None:
+        super().__init__(f"{param}: {message}")
+        self.param, self.message = param, message
+
+
 class PluginError(KfaError):
     """A plugin misbehaved: it raised, or returned a wrong shape or non-finite values."""

@@ -21,7 +21,7 @@ from typing import Any, Callable
 from omegaconf import DictConfig, ListConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from kfa.errors import ConfigError
+from kfa.errors import ConfigError, ParamError
 
 KINDS = ("reward", "termination", "observation", "sampler", "init_state", "algorithm", "motion_format")
 ENTRY_POINT_GROUP = "kfa.plugins"
@@ -145,6 +145,8 @@ def validate_params(schema: type | None, values: dict | DictConfig | None, key: 
         _check_shape(hints.get(k), v, f"{key}.{k}")
     try:
         merged = OmegaConf.merge(OmegaConf.structured(schema), values)
+    except ParamError as exc:  # a plugin's own check in __post_init__
+        raise ConfigError(f"{key}.{exc.param}: {exc.message}") from None
     except OmegaConfBaseException as exc:
         sub = getattr(exc, "key", None)
         if sub in hints:
@@ -154,7 +156,10 @@ def validate_params(schema: type | None, values: dict | DictConfig | None, key: 
     missing = sorted(OmegaConf.missing_keys(merged))
     if missing:
         raise ConfigError(f"{key}: missing required parameter(s) {missing}")
-    return OmegaConf.to_object(merged)
+    try:
+        return OmegaConf.to_object(merged)
+    except ParamError as exc:
+        raise ConfigError(f"{key}.{exc.param}: {exc.message}") from None
 
 
 def _field_types(schema: type) -> dict[str, Any]:

@@ -5,7 +5,6 @@ import os
 import math
 import subprocess
 import sys
-import textwrap
 from pathlib import Path
 
 import pytest
@@ -155,75 +154,33 @@ def test_wandb_offline_run_lands_in_the_run_folder(tmp_path):
     assert (again / "wandb_id.txt").read_text() == (out / "wandb_id.txt").read_text()  # the same wandb run
 
 
-def test_external_reward_plugin_selected_by_override(tmp_path):
-    """A separate package registers a reward via the kfa.plugins entry point and ships a reward
-    set through Hydra's search path; kfa uses it without being edited."""
-    pkg = tmp_path / "kfa_ext_demo"
-    (pkg / "kfa_ext_demo" / "conf" / "reward").mkdir(parents=True)
-    (pkg / "hydra_plugins" / "kfa_ext_demo_searchpath").mkdir(parents=True)
-    (pkg / "pyproject.toml").write_text(textwrap.dedent("""
-        [build-system]
-        requires = ["setuptools>=68"]
-        build-backend = "setuptools.build_meta"
-        [project]
-        name = "kfa-ext-demo"
-        version = "0.0.1"
-        [project.entry-points."kfa.plugins"]
-        demo = "kfa_ext_demo.upright_bonus"
-        [tool.setuptools]
-        packages = ["kfa_ext_demo", "kfa_ext_demo.conf", "hydra_plugins.kfa_ext_demo_searchpath"]
-        [tool.setuptools.package-data]
-        "kfa_ext_demo.conf" = ["**/*.yaml"]
-    """))
-    (pkg / "kfa_ext_demo" / "__init__.py").write_text("")
-    (pkg / "kfa_ext_demo" / "conf" / "__init__.py").write_text("")
-    (pkg / "kfa_ext_demo" / "upright_bonus.py").write_text(textwrap.dedent('''
-        from dataclasses import dataclass
-        import numpy as np
-        from kfa.registry import register
-
-        @dataclass
-        class Params:
-            height: float = 0.5
-
-        @register("reward", "upright_bonus", params=Params)
-        def upright_bonus(state, p):
-            return (state.body_pos_w[:, state.anchor, 2] > p.height).astype(float)
-    '''))
-    (pkg / "kfa_ext_demo" / "conf" / "reward" / "with_upright_bonus.yaml").write_text(textwrap.dedent("""
-        defaults:
-          - beyondmimic
-          - _self_
-        terms:
-          upright_bonus: {weight: 0.5, height: 0.6}
-    """))
-    (pkg / "hydra_plugins" / "kfa_ext_demo_searchpath" / "__init__.py").write_text("")
-    (pkg / "hydra_plugins" / "kfa_ext_demo_searchpath" / "plugin.py").write_text(textwrap.dedent('''
-        from hydra.core.config_search_path import ConfigSearchPath
-        from hydra.plugins.search_path_plugin import SearchPathPlugin
-
-        class KfaExtDemoSearchPath(SearchPathPlugin):
-            def manipulate_search_path(self, search_path: ConfigSearchPath) -> None:
-                search_path.append(provider="kfa-ext-demo", path="pkg://kfa_ext_demo.conf")
-    '''))
+def test_example_plugin_package_installs_and_runs(tmp_path):
+    """examples/kfa_example_plugins (a reward, a termination, a reward set, an experiment and the
+    Hydra search-path plugin) installed as a user would; kfa uses it without being edited."""
     site = tmp_path / "site"
     pip = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation",
-                          "--target", str(site), str(pkg)], capture_output=True, text=True, timeout=300)
+                          "--target", str(site), str(REPO / "examples" / "kfa_example_plugins")],
+                         capture_output=True, text=True, timeout=300)
     assert pip.returncode == 0, pip.stderr[-2000:]
+    env = {**os.environ, "PYTHONPATH": str(site)}
     out = tmp_path / "ext_run"
-    res = run_kfa([*SMOKE, "reward=with_upright_bonus", f"hydra.run.dir={out}"], cwd=REPO, env={"PYTHONPATH": str(site)})
+    res = run_kfa(["+experiment=example_upright", "compute=smoke", "eval.video=false", f"hydra.run.dir={out}"],
+                  cwd=tmp_path, env={"PYTHONPATH": str(site)})
     assert res.returncode == 0, res.stderr[-3000:]
     keys = set().union(*(json.loads(x) for x in (out / "train" / "metrics.jsonl").read_text().splitlines()))
-    assert {"Episode_Reward/upright_bonus", "Episode_Reward/action_rate"} <= keys
-    env = {**os.environ, "PYTHONPATH": str(site)}
+    assert {"Episode_Reward/upright_bonus", "Episode_Reward/action_rate", "Episode_Termination/torso_below"} <= keys
+    bad = run_kfa(["+experiment=example_upright", "compute=smoke", "reward.terms.upright_bonus.height=-1",
+                   f"hydra.run.dir={tmp_path / 'bad'}"], cwd=tmp_path, env={"PYTHONPATH": str(site)})
+    err = [line for line in bad.stderr.splitlines() if line.strip()]
+    assert bad.returncode == 2 and len(err) == 1 and "kfa: error: reward.terms.upright_bonus.height: must be > 0 (m), got -1" in err[0], bad.stderr
     listed = subprocess.run([sys.executable, "-m", "kfa.plugins", "list", "reward"], cwd=tmp_path, capture_output=True,
                             text=True, env=env, timeout=120)
     assert listed.returncode == 0, listed.stderr
     lines = {line.split()[0]: line for line in listed.stdout.splitlines()[1:]}
-    assert "[kfa-ext-demo]" in lines["upright_bonus"] and "[kfa]" in lines["feet_slip"]
-    shown = subprocess.run([sys.executable, "-m", "kfa.plugins", "show", "reward", "upright_bonus"], cwd=tmp_path,
+    assert "[kfa-example-plugins]" in lines["upright_bonus"] and "[kfa]" in lines["feet_slip"]
+    shown = subprocess.run([sys.executable, "-m", "kfa.plugins", "show", "termination", "torso_below"], cwd=tmp_path,
                            capture_output=True, text=True, env=env, timeout=120)
-    assert shown.returncode == 0 and "height  float  default 0.5" in shown.stdout, shown.stdout + shown.stderr
+    assert shown.returncode == 0 and "height  float  default 0.3" in shown.stdout, shown.stdout + shown.stderr
 
 
 def test_installed_wheel_carries_configs_and_assets(tmp_path):

@@ -63,7 +63,7 @@ def test_history_and_snapshot_record_the_weights():
 
 
 @pytest.mark.parametrize("values,expected", [
-    ({"w_min": 5.0, "w_max": 2.0}, "sampler.w_min: must be <= sampler.w_max"),
+    ({"w_min": 5.0, "w_max": 2.0}, "sampler.w_min: must be <= w_max"),
     ({"alpha": -1.0}, "sampler.alpha: must be >= 0"),
     ({"w_min": 0.0}, "sampler.w_min: must be > 0"),
 ])

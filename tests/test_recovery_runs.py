@@ -64,7 +64,7 @@ def test_each_row_changes_only_what_the_paper_changes():
     ("eval.recovery_seed=0", "eval.recovery_seed: 0 is the training GRSI seed"),
     ("recovery.p_reference=2", "recovery.p_reference: must be in [0, 1], got 2"),
     ("+recovery.fallen.generate.timeout=-1", "recovery.fallen.generate.timeout: must be > 0"),
-    ("sampler.w_min=20", "sampler.w_min: must be <= sampler.w_max"),
+    ("sampler.w_min=20", "sampler.w_min: must be <= w_max"),
     ("termination.terms.bad_tracking.patience_s=-1", "termination.terms.bad_tracking.patience_s: must be >= 0"),
     ("+reward.terms.feet_slip.gate=never", "reward.terms.feet_slip.gate: unknown gate 'never'"),
     ("+reward.terms.no_such_term={weight:1.0}", "unknown reward 'no_such_term' (reward.terms.no_such_term)"),

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from kfa.errors import ConfigError
+from kfa.errors import ConfigError, ParamError
 from kfa.registry import register
 
 
@@ -25,13 +25,13 @@ class Params:
 
     def __post_init__(self) -> None:
         if self.w_min <= 0:
-            raise ConfigError(f"sampler.w_min: must be > 0, got {self.w_min}")
+            raise ParamError("w_min", f"must be > 0, got {self.w_min}")
         if self.w_min > self.w_max:
-            raise ConfigError(f"sampler.w_min: must be <= sampler.w_max, got w_min={self.w_min} > w_max={self.w_max}")
+            raise ParamError("w_min", f"must be <= w_max, got w_min={self.w_min} > w_max={self.w_max}")
         if self.alpha < 0:
-            raise ConfigError(f"sampler.alpha: must be >= 0, got {self.alpha}")
+            raise ParamError("alpha", f"must be >= 0, got {self.alpha}")
         if self.history_every < 1:
-            raise ConfigError(f"sampler.history_every: must be >= 1, got {self.history_every}")
+            raise ParamError("history_every", f"must be >= 1, got {self.history_every}")
 
 
 def kinetic_energy_proxy(joint_vel: np.ndarray) -> np.ndarray:
