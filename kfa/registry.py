@@ -13,6 +13,7 @@ import difflib
 import importlib
 import importlib.metadata
 import pkgutil
+import sys
 import types
 import typing
 from dataclasses import dataclass
@@ -49,6 +50,7 @@ class Registry:
         self._plugins: dict[str, dict[str, Plugin]] = {k: {} for k in KINDS}
         self._loaded_kinds: set[str] = set()
         self._entry_points_loaded = False
+        self._entry_point_errors: list[str] = []
 
     def register(self, kind: str, name: str, params: type | None = None) -> Callable[[Any], Any]:
         """Decorator: ``@register("reward", "feet_slip", params=FeetSlipParams)``."""
@@ -77,7 +79,8 @@ class Registry:
             close = difflib.get_close_matches(str(name), known, n=1)
             hint = f"; did you mean {close[0]!r}?" if close else ""
             where = f" ({key})" if key else ""
-            raise ConfigError(f"unknown {kind} {name!r}{where}; known: {known}{hint}")
+            broken = f"; {'; '.join(self._entry_point_errors)}" if self._entry_point_errors else ""
+            raise ConfigError(f"unknown {kind} {name!r}{where}; known: {known}{hint}{broken}")
         return table[name]
 
     def named(self, kind: str, node: Any, key: str) -> tuple[Plugin, Any]:
@@ -109,8 +112,12 @@ class Registry:
         for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
             try:
                 ep.load()
-            except Exception as exc:  # an external package failing to import must be named
-                raise ConfigError(f"kfa.plugins entry point {ep.name!r} ({ep.value}) failed to load: {exc}") from exc
+            except ConfigError:  # e.g. a name clash: the package is wrong whatever is looked up
+                raise
+            except Exception as exc:  # a broken package: warn, and name it if a lookup then fails
+                msg = " ".join(f"{type(exc).__name__}: {exc}".split())
+                self._entry_point_errors.append(f"kfa.plugins entry point {ep.name!r} ({ep.value}) failed to load: {msg}")
+                print(f"kfa: warning: {self._entry_point_errors[-1]}", file=sys.stderr)
 
 
 def source_package(obj: Any) -> str:

@@ -29,3 +29,29 @@ def test_unknown_plugin_is_one_line_exit_2(tmp_path):
                          capture_output=True, text=True, timeout=120)
     err = [line for line in res.stderr.splitlines() if line.strip()]
     assert res.returncode == 2 and len(err) == 1 and "did you mean 'feet_slip'?" in err[0]
+
+
+def test_a_broken_external_package_does_not_break_other_commands(tmp_path):
+    """Its entry point fails to import: commands that never need it work (with one warning), and a
+    lookup that fails names the broken package."""
+    import os
+
+    from conftest import REPO, run_kfa
+
+    dist = tmp_path / "site" / "kfa_broken-0.1.dist-info"
+    dist.mkdir(parents=True)
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: kfa-broken\nVersion: 0.1\n")
+    (dist / "entry_points.txt").write_text("[kfa.plugins]\nbroken = kfa_broken_mod\n")
+    (tmp_path / "site" / "kfa_broken_mod.py").write_text("raise ImportError('needs a package that is not installed')\n")
+    env = {**os.environ, "PYTHONPATH": str(tmp_path / "site")}
+    from kfa.motion.default_motion import SHIPPED
+
+    info = subprocess.run([sys.executable, "-m", "kfa.data", "info", str(SHIPPED)], cwd=tmp_path, capture_output=True,
+                          text=True, env=env, timeout=120)
+    assert info.returncode == 0, info.stderr
+    assert "entry point 'broken' (kfa_broken_mod) failed to load: ImportError" in info.stderr
+    res = run_kfa(["+experiment=ablation_beyondmimic", "compute=smoke", "+reward.terms.mine={weight:1.0}",
+                   f"hydra.run.dir={tmp_path / 'o'}"], cwd=REPO, env={"PYTHONPATH": str(tmp_path / "site")})
+    err = [line for line in res.stderr.splitlines() if line.startswith("kfa: error:")]
+    assert res.returncode == 2 and len(err) == 1 and "unknown reward 'mine'" in err[0]
+    assert "entry point 'broken' (kfa_broken_mod) failed to load" in err[0]
