@@ -41,6 +41,27 @@ def main(cfg: DictConfig) -> None:
         sys.exit(2)
 
 
+def unloadable_search_path_plugins() -> list[str]:
+    """Folders under the ``hydra_plugins`` namespace that hold Python files but no ``__init__.py``:
+    Hydra silently skips the search-path plugins in them, so their YAML never shows up."""
+    try:
+        import hydra_plugins
+    except ImportError:
+        return []
+    out = []
+    for root in map(Path, getattr(hydra_plugins, "__path__", [])):
+        for sub in sorted(p for p in root.iterdir() if p.is_dir() and not p.name.startswith(("_", "."))):
+            if any(sub.glob("*.py")) and not (sub / "__init__.py").is_file():
+                out.append(str(sub))
+    return out
+
+
+def warn_search_path_plugins() -> None:
+    for folder in unloadable_search_path_plugins():
+        print(f"kfa: warning: {folder} has no __init__.py, so Hydra ignores the search-path plugin in it and "
+              "its configs are not found; add an empty __init__.py", file=sys.stderr)
+
+
 def check_experiments(argv: list[str]) -> None:
     """Unknown ``experiment=`` names end with one line listing the known ones (Hydra's own
     message spans several lines). Sweep functions (``choice(...)``, ``glob(...)``) are left to Hydra."""
@@ -66,5 +87,6 @@ def check_experiments(argv: list[str]) -> None:
 
 
 if __name__ == "__main__":
+    warn_search_path_plugins()
     check_experiments(sys.argv[1:])
     main()

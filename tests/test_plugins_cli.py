@@ -55,3 +55,15 @@ def test_a_broken_external_package_does_not_break_other_commands(tmp_path):
     err = [line for line in res.stderr.splitlines() if line.startswith("kfa: error:")]
     assert res.returncode == 2 and len(err) == 1 and "unknown reward 'mine'" in err[0]
     assert "entry point 'broken' (kfa_broken_mod) failed to load" in err[0]
+
+
+def test_a_search_path_plugin_hydra_would_skip_is_reported(tmp_path):
+    from conftest import REPO, run_kfa
+
+    plug = tmp_path / "site" / "hydra_plugins" / "mine_searchpath"
+    plug.mkdir(parents=True)
+    (plug / "plugin.py").write_text("# a SearchPathPlugin, but its folder lacks __init__.py\n")
+    res = run_kfa(["+experiment=mine_experiment", f"hydra.run.dir={tmp_path / 'o'}"], cwd=REPO,
+                  env={"PYTHONPATH": str(tmp_path / "site")})
+    assert res.returncode == 2
+    assert f"kfa: warning: {plug} has no __init__.py, so Hydra ignores the search-path plugin" in res.stderr
