@@ -29,3 +29,11 @@ class ParamError(ConfigError):
 
 class PluginError(KfaError):
     """A plugin misbehaved: it raised, or returned a wrong shape or non-finite values."""
+
+
+def missing_file(path, what: str) -> str:
+    """``<path>: no such <what>``, naming the working directory a relative path was read against."""
+    from pathlib import Path
+
+    where = "" if Path(path).is_absolute() else f" (relative to the working directory {Path.cwd()})"
+    return f"{path}: no such {what}{where}"

@@ -80,7 +80,8 @@ def _fail(path: Path, msg: str) -> GrsiFileError:
 
 def _read(path: Path) -> dict[str, np.ndarray]:
     if not path.is_file():
-        raise _fail(path, "no such GRSI state file (expected an .npz written by `python -m kfa.grsi generate`)")
+        where = "" if Path(path).is_absolute() else f", relative to the working directory {Path.cwd()}"
+        raise _fail(path, f"no such GRSI state file (expected an .npz written by `python -m kfa.grsi generate`{where})")
     try:
         with np.load(path, allow_pickle=False) as z:
             return {k: z[k] for k in z.files}

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from kfa.errors import MotionFileError
+from kfa.errors import MotionFileError, missing_file
 from kfa.motion.motion import Motion
 from kfa.registry import REGISTRY
 
@@ -22,7 +22,7 @@ from kfa.registry import REGISTRY
 def read_npz(path: Path) -> dict[str, np.ndarray]:
     """All arrays of an ``.npz`` file; a missing, truncated or non-npz file raises MotionFileError."""
     if not path.is_file():
-        raise MotionFileError(f"{path}: no such motion file")
+        raise MotionFileError(missing_file(path, "motion file"))
     try:
         with np.load(path, allow_pickle=False) as z:
             return {k: z[k] for k in z.files}

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from kfa.errors import MotionFileError
+from kfa.errors import MotionFileError, missing_file
 from kfa.motion.convention import G1_JOINT_ORDER, resolve_root_convention, wxyz_to_xyzw, xyzw_to_wxyz
 from kfa.motion.motion import Motion
 from kfa.registry import register
@@ -27,7 +27,7 @@ class LafanCsv:
     @staticmethod
     def load(path: Path, robot=None) -> Motion:
         if not path.is_file():
-            raise MotionFileError(f"{path}: no such motion file")
+            raise MotionFileError(missing_file(path, "motion file"))
         try:
             data = np.loadtxt(path, delimiter=",", ndmin=2)
         except ValueError as exc:
