@@ -37,6 +37,24 @@ class JsonlLogWriter(LogWriter):
         self._flush()
 
 
+class TensorboardLogWriter(JsonlLogWriter):
+    """JSON lines plus TensorBoard event files in the same folder (``tensorboard --logdir <run>/train``)."""
+
+    def __init__(self, log_dir: str, **_: Any) -> None:
+        super().__init__(log_dir)
+        from torch.utils.tensorboard import SummaryWriter
+
+        self.tb = SummaryWriter(log_dir=log_dir, flush_secs=10)
+
+    def add_scalar(self, tag: str, scalar_value: float, global_step: int) -> None:
+        super().add_scalar(tag, scalar_value, global_step)
+        self.tb.add_scalar(tag, float(scalar_value), int(global_step))
+
+    def stop(self) -> None:
+        super().stop()
+        self.tb.close()
+
+
 class WandbLogWriter(JsonlLogWriter):
     """JSON lines plus wandb. ``mode`` online | offline | disabled (default: ``WANDB_MODE``);
     the wandb folder goes inside the run folder; the run id is kept in ``wandb_id.txt`` so that a

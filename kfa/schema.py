@@ -70,7 +70,7 @@ def register_schema() -> None:
     ConfigStore.instance().store(name="kfa_schema", node=KfaConfig)
 
 
-LOGGERS = ("none", "wandb")
+LOGGERS = ("none", "tensorboard", "wandb")
 
 
 def validate_config(cfg: DictConfig) -> None:

@@ -245,3 +245,12 @@ def test_folder_suffix_is_clean_and_bounded():
     long_a, long_b = "x=" + "a" * 300, "x=" + "a" * 299 + "b"
     assert len(folder_suffix(long_a)) == MAX_SUFFIX + 1 and folder_suffix(long_a) != folder_suffix(long_b)
     assert folder_suffix("+r={type:a,w:[1,2]}__p='q'") == "_+r=-type-a-w-1-2-__p=-q"
+
+
+def test_tensorboard_logger_writes_event_files_beside_the_jsonl(tmp_path):
+    out = tmp_path / "tb"
+    res = run_kfa([*SMOKE, "logger=tensorboard", "eval.num_trials=1", "eval.recovery_trials=0", "eval.video=false",
+                   f"hydra.run.dir={out}"], cwd=REPO)
+    assert res.returncode == 0, res.stderr[-3000:]
+    events = list((out / "train").glob("events.out.tfevents.*"))
+    assert events and events[0].stat().st_size > 100 and (out / "train" / "metrics.jsonl").is_file()

@@ -77,6 +77,8 @@ class RslPpo:
         name = lg.pop("name")
         if name == "none":
             return {"class_name": "kfa.log_writers:JsonlLogWriter"}
+        if name == "tensorboard":
+            return {"class_name": "kfa.log_writers:TensorboardLogWriter"}
         if name == "wandb":
             resumed = find_checkpoint(Path(self.ctx.resume)).parent if self.ctx.resume is not None else None
             if resumed is not None and resumed.name == "train":
@@ -84,7 +86,7 @@ class RslPpo:
             return {"class_name": "kfa.log_writers:WandbLogWriter", "run_name": self.ctx.cfg.run_name,
                     "run_dir": str(self.ctx.run_dir), "resume_from": str(resumed) if resumed else None,
                     "config": OmegaConf.to_container(self.ctx.cfg, resolve=True), **lg}
-        raise ConfigError(f"logger.name: unknown logger {name!r}; known: ['none', 'wandb']")
+        raise ConfigError(f"logger.name: unknown logger {name!r}; known: ['none', 'tensorboard', 'wandb']")
 
     def build_runner(self, env, log_dir: Path | None | str = "default") -> Any:
         from rsl_rl.runners import OnPolicyRunner
