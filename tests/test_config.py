@@ -55,7 +55,10 @@ def test_compute_budgets_select_sizes():
     ("+reward.terms.feet_slp={weight:-1.0}", "unknown reward 'feet_slp'"),
     ("algo.name=fast_sac", "unknown algorithm 'fast_sac'"),
     ("+sampler.bin_seconds=2", "unknown parameter 'bin_seconds'"),
-    ("logger.name=tensorboard", "unknown logger"),
+    ("logger.name=tensorbord", "unknown logger 'tensorbord'"),
+    ("reward.terms.action_rate_knee.joints=.*_knee_joint",
+     "reward.terms.action_rate_knee.joints: expected a list of str, got '.*_knee_joint' (write ['.*_knee_joint'])"),
+    ("reward.terms.action_rate.weight=true", "reward.terms.action_rate.weight: expected a number, got True"),
     ("+env.num_env=3", "env: unknown parameter 'num_env' (did you mean 'num_envs'?)"),
 ])
 def test_bad_plugin_config_fails_before_simulation(override, expected):

@@ -119,7 +119,7 @@ class RslPpo:
             shutil.copy2(ckpt, console.parent / ckpt.name)
             log_msg = (f"resume: {ckpt} is at iteration {start - 1}, already at algo.max_iterations="
                        f"{self.p.max_iterations}; nothing to train, evaluating that checkpoint (copied to train/). "
-                       f"Raise algo.max_iterations to train on.")
+                       f"Raise algo.max_iterations to train on (a separate python -m kfa.eval does not exist yet).")
             logging.getLogger("kfa").warning(log_msg)
         bar = tqdm(total=self.p.max_iterations, initial=start, desc="train (PPO)", disable=not self.ctx.progress,
                    unit="it", dynamic_ncols=True)
