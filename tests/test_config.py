@@ -56,8 +56,8 @@ def test_compute_budgets_select_sizes():
     ("algo.name=fast_sac", "unknown algorithm 'fast_sac'"),
     ("+sampler.bin_seconds=2", "unknown parameter 'bin_seconds'"),
     ("logger.name=tensorbord", "unknown logger 'tensorbord'"),
-    ("reward.terms.action_rate_knee.joints=.*_knee_joint",
-     "reward.terms.action_rate_knee.joints: expected a list of str, got '.*_knee_joint' (write ['.*_knee_joint'])"),
+    ("+reward.terms.action_rate.joints=.*_knee_joint",
+     "reward.terms.action_rate.joints: expected a list of str, got '.*_knee_joint' (write ['.*_knee_joint'])"),
     ("reward.terms.action_rate.weight=true", "reward.terms.action_rate.weight: expected a number, got True"),
     ("+env.num_env=3", "env: unknown parameter 'num_env' (did you mean 'num_envs'?)"),
 ])
