@@ -185,7 +185,6 @@ def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget
                                                        recovery=tracking_only),
                                 algo.policy(), eval_cfg, qpos, source, progress=progress)
         recovery_video = rec.pop("_video_qpos"), rec.pop("_video_ref_qpos")
-        rec["video_trial"] = rec.pop("_video_trial")
         rec["states_file"] = states_file
         result["recovery"] = rec
     metrics = {

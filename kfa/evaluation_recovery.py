@@ -105,7 +105,7 @@ def evaluate_recovery(make_env: Callable[[int], Any], policy: Callable[[Any], np
             "hold_s": float(hold * dt),
             "trials": trials,
             "definitions": DEFINITIONS,
-            "_video_trial": shown,
+            "video_trial": shown,
             "_video_qpos": qpos_trace[:, shown],
             "_video_ref_qpos": ref_qpos[frames[:, shown]],
         }
