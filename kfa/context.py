@@ -23,10 +23,11 @@ class RunContext:
     training_env: TrackingEnv | None = None  # the last full-size training env made (its sampler's final state)
 
     def make_env(self, num_envs: int | None = None, training: bool = True, init_scale: float | None = None,
-                 seed_offset: int = 0, recovery: Any = None) -> TrackingEnv:
+                 seed_offset: int = 0, recovery: Any = None, final_obs: bool = False) -> TrackingEnv:
         """A fresh TrackingEnv from the run's config. Evaluation uses ``training=False``: no
         observation noise and (with ``init_scale``) scaled init-state noise; ``recovery`` replaces
-        the run's ``recovery`` node (evaluation's tracking and recovery trials)."""
+        the run's ``recovery`` node (evaluation's tracking and recovery trials); ``final_obs`` adds the
+        pre-reset observations to each step's info (off-policy learners)."""
         cfg = self.cfg
         overrides: dict[str, Any] = {}
         if num_envs is not None:
@@ -36,7 +37,7 @@ class RunContext:
             init_state["scale"] = float(init_state.get("scale", 1.0)) * float(init_scale)
         env = TrackingEnv(self.robot, self.motion, env_config(cfg.env, **overrides), cfg.reward, cfg.termination,
                           cfg.observation, cfg.sampler, init_state, seed=self.seed + seed_offset, training=training,
-                          recovery=recovery if recovery is not None else cfg.recovery)
+                          recovery=recovery if recovery is not None else cfg.recovery, final_obs=final_obs)
         if training and num_envs is None:
             self.training_env = env
         return env

@@ -124,3 +124,22 @@ def test_beyondmimic_action_scale_option(make_env):
     j = env.robot.joint_names.index
     assert env.action_scale[j("left_hip_pitch_joint")] == 0.548 and env.action_scale[j("right_knee_joint")] == 0.351
     assert env.action_scale[j("left_wrist_yaw_joint")] == 0.075 and env.action_scale[j("waist_pitch_joint")] == 0.439
+
+
+def test_final_obs_are_the_pre_reset_observations(make_env):
+    """With final_obs=True, done environments report the observation of the state they ended in
+    (computed before the automatic reset), others the step's own observation."""
+    env = make_env(["env.observation_noise=false"], num_envs=3, final_obs=True)
+    env.reset(np.arange(3), np.array([0, 0, env.ref.num_frames - 2]))
+    res = env.step(np.zeros((3, env.num_actions)))
+    assert res.truncated[2] and not res.truncated[:2].any()
+    final = res.info["final_obs"]
+    assert set(final) == set(res.obs)
+    for g in final:
+        np.testing.assert_array_equal(final[g][:2], res.obs[g][:2])
+        assert not np.allclose(final[g][2], res.obs[g][2])  # the reset moved env 2 to a new frame
+    plain = make_env(["env.observation_noise=false"], num_envs=3)
+    plain.reset(np.arange(3), np.array([0, 0, plain.ref.num_frames - 2]))
+    assert "final_obs" not in plain.step(np.zeros((3, plain.num_actions))).info
+    assert [n for n, _ in env.observations.layout("policy")][0] == "motion_command"
+    assert sum(w for _, w in env.observations.layout("policy")) == res.obs["policy"].shape[1]

@@ -10,7 +10,8 @@ from tensordict import TensorDict
 
 class RslVecEnv(VecEnv):
     """Observations as a TensorDict of the env's groups; ``extras['time_outs']`` marks truncations
-    (bootstrapped by PPO), ``extras['log']`` carries per-episode term statistics."""
+    (bootstrapped by PPO), ``extras['final_obs']`` the observations before the automatic reset
+    (when the env was made with ``final_obs=True``; rsl-rl's SAC needs them), ``extras['log']`` carries per-episode term statistics."""
 
     def __init__(self, env, device: str = "cpu", cfg: dict | None = None) -> None:
         self.env = env
@@ -44,6 +45,8 @@ class RslVecEnv(VecEnv):
         res = self.env.step(actions.detach().cpu().numpy().astype(np.float64))
         done = res.terminated | res.truncated
         extras = {"time_outs": torch.as_tensor(res.truncated, device=self.device)}
+        if "final_obs" in res.info:  # rows of done environments: the observation before the reset
+            extras["final_obs"] = self._obs(res.info["final_obs"])
         if "log" in res.info:
             extras["log"] = dict(res.info["log"])
         extras.setdefault("log", {})["Sim/nonfinite_resets_total"] = float(self.env.nonfinite_resets)

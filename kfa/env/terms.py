@@ -169,6 +169,13 @@ class ObservationManager:
         if not self.groups:
             raise ConfigError("observation.groups: at least one group expected")
         self.rng = rng
+        self.sizes: dict[str, list[tuple[str, int]]] = {}  # per group: (term name, width), after compute
+
+    def layout(self, group: str) -> list[tuple[str, int]]:
+        """``group``'s concatenation order: (term name, width) pairs (known after one compute)."""
+        if group not in self.sizes:
+            raise ConfigError(f"observation.groups: no group {group!r} computed; known: {sorted(self.groups)}")
+        return list(self.sizes[group])
 
     def compute(self, state, noise: bool) -> dict[str, np.ndarray]:
         out = {}
@@ -180,5 +187,6 @@ class ObservationManager:
                 if noise and n > 0:
                     v = v + self.rng.uniform(-n, n, size=v.shape)
                 parts.append(v)
+            self.sizes[g] = [(t.name, p.shape[1]) for t, p in zip(terms, parts)]
             out[g] = np.concatenate(parts, axis=1).astype(np.float32)
         return out

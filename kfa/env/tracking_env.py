@@ -50,13 +50,18 @@ class StepResult:
 
 class TrackingEnv:
     def __init__(self, robot, motion, env: EnvConfig, reward: Any, termination: Any, observation: Any,
-                 sampler: Any, init_state: Any, seed: int = 0, training: bool = True, recovery: Any = None) -> None:
+                 sampler: Any, init_state: Any, seed: int = 0, training: bool = True, recovery: Any = None,
+                 final_obs: bool = False) -> None:
+        """``final_obs``: also return, in ``step``'s ``info["final_obs"]``, the observation groups
+        before the automatic reset (rows of done environments; off-policy learners bootstrap
+        time-outs from them)."""
         from omegaconf import OmegaConf
 
         to_dict = lambda c: OmegaConf.to_container(c, resolve=True) if not isinstance(c, dict) else dict(c)  # noqa: E731
         self.cfg = env
         self.robot = robot
         self.training = training
+        self.final_obs = final_obs
         self.num_envs = env.num_envs
         self.dt = env.physics_dt * env.decimation
         self.ref = Reference.build(robot, motion, self.dt)
@@ -235,6 +240,8 @@ class TrackingEnv:
         if len(ids):
             info["log"] = self._episode_log(ids, truncated, diverged)
         moved = np.flatnonzero(done | restart)
+        if len(ids) and self.final_obs:  # the true last observation, before the reset replaces it
+            info["final_obs"] = self.observe()
         if len(ids):
             self._begin(ids)
         if len(moved):
