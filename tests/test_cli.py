@@ -254,3 +254,15 @@ def test_tensorboard_logger_writes_event_files_beside_the_jsonl(tmp_path):
     assert res.returncode == 0, res.stderr[-3000:]
     events = list((out / "train").glob("events.out.tfevents.*"))
     assert events and events[0].stat().st_size > 100 and (out / "train" / "metrics.jsonl").is_file()
+
+
+def test_wall_clock_budget_stops_ppo_after_a_logged_and_saved_iteration(tmp_path):
+    out = tmp_path / "budget"
+    res = run_kfa([*SMOKE, "algo.max_iterations=50", "algo.max_time_s=0.001", "eval.video=false",
+                   "eval.recovery_trials=0", f"hydra.run.dir={out}"], cwd=REPO)
+    assert res.returncode == 0, res.stderr[-3000:]
+    its = [json.loads(x)["iteration"] for x in (out / "train" / "metrics.jsonl").read_text().splitlines()]
+    assert its == [0] and (out / "train" / "model_0.pt").is_file()
+    budget = json.loads((out / "metrics.json").read_text())["budget"]
+    assert budget["iterations"] == 1 and budget["ran"]["max_iterations"] == 50
+    assert "algo.max_time_s=0.001 s spent after iteration 1 of 50" in (out / "run.log").read_text()

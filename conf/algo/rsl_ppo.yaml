@@ -3,6 +3,7 @@
 name: rsl_ppo
 max_iterations: ${compute.iterations}
 device: ${compute.device}
+max_time_s: null  # wall-clock budget in s: training stops after the iteration that crosses it (benchmarks/learning.py)
 runner:
   num_steps_per_env: ${compute.num_steps_per_env}
   save_interval: ${compute.save_interval}

@@ -11,7 +11,7 @@ import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Optional
 
 import numpy as np
 import torch
@@ -20,24 +20,36 @@ from tqdm import tqdm
 
 from kfa.errors import ConfigError
 from kfa.registry import register
+from kfa.training_support import WallClock, find_checkpoint, log_writer_cfg
 
 
 @dataclass
 class Params:
     max_iterations: int = 100
     device: str = "cpu"
+    max_time_s: Optional[float] = None  # wall-clock budget: stop after the iteration that crosses it (null: none)
     runner: dict[str, Any] = field(default_factory=dict)
 
 
-def find_checkpoint(path: Path) -> Path:
-    """A checkpoint file, or the newest ``model_<it>.pt`` of a run folder (or its ``train/``)."""
-    if path.is_file():
-        return path
-    for d in (path / "train", path):
-        ckpts = sorted(d.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1])) if d.is_dir() else []
-        if ckpts:
-            return ckpts[-1]
-    raise ConfigError(f"resume: no checkpoint file or run folder with model_*.pt at {path}")
+class _BudgetSpent(Exception):
+    def __init__(self, iteration: int) -> None:
+        super().__init__(f"wall-clock budget spent after iteration {iteration}")
+        self.iteration = iteration
+
+
+def stop_after_logging(runner: Any, it: int) -> None:
+    """End ``runner.learn`` once iteration ``it`` is logged: save ``model_<it>.pt`` and leave the
+    loop as a normal end (the log writer is stopped, not aborted)."""
+    log_fn = runner.logger.log
+
+    def log_then_stop(**kwargs: Any) -> None:
+        log_fn(**kwargs)
+        if runner.logger.writer is not None:
+            runner.save(os.path.join(runner.logger.log_dir, f"model_{it}.pt"))
+            runner.logger.writer.abort = runner.logger.writer.stop
+        raise _BudgetSpent(it)
+
+    runner.logger.log = log_then_stop
 
 
 @register("algorithm", "rsl_ppo", params=Params)
@@ -70,24 +82,6 @@ class RslPpo:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
             raise ConfigError(f"resume: {ckpt} does not match this config's networks or observations ({first})") from None
 
-    def _logger_cfg(self) -> dict[str, Any]:
-        from omegaconf import OmegaConf
-
-        lg = OmegaConf.to_container(self.ctx.cfg.logger, resolve=True)
-        name = lg.pop("name")
-        if name == "none":
-            return {"class_name": "kfa.log_writers:JsonlLogWriter"}
-        if name == "tensorboard":
-            return {"class_name": "kfa.log_writers:TensorboardLogWriter"}
-        if name == "wandb":
-            resumed = find_checkpoint(Path(self.ctx.resume)).parent if self.ctx.resume is not None else None
-            if resumed is not None and resumed.name == "train":
-                resumed = resumed.parent
-            return {"class_name": "kfa.log_writers:WandbLogWriter", "run_name": self.ctx.cfg.run_name,
-                    "run_dir": str(self.ctx.run_dir), "resume_from": str(resumed) if resumed else None,
-                    "config": OmegaConf.to_container(self.ctx.cfg, resolve=True), **lg}
-        raise ConfigError(f"logger.name: unknown logger {name!r}; known: ['none', 'tensorboard', 'wandb']")
-
     def build_runner(self, env, log_dir: Path | None | str = "default") -> Any:
         from rsl_rl.runners import OnPolicyRunner
 
@@ -95,7 +89,7 @@ class RslPpo:
         from kfa.env.rsl_vecenv import RslVecEnv
 
         cfg = copy.deepcopy(self.p.runner)
-        cfg["logger"] = self._logger_cfg()
+        cfg["logger"] = log_writer_cfg(self.ctx)
         cfg["run_name"] = str(self.ctx.cfg.run_name)
         vec = RslVecEnv(env, device=self.p.device, cfg={"kfa": "see resolved_config.yaml"})
         log_dir = str(self.ctx.run_dir / "train") if log_dir == "default" else log_dir
@@ -126,6 +120,8 @@ class RslPpo:
 
         every = max(1, self.p.max_iterations // 20)  # progress records when there is no progress bar
         t_start = time.monotonic()
+        clock = WallClock(self.p.max_time_s)
+        ran = {"last": start - 1}
 
         def on_iteration(r, it, loss, stats) -> None:
             latest = getattr(r.logger.writer, "latest", {}) or {}
@@ -137,20 +133,29 @@ class RslPpo:
                 logging.getLogger("kfa").info("train: iteration %d/%d, mean reward %.2f, episode length %.0f steps, "
                                               "%.0f s", it + 1, self.p.max_iterations, reward, ep_len,
                                               time.monotonic() - t_start)
+            ran["last"] = it
+            if clock.spent and it + 1 < self.p.max_iterations:
+                stop_after_logging(r, it)
 
         runner.iteration_callbacks.append(on_iteration)
         try:
             with contextlib.redirect_stdout(log):
                 if todo > 0:
                     runner.learn(num_learning_iterations=todo, init_at_random_ep_len=start == 0)
+        except _BudgetSpent as spent:
+            logging.getLogger("kfa").info("train: algo.max_time_s=%g s spent after iteration %d of %d; "
+                                          "stopped there (checkpoint model_%d.pt)", self.p.max_time_s,
+                                          spent.iteration + 1, self.p.max_iterations, spent.iteration)
         finally:
             bar.close()
             log.close()
             env.close()
         self.runner = runner
         self.actor = runner.get_inference_policy(device="cpu")
-        return {"iterations": self.p.max_iterations, "resumed_from": start if self.ctx.resume else None,
-                "total_env_steps": int(self.p.max_iterations * self.p.runner["num_steps_per_env"] * env.num_envs)}
+        iterations = ran["last"] + 1
+        return {"iterations": iterations, "resumed_from": start if self.ctx.resume else None,
+                "total_env_steps": int(iterations * self.p.runner["num_steps_per_env"] * env.num_envs),
+                "train_time_s": round(clock.elapsed, 1)}
 
     def policy(self):
         if self.actor is None:

@@ -1,0 +1,69 @@
+"""What every training algorithm plugin shares: finding checkpoints, the rsl-rl log writer that
+``logger=`` selects, and a wall-clock budget."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+from kfa.errors import ConfigError
+
+
+def find_checkpoint(path: Path) -> Path:
+    """A checkpoint file, or the newest ``model_<it>.pt`` of a run folder (or its ``train/``)."""
+    path = Path(path)
+    if path.is_file():
+        return path
+    for d in (path / "train", path):
+        ckpts = sorted(d.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1])) if d.is_dir() else []
+        if ckpts:
+            return ckpts[-1]
+    raise ConfigError(f"resume: no checkpoint file or run folder with model_*.pt at {path}")
+
+
+def log_writer_cfg(ctx: Any) -> dict[str, Any]:
+    """rsl-rl ``logger`` entry (a ``kfa.log_writers`` class and its arguments) for ``ctx.cfg.logger``."""
+    from omegaconf import OmegaConf
+
+    lg = OmegaConf.to_container(ctx.cfg.logger, resolve=True)
+    name = lg.pop("name")
+    if name == "none":
+        return {"class_name": "kfa.log_writers:JsonlLogWriter"}
+    if name == "tensorboard":
+        return {"class_name": "kfa.log_writers:TensorboardLogWriter"}
+    if name == "wandb":
+        resumed = find_checkpoint(Path(ctx.resume)).parent if ctx.resume is not None else None
+        if resumed is not None and resumed.name == "train":
+            resumed = resumed.parent
+        return {"class_name": "kfa.log_writers:WandbLogWriter", "run_name": ctx.cfg.run_name,
+                "run_dir": str(ctx.run_dir), "resume_from": str(resumed) if resumed else None,
+                "config": OmegaConf.to_container(ctx.cfg, resolve=True), **lg}
+    raise ConfigError(f"logger.name: unknown logger {name!r}; known: ['none', 'tensorboard', 'wandb']")
+
+
+def make_log_writer(ctx: Any, log_dir: Path) -> Any:
+    """The log writer instance itself (for kfa's own training loops)."""
+    import importlib
+
+    cfg = log_writer_cfg(ctx)
+    module, cls = cfg.pop("class_name").split(":")
+    return getattr(importlib.import_module(module), cls)(str(log_dir), **cfg)
+
+
+class WallClock:
+    """A wall-clock budget in seconds (``None``: unlimited), started at construction."""
+
+    def __init__(self, limit_s: float | None) -> None:
+        if limit_s is not None and limit_s <= 0:
+            raise ConfigError(f"algo.max_time_s: must be > 0 s or null, got {limit_s}")
+        self.limit_s = limit_s
+        self.start = time.monotonic()
+
+    @property
+    def elapsed(self) -> float:
+        return time.monotonic() - self.start
+
+    @property
+    def spent(self) -> bool:
+        return self.limit_s is not None and self.elapsed >= self.limit_s
