@@ -78,14 +78,18 @@ def input_files(cfg: DictConfig, heldout_file: str | None) -> dict[str, Any]:
 
 def effective_budget(cfg: DictConfig) -> dict[str, Any]:
     """The budget values that ran (an ``env.num_envs=4`` override wins over ``compute.num_envs``)."""
-    algo = cfg.algo
+    algo = OmegaConf.to_container(cfg.algo, resolve=True)
     runner = algo.get("runner") or {}
-    return {"num_envs": int(cfg.env.num_envs), "sim_threads": int(cfg.env.num_threads),
-            "torch_threads": int(cfg.compute.torch_threads), "device": str(algo.get("device", cfg.compute.device)),
-            "max_iterations": algo.get("max_iterations"), "num_steps_per_env": runner.get("num_steps_per_env"),
-            "actor_hidden_dims": list((runner.get("actor") or {}).get("hidden_dims") or []) or None,
-            "critic_hidden_dims": list((runner.get("critic") or {}).get("hidden_dims") or []) or None,
-            "eval_trials": int(cfg.eval.num_trials), "eval_recovery_trials": int(cfg.eval.recovery_trials)}
+    out = {"num_envs": int(cfg.env.num_envs), "sim_threads": int(cfg.env.num_threads),
+           "torch_threads": int(cfg.compute.torch_threads), "device": str(algo.get("device", cfg.compute.device)),
+           "max_iterations": algo.get("max_iterations"), "num_steps_per_env": runner.get("num_steps_per_env"),
+           "actor_hidden_dims": (runner.get("actor") or {}).get("hidden_dims") or algo.get("actor_hidden_dims"),
+           "critic_hidden_dims": (runner.get("critic") or {}).get("hidden_dims") or algo.get("critic_hidden_dims"),
+           "eval_trials": int(cfg.eval.num_trials), "eval_recovery_trials": int(cfg.eval.recovery_trials)}
+    for key in ("max_steps", "max_time_s", "batch_size", "num_updates", "num_atoms"):  # off-policy budgets
+        if key in algo:
+            out[key] = algo[key]
+    return out
 
 
 def write_training_curves(ctx: RunContext, run_dir: Path) -> None:

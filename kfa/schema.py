@@ -30,6 +30,22 @@ class MotionConfig:
 
 
 @dataclass
+class FastSacCompute:
+    """Budget and sizes for ``algo=fast_sac`` (conf/algo/fast_sac.yaml reads them)."""
+
+    max_steps: int = 1000
+    batch_size: int = 1024
+    num_updates: int = 1
+    num_atoms: int = 101
+    actor_hidden_dims: list[int] = field(default_factory=lambda: [512, 256, 128])
+    critic_hidden_dims: list[int] = field(default_factory=lambda: [768, 384, 192])
+    amp: bool = False
+    compile: bool = False
+    log_interval: int = 25
+    save_interval: int = 1000
+
+
+@dataclass
 class ComputeConfig:
     device: str = "cpu"
     num_envs: int = 64
@@ -44,6 +60,7 @@ class ComputeConfig:
     eval_trials: int = 6
     eval_recovery_trials: int = 8
     eval_recovery_time_s: float = 10.0
+    fast_sac: FastSacCompute = field(default_factory=FastSacCompute)
 
 
 @dataclass

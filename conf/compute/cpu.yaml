@@ -13,3 +13,14 @@ init_std: 0.5
 eval_trials: 6
 eval_recovery_trials: 16
 eval_recovery_time_s: 10.0
+fast_sac:  # algo=fast_sac: sizes that learn within minutes on 2 cores (see docs/config.md)
+  max_steps: 3000
+  batch_size: 1024
+  num_updates: 1
+  num_atoms: 101
+  actor_hidden_dims: [512, 256, 128]
+  critic_hidden_dims: [512, 256, 128]
+  amp: false
+  compile: false
+  log_interval: 25
+  save_interval: 1000

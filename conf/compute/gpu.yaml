@@ -13,3 +13,14 @@ init_std: 1.0
 eval_trials: 6
 eval_recovery_trials: 64
 eval_recovery_time_s: 10.0
+fast_sac:  # algo=fast_sac: the authors' sizes (method.md §7)
+  max_steps: 50000
+  batch_size: 8192
+  num_updates: 4
+  num_atoms: 501
+  actor_hidden_dims: [512, 256, 128]
+  critic_hidden_dims: [768, 384, 192]
+  amp: true
+  compile: true
+  log_interval: 100
+  save_interval: 5000

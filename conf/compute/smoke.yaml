@@ -12,3 +12,14 @@ init_std: 0.5
 eval_trials: 2
 eval_recovery_trials: 2
 eval_recovery_time_s: 2.0
+fast_sac:
+  max_steps: 20
+  batch_size: 64
+  num_updates: 2
+  num_atoms: 11
+  actor_hidden_dims: [32, 32]
+  critic_hidden_dims: [32, 32]
+  amp: false
+  compile: false
+  log_interval: 5
+  save_interval: 10

@@ -1,0 +1,38 @@
+# FastSAC, holosoma's semantics (method.md §7; kfa/plugins/algorithm/fast_sac.py, kfa/fastsac/).
+# Budget and sizes come from compute.fast_sac (cpu: learns on 2 cores; gpu: the authors' sizes).
+name: fast_sac
+device: ${compute.device}
+max_steps: ${compute.fast_sac.max_steps}  # vectorised env steps (each adds env.num_envs transitions)
+max_time_s: null  # wall-clock budget in s: stop after the step that crosses it
+learning_starts: 10  # env steps before the first update
+batch_size: ${compute.fast_sac.batch_size}  # transitions per update, batch_size // num_envs from each env
+num_updates: ${compute.fast_sac.num_updates}  # critic updates per env step
+policy_frequency: 2  # one actor update after every 2nd critic update
+buffer_size_per_env: 1024  # replay capacity per env; one-step returns
+actor_hidden_dims: ${compute.fast_sac.actor_hidden_dims}  # Linear-LayerNorm-SiLU blocks
+critic_hidden_dims: ${compute.fast_sac.critic_hidden_dims}
+num_critics: 2  # independent C51 critics, each trained toward its own target; the actor uses their mean
+num_atoms: ${compute.fast_sac.num_atoms}
+v_min: -20.0
+v_max: 20.0
+log_std_min: -5.0
+log_std_max: 0.0
+layer_norm: true
+gamma: 0.99
+tau: 0.05  # Polyak rate of the target critics
+alpha_init: 0.001
+autotune_alpha: true
+target_entropy_ratio: 0.5  # target entropy = -0.5 * num_actions
+actor_lr: 3.0e-4
+critic_lr: 3.0e-4
+alpha_lr: 3.0e-4
+betas: [0.9, 0.95]
+weight_decay: 0.001  # AdamW, actor and critics
+alpha_weight_decay: 0.0  # holosoma's alpha AdamW keeps the default 0.01, which drifts log(alpha) toward 0
+max_grad_norm: 0.0  # 0: no clipping
+obs_normalization: true  # empirical, separate for actor and critic, updated on sampled batches
+amp: ${compute.fast_sac.amp}  # bf16 autocast on CUDA (no-op on CPU)
+compile: ${compute.fast_sac.compile}
+log_interval: ${compute.fast_sac.log_interval}
+save_interval: ${compute.fast_sac.save_interval}
+save_replay: false  # write the replay buffer with each checkpoint (large; resume then repeats the same updates)

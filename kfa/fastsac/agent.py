@@ -1,0 +1,211 @@
+"""FastSAC's learner: networks, targets, optimisers, temperature, normalisers and one update.
+
+Semantics (holosoma's FastSAC, method.md §7):
+
+* critic i is trained toward the C51 projection of its *own* target network's distribution at
+  (s', a' ~ π(s')), with the soft reward r − γ·bootstrap·α·log π(a'|s'); no min over critics;
+  bootstrap = 0 only on failures (time-outs bootstrap from the true final observation);
+* the critic loss is the cross-entropy Σ_i E_batch[−Σ_k p_target,k log p_i,k];
+* the actor minimises E[α·log π(a|s) − mean_i Q_i(s, a)] with a reparameterised a;
+* the temperature loss is −α·(log π(a'|s') + H_target) (α = exp(log α)); H_target = −ratio·|A|;
+* every target follows its critic by Polyak averaging with rate τ after each critic update.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import math
+from dataclasses import dataclass, field
+
+import torch
+import torch.nn.functional as F
+
+from kfa.fastsac.c51 import project
+from kfa.fastsac.networks import CriticEnsemble, SquashedGaussianActor
+from kfa.fastsac.normalizer import EmpiricalNormalizer
+
+
+@dataclass
+class LearnerConfig:
+    actor_hidden_dims: list[int] = field(default_factory=lambda: [512, 256, 128])
+    critic_hidden_dims: list[int] = field(default_factory=lambda: [768, 384, 192])
+    num_critics: int = 2
+    num_atoms: int = 501
+    v_min: float = -20.0
+    v_max: float = 20.0
+    log_std_min: float = -5.0
+    log_std_max: float = 0.0
+    layer_norm: bool = True
+    gamma: float = 0.99
+    tau: float = 0.05
+    alpha_init: float = 0.001
+    autotune_alpha: bool = True
+    target_entropy_ratio: float = 0.5  # H_target = −ratio · |A|
+    actor_lr: float = 3.0e-4
+    critic_lr: float = 3.0e-4
+    alpha_lr: float = 3.0e-4
+    betas: list[float] = field(default_factory=lambda: [0.9, 0.95])
+    weight_decay: float = 0.001
+    alpha_weight_decay: float = 0.0  # AdamW's default (0.01) would pull log α toward 0 (α → 1)
+    max_grad_norm: float = 0.0  # 0: no clipping
+    obs_normalization: bool = True
+    amp: bool = False  # bf16 autocast (CUDA only; a no-op on CPU)
+
+
+class FastSacLearner:
+    """Everything that gradient updates change, with ``state_dict``/``load_state_dict`` for
+    checkpoints. Observations passed to the update methods are already normalised."""
+
+    def __init__(self, cfg: LearnerConfig, obs_dim: int, critic_dim: int, num_actions: int,
+                 action_scale: torch.Tensor, action_bias: torch.Tensor, device: str = "cpu") -> None:
+        self.cfg = cfg
+        self.device = torch.device(device)
+        self.actor = SquashedGaussianActor(obs_dim, num_actions, cfg.actor_hidden_dims, action_scale, action_bias,
+                                           cfg.log_std_min, cfg.log_std_max, cfg.layer_norm).to(self.device)
+        self.critics = CriticEnsemble(cfg.num_critics, critic_dim, num_actions, cfg.critic_hidden_dims, cfg.num_atoms,
+                                      cfg.v_min, cfg.v_max, cfg.layer_norm).to(self.device)
+        self.targets = copy.deepcopy(self.critics).requires_grad_(False)
+        self.log_alpha = torch.tensor([math.log(cfg.alpha_init)], device=self.device, requires_grad=True)
+        self.target_entropy = -cfg.target_entropy_ratio * num_actions
+        adamw = lambda params, lr, wd: torch.optim.AdamW(params, lr=lr, betas=tuple(cfg.betas), weight_decay=wd)  # noqa: E731
+        self.actor_opt = adamw(self.actor.parameters(), cfg.actor_lr, cfg.weight_decay)
+        self.critic_opt = adamw(self.critics.parameters(), cfg.critic_lr, cfg.weight_decay)
+        self.alpha_opt = adamw([self.log_alpha], cfg.alpha_lr, cfg.alpha_weight_decay)
+        norm = lambda d: (EmpiricalNormalizer(d) if cfg.obs_normalization else torch.nn.Identity()).to(self.device)  # noqa: E731
+        self.obs_norm, self.critic_norm = norm(obs_dim), norm(critic_dim)
+        self.critic_updates = 0
+        self.actor_updates = 0
+
+    @property
+    def alpha(self) -> torch.Tensor:
+        return self.log_alpha.exp()
+
+    def autocast(self):
+        if self.cfg.amp and self.device.type == "cuda":
+            return torch.autocast("cuda", dtype=torch.bfloat16)
+        return contextlib.nullcontext()
+
+    # -- normalisation --------------------------------------------------------------------------
+    def normalize_batch(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        """Update both normalisers on a sampled batch's observations (any leading dimensions),
+        then normalise its observations and next observations."""
+        out = dict(batch)
+        for norm, key in ((self.obs_norm, "obs"), (self.critic_norm, "critic_obs")):
+            if isinstance(norm, EmpiricalNormalizer):
+                norm.update(batch[key].reshape(-1, batch[key].shape[-1]))
+            out[key] = norm(batch[key])
+            out[f"next_{key}"] = norm(batch[f"next_{key}"])
+        return out
+
+    # -- losses ---------------------------------------------------------------------------------
+    def critic_targets(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
+        """(C, B, K) projected target distributions, one per critic from its own target net, and
+        the next actions' log-probabilities (B,)."""
+        with torch.no_grad():
+            next_actions, next_log_prob = self.actor.sample(batch["next_obs"])
+            bootstrap = (~batch["terminated"]).float()
+            gamma = self.cfg.gamma
+            soft_reward = batch["rewards"] - gamma * bootstrap * self.alpha.detach() * next_log_prob
+            targets = []
+            for target in self.targets:
+                probs = torch.softmax(target(batch["next_critic_obs"], next_actions).float(), dim=-1)
+                targets.append(project(probs, soft_reward, bootstrap, gamma, target.support))
+        return torch.stack(targets), next_log_prob
+
+    def critic_loss(self, batch: dict[str, torch.Tensor], targets: torch.Tensor) -> torch.Tensor:
+        log_p = F.log_softmax(self.critics.logits(batch["critic_obs"], batch["actions"]).float(), dim=-1)
+        return -(targets * log_p).sum(-1).mean(-1).sum()
+
+    def actor_loss(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
+        actions, log_prob = self.actor.sample(batch["obs"])
+        q = self.critics.mean_value(batch["critic_obs"], actions)
+        return (self.alpha.detach() * log_prob - q).mean(), log_prob
+
+    def alpha_loss(self, log_prob: torch.Tensor) -> torch.Tensor:
+        """Raises α when the policy's entropy (−log π) is below the target, lowers it above."""
+        return (-self.alpha * (log_prob.detach() + self.target_entropy)).mean()
+
+    # -- steps ----------------------------------------------------------------------------------
+    def _step(self, opt: torch.optim.Optimizer, loss: torch.Tensor, params) -> torch.Tensor:
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        norm = torch.zeros((), device=self.device)
+        if self.cfg.max_grad_norm > 0:
+            norm = torch.nn.utils.clip_grad_norm_(params, self.cfg.max_grad_norm)
+        opt.step()
+        return norm
+
+    def update_critics(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        """One critic step, the temperature step, then the Polyak target update."""
+        with self.autocast():
+            targets, next_log_prob = self.critic_targets(batch)
+            loss = self.critic_loss(batch, targets)
+        self._step(self.critic_opt, loss, self.critics.parameters())
+        stats = {"critic_loss": loss.detach()}
+        if self.cfg.autotune_alpha:
+            a_loss = self.alpha_loss(next_log_prob)
+            self._step(self.alpha_opt, a_loss, [self.log_alpha])
+            stats["alpha_loss"] = a_loss.detach()
+        self.soft_update()
+        self.critic_updates += 1
+        stats["alpha"] = self.alpha.detach()[0]
+        return stats
+
+    def update_actor(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        with self.autocast():
+            loss, log_prob = self.actor_loss(batch)
+        self._step(self.actor_opt, loss, self.actor.parameters())
+        self.actor_updates += 1
+        return {"actor_loss": loss.detach(), "entropy": -log_prob.detach().mean()}
+
+    @torch.no_grad()
+    def soft_update(self) -> None:
+        src = [p.data for p in self.critics.parameters()]
+        dst = [p.data for p in self.targets.parameters()]
+        torch._foreach_mul_(dst, 1.0 - self.cfg.tau)
+        torch._foreach_add_(dst, src, alpha=self.cfg.tau)
+
+    # -- acting ---------------------------------------------------------------------------------
+    @torch.no_grad()
+    def act(self, obs: torch.Tensor, deterministic: bool = False) -> torch.Tensor:
+        """Actions for raw (un-normalised) policy observations (B, D)."""
+        x = self.obs_norm(obs)
+        with self.autocast():
+            a = self.actor.deterministic(x) if deterministic else self.actor.explore(x)
+        return a.float()
+
+    # -- checkpoints ----------------------------------------------------------------------------
+    def state_dict(self) -> dict:
+        return {"actor": self.actor.state_dict(), "critics": self.critics.state_dict(),
+                "targets": self.targets.state_dict(), "log_alpha": self.log_alpha.detach().clone(),
+                "actor_optimizer": self.actor_opt.state_dict(), "critic_optimizer": self.critic_opt.state_dict(),
+                "alpha_optimizer": self.alpha_opt.state_dict(), "obs_normalizer": self.obs_norm.state_dict(),
+                "critic_obs_normalizer": self.critic_norm.state_dict(),
+                "updates": {"critic": self.critic_updates, "actor": self.actor_updates}}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.actor.load_state_dict(state["actor"])
+        self.critics.load_state_dict(state["critics"])
+        self.targets.load_state_dict(state["targets"])
+        with torch.no_grad():
+            self.log_alpha.copy_(state["log_alpha"].to(self.device))
+        self.actor_opt.load_state_dict(state["actor_optimizer"])
+        self.critic_opt.load_state_dict(state["critic_optimizer"])
+        self.alpha_opt.load_state_dict(state["alpha_optimizer"])
+        self.obs_norm.load_state_dict(state["obs_normalizer"])
+        self.critic_norm.load_state_dict(state["critic_obs_normalizer"])
+        self.critic_updates = int(state["updates"]["critic"])
+        self.actor_updates = int(state["updates"]["actor"])
+
+
+class PolicyModule(torch.nn.Module):
+    """Raw policy observation (B, D) → deterministic action (B, A): normaliser + actor, for export."""
+
+    def __init__(self, learner: FastSacLearner) -> None:
+        super().__init__()
+        self.norm = copy.deepcopy(learner.obs_norm).cpu().eval()
+        self.actor = copy.deepcopy(learner.actor).cpu().eval()
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.actor.deterministic(self.norm(obs))
