@@ -2,8 +2,8 @@
 
 Run folder contents: ``.hydra/`` (Hydra: config, overrides), ``resolved_config.yaml``,
 ``provenance.json`` (git commit, package versions), ``train/`` (checkpoints ``model_<it>.pt``,
-``metrics.jsonl``, rsl-rl's ``console.log`` and git diffs), ``metrics.json``, ``eval_table.md``,
-``eval_tracking.png`` and Hydra's job log.
+``metrics.jsonl``, rsl-rl's ``console.log`` and git diffs), ``policy.onnx`` (algorithms with
+``onnx_module``; kfa.export), ``metrics.json``, ``eval_table.md``, ``eval_tracking.png`` and Hydra's job log.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from kfa.context import RunContext
-from kfa.errors import ConfigError
+from kfa.errors import ConfigError, KfaError
 from kfa.env.recovery import recovery_config
 from kfa.evaluation import EvalConfig, evaluate, format_table, plot_tracking
 from kfa.evaluation_recovery import check_recovery_seed, evaluate_recovery, heldout_states
@@ -116,6 +116,24 @@ def write_sampler_state(ctx: RunContext, run_dir: Path) -> None:
                  lambda tmp: plot_sampler(snap, tmp, dt, f"{ctx.cfg.run_name}: {snap['sampler']} sampler after training"))
 
 
+def write_policy_onnx(ctx: RunContext, algo: Any, run_dir: Path) -> Path | None:
+    """``policy.onnx`` (kfa.export) when the algorithm offers ``onnx_module()``; a module that
+    breaks the contract only warns (the trained run is still evaluated)."""
+    make = getattr(algo, "onnx_module", None)
+    if make is None:
+        return None
+    from kfa.export import export_policy
+
+    env = ctx.make_env(num_envs=1, training=False)
+    try:
+        return export_policy(run_dir / "policy.onnx", make(), env, ctx.cfg, str(ctx.cfg.algo.name))
+    except KfaError as exc:
+        warnings.warn(f"policy.onnx not written: {exc}", stacklevel=2)
+        return None
+    finally:
+        env.close()
+
+
 def setup(cfg: DictConfig, run_dir: Path, progress: bool = True) -> tuple[RunContext, Any]:
     """Everything that can fail on bad input, before any file is written."""
     validate_config(cfg)
@@ -174,6 +192,7 @@ def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget
     write_json(run_dir / "provenance.json", provenance())
 
     train_summary = algo.train()
+    write_policy_onnx(ctx, algo, run_dir)
     write_sampler_state(ctx, run_dir)
     write_training_curves(ctx, run_dir)
     tracking_only = {**OmegaConf.to_container(cfg.recovery, resolve=True), "p_reference": 1.0, "fallen": None}

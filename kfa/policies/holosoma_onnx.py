@@ -2,7 +2,9 @@
 
 The file contract, checked by :func:`load_policy` (J = number of joints in ``dof_names``):
 
-* inputs ``obs`` (B, 5J + 9) and ``time_step`` (B, 1), float32; B is 1 or dynamic.
+* inputs ``obs`` (B, 5J + 9) and ``time_step`` (B, 1), float32; B is 1 or dynamic. A file with
+  metadata ``obs_layout`` ([[term, width], ...], kfa's export: :mod:`kfa.export`) has
+  ``obs`` (B, Σ width) instead.
 * outputs ``actions`` (B, J): PD target = the policy's default pose + 1.0 · action (rad);
   the baked reference at ``time_step``: ``joint_pos`` (B, J) rad, ``joint_vel`` (B, J) rad/s,
   torso ``ref_pos_xyz`` (B, 3) m and ``ref_quat_xyzw`` (B, 4), world frame, **xyzw**.
@@ -82,6 +84,7 @@ class HolosomaPolicy:
     batch: int | None  # fixed batch size of the inputs, None if dynamic
     control_dt: float  # s, one policy step
     obs_clip: float | None  # holosoma clips observations to ±obs_clip
+    obs_width: int  # D of the obs input: 5J+9, or the sum of obs_layout's widths
     experiment_config: dict = field(repr=False)
     metadata: dict = field(repr=False, default_factory=dict)
     _reference: PolicyReference | None = field(default=None, repr=False)
@@ -90,19 +93,25 @@ class HolosomaPolicy:
     def num_joints(self) -> int:
         return len(self.dof_names)
 
-    def run(self, obs: np.ndarray, time_step: np.ndarray) -> np.ndarray:
-        """Actions (N, J) for observations (N, 5J+9) and reference frames (N,). A file whose batch
-        dimension is fixed at 1 is run once per row."""
+    @property
+    def obs_layout(self) -> list[tuple[str, int]] | None:
+        """[(term, width), ...] of a kfa export's observation (metadata ``obs_layout``), else None."""
+        layout = json.loads(self.metadata["obs_layout"]) if "obs_layout" in self.metadata else None
+        return None if layout is None else [(str(n), int(w)) for n, w in layout]
+
+    def run(self, obs: np.ndarray, time_step: np.ndarray, output: str = "actions") -> np.ndarray:
+        """Output ``output`` (N, J) (``actions`` by default) for observations (N, obs_width) and
+        reference frames (N,). A file whose batch dimension is fixed at 1 is run once per row."""
         obs = np.ascontiguousarray(obs, dtype=np.float32)
         ts = np.asarray(time_step, dtype=np.float32).reshape(-1, 1)
         if self.batch is None or self.batch == obs.shape[0]:
-            return self.session.run(["actions"], {"obs": obs, "time_step": ts})[0].astype(float)
-        return np.concatenate([self.session.run(["actions"], {"obs": obs[i:i + 1], "time_step": ts[i:i + 1]})[0]
+            return self.session.run([output], {"obs": obs, "time_step": ts})[0].astype(float)
+        return np.concatenate([self.session.run([output], {"obs": obs[i:i + 1], "time_step": ts[i:i + 1]})[0]
                                for i in range(obs.shape[0])]).astype(float)
 
     def _reference_at(self, t: int) -> np.ndarray | None:
         """The reference outputs at frame ``t`` concatenated, or None where the file rejects ``t``."""
-        feed = {"obs": np.zeros((1, obs_dim(self.num_joints)), np.float32), "time_step": np.array([[t]], np.float32)}
+        feed = {"obs": np.zeros((1, self.obs_width), np.float32), "time_step": np.array([[t]], np.float32)}
         try:
             outs = self.session.run(list(REF_OUTPUTS), feed)
         except Exception:  # an unclamped Gather past the end of the baked table
@@ -176,8 +185,22 @@ def _shape(arg: Any) -> list[int | None]:
     return [d if isinstance(d, int) and d > 0 else None for d in (arg.shape or [])]
 
 
-def _check_io(path: Path, session: Any, J: int) -> int | None:
-    """Check input/output names, types and shapes; return the fixed batch size (None: dynamic)."""
+def _obs_layout_width(path: Path, meta: dict[str, str]) -> int | None:
+    """Σ widths of metadata ``obs_layout`` (a kfa export), None where there is none."""
+    if "obs_layout" not in meta:
+        return None
+    layout = _json_meta(path, meta, "obs_layout")
+    ok = isinstance(layout, list) and layout and all(
+        isinstance(e, list) and len(e) == 2 and isinstance(e[0], str) and isinstance(e[1], int)
+        and not isinstance(e[1], bool) and e[1] > 0 for e in layout)
+    if not ok or len({e[0] for e in layout}) != len(layout):
+        raise PolicyFileError(f"{path}: metadata 'obs_layout' must be a non-empty list of distinct [term name, width > 0]")
+    return sum(e[1] for e in layout)
+
+
+def _check_io(path: Path, session: Any, J: int, D: int, layout: bool = False) -> int | None:
+    """Check input/output names, types and shapes (``obs`` width ``D``; ``layout``: D comes from
+    metadata obs_layout); return the fixed batch size (None: dynamic)."""
     ins = {a.name: a for a in session.get_inputs()}
     outs = {a.name: a for a in session.get_outputs()}
     if sorted(ins) != sorted(INPUTS):
@@ -185,7 +208,7 @@ def _check_io(path: Path, session: Any, J: int) -> int | None:
     missing = [n for n in OUTPUTS if n not in outs]
     if missing:
         raise PolicyFileError(f"{path}: outputs {missing} are missing (has {sorted(outs)})")
-    want = {"obs": obs_dim(J), "time_step": 1, "actions": J, "joint_pos": J, "joint_vel": J,
+    want = {"obs": D, "time_step": 1, "actions": J, "joint_pos": J, "joint_vel": J,
             "ref_pos_xyz": 3, "ref_quat_xyzw": 4}
     batches = set()
     for name, width in want.items():
@@ -198,7 +221,8 @@ def _check_io(path: Path, session: Any, J: int) -> int | None:
                 raise PolicyFileError(f"{path}: input {name} has no shape, expected (batch, {width})")
             continue
         if len(shape) != 2 or shape[1] not in (width, None) or (name in ins and shape[1] is None):
-            raise PolicyFileError(f"{path}: {name} has shape {list(arg.shape)}, expected (batch, {width})")
+            why = " (the sum of metadata 'obs_layout' widths)" if name == "obs" and layout else ""
+            raise PolicyFileError(f"{path}: {name} has shape {list(arg.shape)}, expected (batch, {width}){why}")
         if name in ins:
             batches.add(shape[0])
     fixed = {b for b in batches if b is not None}
@@ -237,7 +261,9 @@ def load_policy(path: str | Path) -> HolosomaPolicy:
     except (KeyError, TypeError, ValueError) as exc:
         raise PolicyFileError(f"{path}: metadata 'experiment_config' lacks robot.init_state.default_joint_angles"
                               f" for every dof_names entry ({type(exc).__name__}: {exc})") from None
-    batch = _check_io(path, session, J)
+    layout_width = _obs_layout_width(path, meta)
+    D = obs_dim(J) if layout_width is None else layout_width
+    batch = _check_io(path, session, J, D, layout=layout_width is not None)
     try:
         sim = exp["simulator"]["config"]["sim"]
         control_dt = float(sim["control_decimation"]) / float(sim["fps"])
@@ -246,7 +272,7 @@ def load_policy(path: str | Path) -> HolosomaPolicy:
     clip = (exp.get("observation") or {}).get("clip_observations") if isinstance(exp, dict) else None
     return HolosomaPolicy(path=path, session=session, dof_names=list(names), kp=kp, kd=kd, default_joint_pos=default,
                           batch=batch, control_dt=control_dt, obs_clip=float(clip) if clip else None,
-                          experiment_config=exp, metadata=meta)
+                          obs_width=D, experiment_config=exp, metadata=meta)
 
 
 def _as_policy(policy: HolosomaPolicy | str | Path) -> HolosomaPolicy:

@@ -168,3 +168,16 @@ class RslPpo:
                 return actor(obs).cpu().numpy().astype(np.float64)
 
         return act
+
+    def onnx_module(self) -> torch.nn.Module:
+        """rsl-rl's own ONNX export module of the trained actor (``MLPModel.as_onnx``: observation
+        normaliser, MLP, deterministic output): raw ``policy`` observation (B, D) float32 → actions
+        (B, J), env action units."""
+        if self.runner is None:
+            raise RuntimeError("rsl_ppo.onnx_module() called before train()")
+        actor = self.runner.alg.get_policy()
+        groups = list(getattr(actor, "obs_groups", []))
+        if groups != ["policy"]:
+            raise ConfigError(f"algo.runner.obs_groups.actor: policy.onnx takes observation group 'policy' alone, "
+                              f"the actor reads {groups}")
+        return actor.as_onnx().to("cpu").eval()
