@@ -16,8 +16,9 @@ default pose + env.action_scale · action), observation normalisation inside. Th
   ``experiment_config`` (``robot.init_state.default_joint_angles``, ``simulator.config.sim``
   fps and control_decimation), ``robot_urdf`` (kfa's kinematics, :mod:`kfa.urdf`); kfa's
   ``default_joint_pos`` (J,) rad, ``action_scale`` (J,), ``obs_layout`` [[term, width], ...] of
-  group ``policy``, ``kfa_motion`` (path or null = kfa's shipped default, sha256, format),
-  ``kfa_config`` (the resolved run config), ``kfa_version``, ``algorithm``.
+  group ``policy``, ``reference_frames`` (T of the baked table), ``kfa_motion`` (path, null =
+  kfa's shipped default; sha256; format), ``kfa_config`` (the resolved run config),
+  ``kfa_version``, ``algorithm``.
 """
 
 from __future__ import annotations
@@ -98,6 +99,7 @@ def policy_metadata(env, cfg: DictConfig, algorithm_name: str) -> dict[str, Any]
         "default_joint_pos": [float(v) for v in robot.default_joint_pos],
         "action_scale": [float(v) for v in env.action_scale],
         "obs_layout": [[n, int(w)] for n, w in env.observations.layout("policy")],
+        "reference_frames": int(env.ref.num_frames),
         "kfa_motion": _motion_record(cfg),
         "kfa_config": OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else cfg,
         "kfa_version": kfa.__version__,

@@ -9,7 +9,8 @@ The file contract, checked by :func:`load_policy` (J = number of joints in ``dof
   the baked reference at ``time_step``: ``joint_pos`` (B, J) rad, ``joint_vel`` (B, J) rad/s,
   torso ``ref_pos_xyz`` (B, 3) m and ``ref_quat_xyzw`` (B, 4), world frame, **xyzw**.
 * metadata ``dof_names``, ``kp``, ``kd`` (JSON lists in the policy's joint order) and
-  ``experiment_config`` (JSON; ``robot.init_state.default_joint_angles`` is the default pose).
+  ``experiment_config`` (JSON; ``robot.init_state.default_joint_angles`` is the default pose);
+  optional ``reference_frames`` (JSON int, kfa exports: the baked table's length).
 
 Observation (holosoma concatenates its terms sorted by name), policy joint order:
 last action J | pelvis angular velocity in the pelvis frame 3 (rad/s) | joint positions minus the
@@ -119,22 +120,32 @@ class HolosomaPolicy:
         return np.concatenate([np.asarray(o, dtype=float).reshape(-1) for o in outs])
 
     def reference(self, max_frames: int = 1_000_000) -> PolicyReference:
-        """Step ``time_step`` from 0 until the reference outputs stop changing (the file clamps the
-        frame index at the end of its table) and return the frames seen (cached)."""
+        """The baked frames (cached): 0 .. metadata ``reference_frames`` − 1 when the file records
+        its length (kfa exports); otherwise step ``time_step`` from 0 until the reference outputs stop
+        changing (the file clamps the frame index at the end of its table) and return the frames seen."""
         if self._reference is not None:
             return self._reference
         J = self.num_joints
-        end = self._reference_at(max_frames)
+        n = _json_meta(self.path, self.metadata, "reference_frames") if "reference_frames" in self.metadata else None
+        if n is not None and (isinstance(n, bool) or not isinstance(n, int) or not 0 < n <= max_frames):
+            raise PolicyFileError(f"{self.path}: metadata 'reference_frames' must be an integer in [1, {max_frames}]")
         frames = [self._reference_at(0)]
         if frames[0] is None:
             raise PolicyFileError(f"{self.path}: the reference outputs cannot be evaluated at time_step 0")
-        for t in range(1, max_frames + 1):
-            f = self._reference_at(t)
-            if f is None or (np.array_equal(f, frames[-1]) and (end is None or np.array_equal(f, end))):
-                break
-            frames.append(f)
+        if n is not None:
+            frames += [self._reference_at(t) for t in range(1, n)]
+            if any(f is None for f in frames):
+                raise PolicyFileError(f"{self.path}: the reference outputs cannot be evaluated up to "
+                                      f"reference_frames − 1 = {n - 1}")
         else:
-            raise PolicyFileError(f"{self.path}: the reference outputs still change after {max_frames} frames")
+            end = self._reference_at(max_frames)
+            for t in range(1, max_frames + 1):
+                f = self._reference_at(t)
+                if f is None or (np.array_equal(f, frames[-1]) and (end is None or np.array_equal(f, end))):
+                    break
+                frames.append(f)
+            else:
+                raise PolicyFileError(f"{self.path}: the reference outputs still change after {max_frames} frames")
         a = np.stack(frames)
         if not np.isfinite(a).all():
             raise PolicyFileError(f"{self.path}: the baked reference contains NaN/Inf")
