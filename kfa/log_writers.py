@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import time
 from pathlib import Path
 from typing import Any
 
@@ -11,7 +12,8 @@ from rsl_rl.utils.log_writer import LogWriter
 
 
 class JsonlLogWriter(LogWriter):
-    """Scalars to ``<log_dir>/metrics.jsonl``, one line per training iteration."""
+    """Scalars to ``<log_dir>/metrics.jsonl``, one line per training iteration (or logged env
+    step), with ``wall_time_s``: seconds since the writer was made."""
 
     def __init__(self, log_dir: str, **_: Any) -> None:
         self.path = Path(log_dir) / "metrics.jsonl"
@@ -19,6 +21,7 @@ class JsonlLogWriter(LogWriter):
         self._row: dict[str, Any] = {}
         self._it: int | None = None
         self.latest: dict[str, float] = {}
+        self._t0 = time.monotonic()
 
     def add_scalar(self, tag: str, scalar_value: float, global_step: int) -> None:
         if self._it is not None and global_step != self._it:
@@ -29,7 +32,8 @@ class JsonlLogWriter(LogWriter):
     def _flush(self) -> None:
         if self._row:
             with open(self.path, "a") as f:
-                f.write(json.dumps({"iteration": self._it, **self._row}) + "\n")
+                f.write(json.dumps({"iteration": self._it, "wall_time_s": round(time.monotonic() - self._t0, 3),
+                                    **self._row}) + "\n")
             self.latest = dict(self._row)
             self._row = {}
 
