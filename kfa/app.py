@@ -117,8 +117,8 @@ def write_sampler_state(ctx: RunContext, run_dir: Path) -> None:
 
 
 def write_policy_onnx(ctx: RunContext, algo: Any, run_dir: Path) -> Path | None:
-    """``policy.onnx`` (kfa.export) when the algorithm offers ``onnx_module()``; a module that
-    breaks the contract only warns (the trained run is still evaluated)."""
+    """``policy.onnx`` (kfa.export) when the algorithm offers ``onnx_module()``; a failed export
+    only warns (never lose the trained run's evaluation over it)."""
     make = getattr(algo, "onnx_module", None)
     if make is None:
         return None
@@ -127,8 +127,9 @@ def write_policy_onnx(ctx: RunContext, algo: Any, run_dir: Path) -> Path | None:
     env = ctx.make_env(num_envs=1, training=False)
     try:
         return export_policy(run_dir / "policy.onnx", make(), env, ctx.cfg, str(ctx.cfg.algo.name))
-    except KfaError as exc:
-        warnings.warn(f"policy.onnx not written: {exc}", stacklevel=2)
+    except Exception as exc:
+        why = str(exc) if isinstance(exc, KfaError) else f"{type(exc).__name__}: {' '.join(str(exc).split())[:300]}"
+        warnings.warn(f"policy.onnx not written: {why}", stacklevel=2)
         return None
     finally:
         env.close()

@@ -153,7 +153,8 @@ def export_policy(path: str | Path, module: torch.nn.Module, env, cfg: DictConfi
     meta = policy_metadata(env, cfg, algorithm_name)
     helper.set_model_props(model, {k: json.dumps(v) for k, v in meta.items()})
     data = model.SerializeToString()
-    got = _session(data).run([KFA_ACTIONS], {"obs": sample.numpy(), "time_step": np.zeros((len(sample), 1), np.float32)})[0]
+    feed = {"obs": sample.numpy(), "time_step": np.zeros((len(sample), 1), np.float32)}
+    got = _session(data).run([KFA_ACTIONS], feed)[0]
     err = float(np.abs(got - want.numpy()).max())
     if not err <= EXPORT_ATOL:
         raise ExportError(f"{path}: the exported graph's actions differ from {algorithm_name}'s by {err:.3g} "

@@ -45,7 +45,8 @@ def robot_urdf(robot) -> str:
                   "    <inertial>",
                   f"      {_origin(m.body_ipos[b], m.body_iquat[b])}",
                   f'      <mass value="{_num(m.body_mass[b])}"/>',
-                  '      <inertia ixx="{}" ixy="0" ixz="0" iyy="{}" iyz="0" izz="{}"/>'.format(*map(_num, m.body_inertia[b])),
+                  '      <inertia ixx="{}" ixy="0" ixz="0" iyy="{}" iyz="0" izz="{}"/>'.format(
+                      *map(_num, m.body_inertia[b])),
                   "    </inertial>",
                   "  </link>"]
     for b in range(1, m.nbody):

@@ -324,7 +324,8 @@ def test_onnx_policy_runs_a_kfa_export_with_units_converted(tmp_path, make_env):
     (lambda L: [["not_a_term", L[0][1]], *L[1:]], r"unknown observation 'not_a_term'"),
     (lambda L: [[L[0][0], L[0][1] - 1], [L[1][0], L[1][1] + 1], *L[2:]],
      r"disagrees with kfa's terms: term 'motion_command' is 58 wide here, obs_layout says 57"),
-    (lambda L: L[:-1], r"obs has shape \[.*, 160\], expected \(batch, 131\) \(the sum of metadata 'obs_layout' widths\)"),
+    (lambda L: L[:-1],
+     r"obs has shape \[.*, 160\], expected \(batch, 131\) \(the sum of metadata 'obs_layout' widths\)"),
     (lambda L: "policy", r"metadata 'obs_layout' must be a non-empty list"),
 ])
 def test_bad_layout_metadata_is_a_one_line_error_naming_the_file(tmp_path, make_env, layout, match):
@@ -349,3 +350,21 @@ def test_missing_recorded_motion_falls_back_to_the_baked_reference(tmp_path, mak
     assert algo.train()["reference"] == "baked into the policy (recorded motion file missing)"
     np.testing.assert_allclose(ctx.motion.joint_pos, env.ref.joint_pos, atol=1e-6)
     assert math.isfinite(float(ctx.motion.root_pos.sum()))
+
+
+def test_app_exports_only_for_algorithms_with_onnx_module_and_a_bad_module_only_warns(tmp_path):
+    from kfa.app import setup, write_policy_onnx
+
+    ctx, _ = setup(compose(["+experiment=ablation_beyondmimic", "compute=smoke"]), tmp_path / "run", progress=False)
+
+    class NoExport:
+        pass
+
+    class BadExport:
+        def onnx_module(self):
+            return torch.nn.Linear(160, 3)
+
+    assert write_policy_onnx(ctx, NoExport(), tmp_path / "run") is None
+    with pytest.warns(UserWarning, match=r"policy.onnx not written: .*maps \(B, 160\) to \(3, 3\)"):
+        assert write_policy_onnx(ctx, BadExport(), tmp_path / "run") is None
+    assert not (tmp_path / "run" / "policy.onnx").exists()

@@ -205,7 +205,8 @@ def _obs_layout_width(path: Path, meta: dict[str, str]) -> int | None:
         isinstance(e, list) and len(e) == 2 and isinstance(e[0], str) and isinstance(e[1], int)
         and not isinstance(e[1], bool) and e[1] > 0 for e in layout)
     if not ok or len({e[0] for e in layout}) != len(layout):
-        raise PolicyFileError(f"{path}: metadata 'obs_layout' must be a non-empty list of distinct [term name, width > 0]")
+        raise PolicyFileError(f"{path}: metadata 'obs_layout' must be a non-empty list of distinct "
+                              "[term name, width > 0]")
     return sum(e[1] for e in layout)
 
 

@@ -118,8 +118,8 @@ class KfaController:
             raise PolicyFileError(f"{self.policy.path}: observation from metadata 'obs_layout': {exc}") from None
         got = self.obs.layout("policy")
         if got != self.layout:
-            bad = next((f"term {n!r} is {w} wide here, obs_layout says {lw}" for (n, w), (_, lw) in zip(got, self.layout)
-                        if w != lw), f"layout {got} here")
+            bad = next((f"term {n!r} is {w} wide here, obs_layout says {lw}"
+                        for (n, w), (_, lw) in zip(got, self.layout) if w != lw), f"layout {got} here")
             raise PolicyFileError(f"{self.policy.path}: metadata 'obs_layout' disagrees with kfa's terms: {bad}")
         return obs
 

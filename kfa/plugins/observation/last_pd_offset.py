@@ -16,7 +16,8 @@ class Params:
 
     def __post_init__(self) -> None:
         if isinstance(self.action_scale, bool) or not isinstance(self.action_scale, (int, float, dict)):
-            raise ParamError("action_scale", f"expected a number or a mapping joint regex → scale, got {self.action_scale!r}")
+            raise ParamError("action_scale",
+                             f"expected a number or a mapping joint regex → scale, got {self.action_scale!r}")
 
 
 def _scale(state, scale: Any) -> np.ndarray:
