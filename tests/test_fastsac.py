@@ -331,3 +331,34 @@ def test_bad_fast_sac_settings_fail_in_one_line_before_anything_is_written(tmp_p
     assert any(message in line for line in err), res.stderr[-2000:]
     assert "Traceback" not in res.stderr
     assert not out.exists()
+
+
+def _experiments() -> list[str]:
+    names = sorted(p.stem for p in (REPO / "conf" / "experiment").glob("*.yaml"))
+    return [n for n in names if n != "eval_onnx_policy"]
+
+
+@pytest.mark.parametrize("experiment", _experiments())
+def test_every_experiment_runs_with_fast_sac_as_one_override(experiment, tmp_path):
+    from conftest import compose
+
+    from kfa.app import setup
+
+    cfg = compose([f"+experiment={experiment}", "algo=fast_sac", "compute=smoke"])
+    ctx, algo = setup(cfg, tmp_path / "run", progress=False)
+    assert cfg.algo.name == "fast_sac" and type(algo).__name__ == "FastSac"
+    assert not (tmp_path / "run").exists()
+
+
+def test_kfa_fastsac_is_the_full_method_with_fast_sac(tmp_path):
+    from conftest import compose
+
+    full, sac = compose(["+experiment=kfa"]), compose(["+experiment=kfa_fastsac"])
+    assert sac.algo.name == "fast_sac" and sac.run_name == "kfa_fastsac"
+    for key in ("reward", "termination", "sampler", "recovery", "observation", "env"):
+        assert sac[key] == full[key], key
+    out = tmp_path / "run"
+    res = run_kfa(["+experiment=kfa_fastsac", "compute=smoke", "eval.video=false", f"hydra.run.dir={out}"], cwd=REPO)
+    assert res.returncode == 0, res.stderr[-3000:]
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["algorithm"] == "fast_sac" and m["recovery"]["num_trials"] == 2
