@@ -265,6 +265,7 @@ def trained(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_fast_sac_trains_evaluates_and_records_its_budget(trained):
     m = json.loads((trained / "metrics.json").read_text())
     assert m["algorithm"] == "fast_sac"
@@ -281,6 +282,7 @@ def test_fast_sac_trains_evaluates_and_records_its_budget(trained):
                                     "alpha_optimizer", "obs_normalizer", "critic_obs_normalizer"}
 
 
+@pytest.mark.slow
 def test_time_outs_store_the_true_final_observation(trained):
     """Episodes of 0.3 s (15 steps) time out inside the 20 steps: the stored next observation of a
     time-out is the pre-reset one, elsewhere it is the next transition's observation."""
@@ -294,6 +296,7 @@ def test_time_outs_store_the_true_final_observation(trained):
     assert not same[trunc].any()
 
 
+@pytest.mark.slow
 def test_resume_continues_at_the_saved_step(trained, tmp_path):
     out = tmp_path / "resumed"
     res = run_kfa([*SMOKE, f"resume={trained}", "algo.max_steps=30", "eval.video=false", "eval.recovery_trials=0",
@@ -304,6 +307,7 @@ def test_resume_continues_at_the_saved_step(trained, tmp_path):
     assert "with its replay buffer" in (out / "run.log").read_text()
 
 
+@pytest.mark.slow
 def test_resume_from_a_ppo_checkpoint_names_the_mismatch(tmp_path):
     ppo = tmp_path / "ppo"
     res = run_kfa(["+experiment=ablation_beyondmimic", "compute=smoke", "algo.max_iterations=1", "eval.video=false",
@@ -316,6 +320,7 @@ def test_resume_from_a_ppo_checkpoint_names_the_mismatch(tmp_path):
     assert not out.exists()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("override, message", [
     ("algo.batch_size=100000", "algo.batch_size: 100000 is larger than the replay can hold"),
     ("algo.v_min=20", "algo.v_min: must be < v_max (20.0), got 20.0"),
@@ -350,6 +355,7 @@ def test_every_experiment_runs_with_fast_sac_as_one_override(experiment, tmp_pat
     assert not (tmp_path / "run").exists()
 
 
+@pytest.mark.slow
 def test_kfa_fastsac_is_the_full_method_with_fast_sac(tmp_path):
     from conftest import compose
 
