@@ -303,8 +303,32 @@ def test_resume_continues_at_the_saved_step(trained, tmp_path):
                    f"hydra.run.dir={out}"], cwd=REPO)
     assert res.returncode == 0, res.stderr[-3000:]
     b = json.loads((out / "metrics.json").read_text())["budget"]
-    assert b["resumed_from"] == 20 and b["env_steps"] == 30 and b["gradient_updates"] == 40
+    assert b["resumed_from"] == 20 and b["env_steps"] == 30 and b["gradient_updates"] == 40  # the replay came back
     assert "with its replay buffer" in (out / "run.log").read_text()
+
+
+@pytest.mark.slow
+def test_resume_without_the_replay_refills_it_before_updating(trained, tmp_path):
+    src = tmp_path / "src"
+    (src / "train").mkdir(parents=True)
+    (src / "train" / "model_20.pt").write_bytes((trained / "train" / "model_20.pt").read_bytes())
+    out = tmp_path / "resumed"
+    res = run_kfa([*SMOKE, f"resume={src}", "algo.max_steps=32", "eval.video=false", "eval.recovery_trials=0",
+                   f"hydra.run.dir={out}"], cwd=REPO)
+    assert res.returncode == 0, res.stderr[-3000:]
+    b = json.loads((out / "metrics.json").read_text())["budget"]
+    assert b["env_steps"] == 32 and b["gradient_updates"] == 20 + 2 * 2  # 10 steps refill, then 2 updates per step
+    assert "replay buffer refilled from scratch" in (out / "run.log").read_text()
+
+
+@pytest.mark.slow
+def test_the_same_seed_gives_the_same_evaluation(trained, tmp_path):
+    out = tmp_path / "again"
+    res = run_kfa([*SMOKE, "algo.save_replay=true", "env.episode_length_s=0.3", "eval.video=false",
+                   f"hydra.run.dir={out}"], cwd=REPO)
+    assert res.returncode == 0, res.stderr[-3000:]
+    a, b = (json.loads((d / "metrics.json").read_text()) for d in (trained, out))
+    assert a["e_mpboe"] == b["e_mpboe"] and a["trials"] == b["trials"] and a["recovery"]["trials"] == b["recovery"]["trials"]
 
 
 @pytest.mark.slow

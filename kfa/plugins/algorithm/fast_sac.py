@@ -40,7 +40,7 @@ class Params(LearnerConfig):
     device: str = "cpu"
     max_steps: int = 1000  # vectorised env steps (each adds num_envs transitions)
     max_time_s: Optional[float] = None  # wall-clock budget in s (null: none)
-    learning_starts: int = 10  # env steps collected before the first update
+    learning_starts: int = 10  # env steps collected into the replay before the first update
     batch_size: int = 8192  # transitions per update over all environments (batch_size // num_envs from each)
     num_updates: int = 4  # critic updates per env step
     policy_frequency: int = 2  # an actor update after every policy_frequency-th critic update
@@ -243,7 +243,7 @@ class FastSac:
                            next_obs=next_a, next_critic_obs=next_c, terminated=to_t(res.terminated), truncated=truncated)
                 stats.add(res.reward, res.terminated | res.truncated, res.info)
                 step += 1
-                if step > p.learning_starts:
+                if replay.added > p.learning_starts:  # also after a resume that refilled the replay
                     drawn = learner.normalize_batch(replay.sample(per_env, sampler, batches=p.num_updates))
                     for i in range(p.num_updates):
                         batch = {k: v[i] for k, v in drawn.items()}
