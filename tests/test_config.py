@@ -53,7 +53,7 @@ def test_compute_budgets_select_sizes():
     ("reward.terms.undesired_contacts.threshold=abc", "reward.terms.undesired_contacts.threshold: expected a number, got 'abc'"),
     ("sampler.name=beyondmimic_adaptve", "did you mean 'beyondmimic_adaptive'"),
     ("+reward.terms.feet_slp={weight:-1.0}", "unknown reward 'feet_slp'"),
-    ("algo.name=fast_sac", "unknown algorithm 'fast_sac'"),
+    ("algo.name=fast_sack", "unknown algorithm 'fast_sack'"),
     ("+sampler.bin_seconds=2", "unknown parameter 'bin_seconds'"),
     ("logger.name=tensorbord", "unknown logger 'tensorbord'"),
     ("+reward.terms.action_rate.joints=.*_knee_joint",
