@@ -258,13 +258,15 @@ def test_holosoma_wbt_trains_exports_and_passes_the_holosoma_contract(tmp_path, 
 
 # -- onnx_policy on kfa's own files -------------------------------------------------------------------
 @pytest.mark.slow
-def test_round_trip_native_and_onnx_metrics_are_equal(tmp_path):
+@pytest.mark.parametrize("algo", ["rsl_ppo", "fast_sac"])
+def test_round_trip_native_and_onnx_metrics_are_equal(tmp_path, algo):
     """Train, export, evaluate policy.onnx through onnx_policy with the same motion and seed: the
     tracking metrics equal the native policy's."""
     common = ["+experiment=ablation_beyondmimic", "compute=smoke", "eval.recovery_trials=0", "eval.video=false"]
     native = tmp_path / "native"
-    res = run_kfa([*common, f"hydra.run.dir={native}"], cwd=REPO)
+    res = run_kfa([*common, f"algo={algo}", f"hydra.run.dir={native}"], cwd=REPO)
     assert res.returncode == 0, res.stderr[-3000:]
+    assert json.loads((native / "metrics.json").read_text())["algorithm"] == algo
     back = tmp_path / "onnx"
     res = run_kfa([*common, "algo=onnx_policy", f"algo.path={native / 'policy.onnx'}", f"hydra.run.dir={back}"],
                   cwd=REPO)
