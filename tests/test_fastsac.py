@@ -392,3 +392,18 @@ def test_kfa_fastsac_is_the_full_method_with_fast_sac(tmp_path):
     assert res.returncode == 0, res.stderr[-3000:]
     m = json.loads((out / "metrics.json").read_text())
     assert m["algorithm"] == "fast_sac" and m["recovery"]["num_trials"] == 2
+
+
+def test_compute_gpu_gives_the_authors_sizes_and_cpu_sizes_that_fit_two_cores():
+    from conftest import compose
+
+    gpu = compose(["+experiment=kfa_fastsac", "compute=gpu"]).algo
+    assert (gpu.batch_size, gpu.num_updates, gpu.num_atoms, gpu.device, gpu.amp, gpu.compile) == (8192, 4, 501, "cuda", True, True)
+    assert list(gpu.actor_hidden_dims) == [512, 256, 128] and list(gpu.critic_hidden_dims) == [768, 384, 192]
+    assert 1024 <= compose(["compute=gpu"]).env.num_envs <= 8192
+    cpu = compose(["+experiment=kfa_fastsac"]).algo
+    assert cpu.device == "cpu" and cpu.batch_size <= 1024 and cpu.num_atoms <= 101
+    for a in (gpu, cpu):
+        assert (a.gamma, a.tau, a.alpha_init, a.target_entropy_ratio, a.policy_frequency, a.buffer_size_per_env) == \
+            (0.99, 0.05, 0.001, 0.5, 2, 1024)
+        assert (a.v_min, a.v_max, a.log_std_min, a.log_std_max, a.num_critics) == (-20.0, 20.0, -5.0, 0.0, 2)
