@@ -1,0 +1,284 @@
+"""SAC through rsl-rl-lib's own ``OffPolicyRunner`` (no copy of SAC): rsl-rl 6.x's FlashSAC-style
+SAC (categorical critics, reward normalisation, held exploration noise, n-step returns), a second
+off-policy baseline beside ``fast_sac``. ``runner`` is rsl-rl's train_cfg, passed through except
+for what kfa derives: the replay sizes from per-environment counts (``replay_steps_per_env``,
+``warmup_steps_per_env``) and the actor's squashed action range from the robot's joint limits
+(``action_bound``). kfa adds the logger, the run folder, the wall-clock budget, resumption and
+``onnx_module`` (``policy.onnx``), as for ``rsl_ppo``.
+
+The training env reports the observation before each automatic reset (``final_obs=True``), so
+time-outs are bootstrapped from the true final state, never from the reset one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import logging
+import os
+import shutil
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Optional
+
+import numpy as np
+import torch
+from tensordict import TensorDict
+from tqdm import tqdm
+
+from kfa.errors import ConfigError, ParamError
+from kfa.registry import register
+from kfa.training_support import WallClock, find_checkpoint, log_writer_cfg
+
+log = logging.getLogger("kfa")
+
+# what rsl-rl's SAC.save() writes; a checkpoint without these was not written by SAC
+_SAC_KEYS = ("actor_state_dict", "critic_state_dict", "target_critic_state_dict", "log_alpha",
+             "actor_optimizer_state_dict", "critic_optimizer_state_dict", "alpha_optimizer_state_dict",
+             "num_env_steps", "num_critic_updates")
+
+
+@dataclass
+class Params:
+    max_iterations: int = 100
+    device: str = "cpu"
+    max_time_s: Optional[float] = None  # wall-clock budget: stop after the iteration that crosses it (null: none)
+    replay_steps_per_env: int = 1000  # replay capacity = this × num_envs transitions
+    warmup_steps_per_env: int = 0  # uniform random actions for this many steps per env before the first update
+    # squashed action bounds (env action units): null = per joint ±(largest distance from the default
+    # pose to a joint limit) / env.action_scale; a number b: ±b for every joint
+    action_bound: Optional[float] = None
+    runner: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.max_time_s is not None and self.max_time_s <= 0:
+            raise ParamError("max_time_s", f"must be > 0 s or null, got {self.max_time_s}")
+        if self.warmup_steps_per_env < 0:
+            raise ParamError("warmup_steps_per_env", f"must be >= 0, got {self.warmup_steps_per_env}")
+        if self.replay_steps_per_env < max(1, self.warmup_steps_per_env):
+            raise ParamError("replay_steps_per_env", f"must be >= 1 and >= warmup_steps_per_env "
+                                                     f"({self.warmup_steps_per_env}), got {self.replay_steps_per_env}")
+        if self.action_bound is not None and self.action_bound <= 0:
+            raise ParamError("action_bound", f"must be > 0 or null (joint limits), got {self.action_bound}")
+        if "action_range" in ((self.runner.get("actor") or {}).get("distribution_cfg") or {}):
+            raise ParamError("runner.actor.distribution_cfg.action_range", "kfa sets it from algo.action_bound; "
+                                                                           "set algo.action_bound instead")
+        alg = self.runner.get("algorithm") or {}
+        for key, ours in (("replay_buffer_capacity", "replay_steps_per_env"),
+                          ("num_warmup_transitions", "warmup_steps_per_env")):
+            if key in alg:
+                raise ParamError(f"runner.algorithm.{key}", f"kfa sets it from algo.{ours} × num_envs; "
+                                                            f"set algo.{ours} instead")
+
+
+class _StopTraining(Exception):
+    def __init__(self, iteration: int) -> None:
+        super().__init__(f"stopped after iteration {iteration}")
+        self.iteration = iteration
+
+
+def budgeted_runner_class():
+    """rsl-rl's ``OffPolicyRunner`` plus one hook, ``stop_after(it) -> bool``: asked after iteration
+    ``it`` is logged; when true, ``model_<it>.pt`` is saved and ``learn`` ends as a normal end (the
+    log writer is stopped, not aborted). The loop itself is rsl-rl's, unchanged."""
+    from rsl_rl.runners import OffPolicyRunner
+
+    class BudgetedOffPolicyRunner(OffPolicyRunner):
+        def __init__(self, *args: Any, stop_after: Callable[[int], bool] | None = None, **kwargs: Any) -> None:
+            super().__init__(*args, **kwargs)
+            self.stop_after = stop_after
+            self.stopped_at: int | None = None
+
+        def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
+            logger = self.logger
+            log_fn, abort_fn = logger.log, logger.abort_logging_writer
+
+            def log_then_maybe_stop(**kwargs: Any) -> None:
+                log_fn(**kwargs)
+                it = kwargs["it"]
+                if self.stop_after is not None and it + 1 < kwargs["total_it"] and self.stop_after(it):
+                    if logger.writer is not None:
+                        self.save(os.path.join(logger.log_dir, f"model_{it}.pt"))
+                    self.stopped_at = it
+                    raise _StopTraining(it)
+
+            def abort_or_stop() -> None:  # rsl-rl aborts the writer on any exception; ours is a normal end
+                (logger.stop_logging_writer if self.stopped_at is not None else abort_fn)()
+
+            logger.log, logger.abort_logging_writer = log_then_maybe_stop, abort_or_stop
+            try:
+                super().learn(num_learning_iterations, init_at_random_ep_len=init_at_random_ep_len)
+            except _StopTraining:
+                pass
+            finally:
+                logger.log, logger.abort_logging_writer = log_fn, abort_fn
+
+    return BudgetedOffPolicyRunner
+
+
+@register("algorithm", "rsl_sac", params=Params)
+class RslSac:
+    trains = True
+
+    def __init__(self, params: Params, ctx: Any) -> None:
+        self.p = params
+        self.ctx = ctx
+        self.runner = None
+        self.actor = None
+
+    # -- resumption ---------------------------------------------------------------------------
+
+    def check_resume(self, path: Path) -> None:
+        """Fail before anything is written if ``resume`` points at no checkpoint, at one another
+        algorithm wrote (e.g. rsl_ppo), or at one whose networks do not match this config."""
+        ckpt = find_checkpoint(Path(path))
+        env = self.ctx.make_env(num_envs=1, training=True, final_obs=True)
+        try:
+            with open(os.devnull, "w") as null, contextlib.redirect_stdout(null):
+                runner = self.build_runner(env, log_dir=None)
+                self._load(runner, ckpt)
+        finally:
+            env.close()
+
+    @staticmethod
+    def _load(runner: Any, ckpt: Path) -> None:
+        try:
+            saved = torch.load(ckpt, weights_only=False, map_location="cpu")
+        except Exception as exc:
+            raise ConfigError(f"resume: {ckpt} is not a readable torch checkpoint ({type(exc).__name__})") from None
+        missing = [k for k in _SAC_KEYS if not isinstance(saved, dict) or k not in saved]
+        if missing:
+            kind = "rsl_ppo" if isinstance(saved, dict) and "optimizer_state_dict" in saved else "another algorithm"
+            keys = ", ".join(missing[:3]) + (", ..." if len(missing) > 3 else "")
+            raise ConfigError(f"resume: {ckpt} is not an rsl_sac checkpoint (written by {kind}: no {keys}); "
+                              "algo=rsl_sac resumes only rsl_sac checkpoints")
+        try:
+            runner.load(str(ckpt), map_location=str(runner.device))
+        except (RuntimeError, KeyError, ValueError) as exc:
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise ConfigError(f"resume: {ckpt} does not match this config's networks or observations "
+                              f"({first})") from None
+
+    # -- training -----------------------------------------------------------------------------
+
+    def action_bounds(self, env) -> np.ndarray:
+        """(J,) half-width of the squashed action range around 0 (the default pose), env action units."""
+        if self.p.action_bound is not None:
+            return np.full(env.num_actions, float(self.p.action_bound))
+        robot = env.robot
+        lo, hi = np.asarray(robot.joint_range, float).T
+        reach = np.maximum(hi - robot.default_joint_pos, robot.default_joint_pos - lo)
+        return reach / np.asarray(env.action_scale, float)
+
+    def runner_cfg(self, env) -> dict[str, Any]:
+        """rsl-rl's train_cfg: ``runner`` with the replay sizes for ``env.num_envs`` environments
+        and the action bounds of ``env``'s robot."""
+        cfg = copy.deepcopy(self.p.runner)
+        alg = cfg.setdefault("algorithm", {})
+        alg["replay_buffer_capacity"] = int(self.p.replay_steps_per_env) * int(env.num_envs)
+        alg["num_warmup_transitions"] = int(self.p.warmup_steps_per_env) * int(env.num_envs)
+        bound = self.action_bounds(env)
+        dist = cfg.setdefault("actor", {}).setdefault("distribution_cfg", {})
+        dist["action_range"] = [(-bound).tolist(), bound.tolist()]
+        cfg["logger"] = log_writer_cfg(self.ctx)
+        cfg["run_name"] = str(self.ctx.cfg.run_name)
+        return cfg
+
+    def build_runner(self, env, log_dir: Path | None | str = "default",
+                     stop_after: Callable[[int], bool] | None = None) -> Any:
+        import kfa
+        from kfa.env.rsl_vecenv import RslVecEnv
+
+        vec = RslVecEnv(env, device=self.p.device, cfg={"kfa": "see resolved_config.yaml"})
+        log_dir = str(self.ctx.run_dir / "train") if log_dir == "default" else log_dir
+        runner = budgeted_runner_class()(vec, self.runner_cfg(env), log_dir=log_dir, device=self.p.device,
+                                         stop_after=stop_after)
+        runner.add_git_repo_to_log(kfa.__file__)
+        return runner
+
+    def train(self) -> dict[str, Any]:
+        env = self.ctx.make_env(training=True, final_obs=True)  # SAC bootstraps time-outs from the true final obs
+        console = self.ctx.run_dir / "train" / "console.log"
+        console.parent.mkdir(parents=True, exist_ok=True)
+        clock = WallClock(self.p.max_time_s)
+        console_log = open(console, "a")
+        with contextlib.redirect_stdout(console_log):  # rsl-rl prints models and a block per iteration
+            runner = self.build_runner(env, stop_after=lambda it: clock.spent)
+            if self.ctx.resume is not None:
+                self._load(runner, find_checkpoint(Path(self.ctx.resume)))
+        start = 0 if runner.current_learning_iteration is None else runner.current_learning_iteration + 1
+        todo = max(0, self.p.max_iterations - start)
+        if todo == 0 and self.ctx.resume is not None:  # nothing to train: keep the evaluated checkpoint
+            ckpt = find_checkpoint(Path(self.ctx.resume))
+            shutil.copy2(ckpt, console.parent / ckpt.name)
+            log.warning(f"resume: {ckpt} is at iteration {start - 1}, already at algo.max_iterations="
+                        f"{self.p.max_iterations}; nothing to train, evaluating that checkpoint (copied to train/). "
+                        f"Raise algo.max_iterations to train on.")
+        bar = tqdm(total=self.p.max_iterations, initial=start, desc="train (SAC)", disable=not self.ctx.progress,
+                   unit="it", dynamic_ncols=True)
+        every = max(1, self.p.max_iterations // 20)  # progress records when there is no progress bar
+        t_start = time.monotonic()
+        ran = {"last": start - 1}
+
+        def on_iteration(r, it, loss, stats) -> None:
+            latest = getattr(r.logger.writer, "latest", {}) or {}  # the previous iteration's logged scalars
+            reward = latest.get("Training/mean_reward", float("nan"))
+            ep_len = latest.get("Training/mean_episode_length", float("nan"))
+            bar.set_postfix(reward=f"{reward:.2f}", ep_len=f"{ep_len:.0f}", updating="yes" if loss else "warm-up")
+            bar.update(1)
+            if not self.ctx.progress and ((it + 1) % every == 0 or it + 1 == self.p.max_iterations):
+                log.info("train: iteration %d/%d, mean reward %.2f, episode length %.0f steps, %.0f s",
+                         it + 1, self.p.max_iterations, reward, ep_len, time.monotonic() - t_start)
+            ran["last"] = it
+
+        runner.iteration_callbacks.append(on_iteration)
+        try:
+            with contextlib.redirect_stdout(console_log):
+                if todo > 0:
+                    runner.learn(num_learning_iterations=todo, init_at_random_ep_len=start == 0)
+        finally:
+            bar.close()
+            console_log.close()
+            env.close()
+        if runner.stopped_at is not None:
+            log.info("train: algo.max_time_s=%g s spent after iteration %d of %d; stopped there (checkpoint "
+                     "model_%d.pt)", self.p.max_time_s, runner.stopped_at + 1, self.p.max_iterations, runner.stopped_at)
+        self.runner = runner
+        self.actor = runner.get_inference_policy(device="cpu")
+        iterations = ran["last"] + 1
+        alg = runner.alg
+        return {"iterations": iterations, "resumed_from": start if self.ctx.resume else None,
+                "total_env_steps": int(iterations * self.p.runner["num_steps_per_env"] * env.num_envs),
+                "train_time_s": round(clock.elapsed, 1),
+                "replay_capacity": int(alg.storage.num_slots * alg.storage.num_envs),
+                "warmup_transitions": int(alg.num_warmup_transitions),
+                "gradient_updates": int(alg.num_critic_updates),  # critic steps (the actor: every 2nd)
+                "action_bound": [round(float(x), 3) for x in self.action_bounds(env)]}
+
+    # -- evaluation and export ----------------------------------------------------------------
+
+    def policy(self):
+        """``act(env) -> (num_envs, num_actions)`` float64: the deterministic action (the squashed
+        mean of the actor), on the CPU."""
+        if self.actor is None:
+            raise RuntimeError("rsl_sac.policy() called before train()")
+        actor = self.actor
+
+        def act(env) -> np.ndarray:
+            obs = TensorDict({k: torch.as_tensor(v, dtype=torch.float32) for k, v in env.obs.items()},
+                             batch_size=[env.num_envs])
+            with torch.inference_mode():
+                return actor(obs).cpu().numpy().astype(np.float64)
+
+        return act
+
+    def onnx_module(self) -> torch.nn.Module:
+        """A CPU module mapping the raw ``policy`` observation (B, D) float32 (the actor's observation
+        groups concatenated in order) to the deterministic actions (B, J), observation
+        normalisation inside; rsl-rl's own export wrapper of the actor."""
+        if self.actor is None:
+            raise RuntimeError("rsl_sac.onnx_module() called before train()")
+        module = self.actor.as_onnx().to("cpu")
+        module.eval()
+        return module
