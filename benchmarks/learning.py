@@ -25,6 +25,8 @@ REPO = Path(__file__).resolve().parents[1]
 # each algorithm's own budget key, set far beyond what the wall-clock budget allows
 UNBOUNDED = {"rsl_ppo": "algo.max_iterations=1000000", "fast_sac": "algo.max_steps=100000000",
              "rsl_sac": "algo.max_iterations=1000000"}
+# the comparison is on tracking: no recovery trials or GIFs unless --set asks for them
+EVAL_DEFAULTS = ("eval.recovery_trials=0", "eval.video=false")
 
 
 def gradient_updates(metrics: dict, cfg: dict) -> int | None:
@@ -96,18 +98,21 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--compute", default="cpu")
     ap.add_argument("--out", default=None, help="output folder (default outputs/learning/<motion tag>)")
-    ap.add_argument("--set", nargs="*", default=[], help="extra overrides for every run, e.g. env.num_envs=128")
+    ap.add_argument("--set", nargs="*", default=[], help="extra overrides for every run, e.g. env.num_envs=128 "
+                    "(defaults: eval.recovery_trials=0 eval.video=false)")
     args = ap.parse_args()
     tag = Path(args.motion).stem if args.motion else "default"
     out = Path(args.out or REPO / "outputs" / "learning" / tag).resolve()
     out.mkdir(parents=True, exist_ok=True)
     motion = [f"motion.path={Path(args.motion).resolve()}"] if args.motion else []
+    given = {o.split("=", 1)[0] for o in args.set}
+    extra = [o for o in EVAL_DEFAULTS if o.split("=", 1)[0] not in given] + list(args.set)
     results = {}
     for algo in args.algos:
         run = out / algo
         cmd = [sys.executable, "-m", "kfa.run", f"+experiment={args.experiment}", f"algo={algo}",
                f"compute={args.compute}", f"seed={args.seed}", f"algo.max_time_s={args.budget_s}", UNBOUNDED[algo],
-               *motion, *args.set, f"hydra.run.dir={run}"]
+               *motion, *extra, f"hydra.run.dir={run}"]
         print(f"== {algo}: {' '.join(cmd[2:])}", flush=True)
         t0 = time.monotonic()
         proc = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
