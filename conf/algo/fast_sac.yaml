@@ -1,5 +1,5 @@
 # FastSAC, holosoma's semantics (method.md §7; kfa/plugins/algorithm/fast_sac.py, kfa/fastsac/).
-# Budget and sizes come from compute.fast_sac (cpu: learns on 2 cores; gpu: the authors' sizes).
+# Budget and sizes come from compute.fast_sac (cpu: 2 cores, about 8 min; gpu: the authors' sizes).
 name: fast_sac
 device: ${compute.device}
 max_steps: ${compute.fast_sac.max_steps}  # vectorised env steps (each adds env.num_envs transitions)

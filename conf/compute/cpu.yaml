@@ -13,7 +13,7 @@ init_std: 0.5
 eval_trials: 6
 eval_recovery_trials: 16
 eval_recovery_time_s: 10.0
-fast_sac:  # algo=fast_sac: sizes that learn within minutes on 2 cores (see docs/config.md)
+fast_sac:  # algo=fast_sac on 2 cores: about 8 min; runs every path, does not learn tracking in that time (experiments/learning)
   max_steps: 3000
   batch_size: 1024
   num_updates: 1
