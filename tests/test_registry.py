@@ -68,3 +68,15 @@ def test_reading_motion_plugins_does_not_import_the_learning_stack():
             "print('rsl_rl' in sys.modules, 'kfa.plugins.algorithm.rsl_ppo' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.stdout.split() == ["False", "False"], out.stderr
+
+
+def test_every_kfa_package_is_listed_for_installation():
+    """pyproject.toml lists packages explicitly: a new subpackage missing there is absent from a
+    non-editable install."""
+    from pathlib import Path
+
+    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
+    repo = Path(__file__).resolve().parents[1]
+    listed = set(tomllib.loads((repo / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(p.parent.relative_to(repo).parts) for p in (repo / "kfa").rglob("__init__.py")}
+    assert found - listed == set()
