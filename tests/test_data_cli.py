@@ -87,7 +87,7 @@ def test_process_resume_and_failures(capsys, tmp_path, clips):
     out = tmp_path / "out"
     code, text, err = cli(capsys, "process", raw, out, "--jobs", 2, "--quiet")
     assert code == 1
-    assert "2 written, 0 already done (skipped), 1 failed" in text
+    assert "2 written (0 flagged), 0 already done (skipped), 1 failed" in text
     assert "broken.npz" in err and "not a readable .npz" in err
     assert sorted(p.relative_to(out).as_posix() for p in out.rglob("*.npz")) == ["stand.npz", "sub/jump.npz"]
     assert not list(out.rglob(".*"))  # no temporary files left
@@ -95,7 +95,7 @@ def test_process_resume_and_failures(capsys, tmp_path, clips):
     assert {"body_pos_w", "joint_names", "body_names"} <= set(a)
     mtime = (out / "stand.npz").stat().st_mtime_ns
     code, text, _ = cli(capsys, "process", raw, out, "--jobs", 1, "--quiet")
-    assert "0 written, 2 already done (skipped), 1 failed" in text
+    assert "0 written (0 flagged), 2 already done (skipped), 1 failed" in text
     assert (out / "stand.npz").stat().st_mtime_ns == mtime
 
     code, text, _ = cli(capsys, "classify", out, "--quiet")
@@ -164,7 +164,7 @@ def test_batch_lists_bad_inputs_and_carries_on(capsys, tmp_path):
     bad = _bad_inputs(raw)
     _qpos_file(raw / "good.npz")
     code, text, err = cli(capsys, "process", raw, tmp_path / "out", "--jobs", 1, "--quiet")
-    assert code == 1 and f"1 written, 0 already done (skipped), {len(bad)} failed" in text
+    assert code == 1 and f"1 written (0 flagged), 0 already done (skipped), {len(bad)} failed" in text
     for path, needle in bad.values():
         assert any(path.name in line and needle in line for line in err.splitlines()), path.name
 

@@ -35,7 +35,7 @@ def _spin_motion(T: int, rate: float, noise: float = 0.0, seed: int = 0) -> Moti
 def test_root_orientation_stays_unit_and_keeps_full_turns():
     clean = _spin_motion(400, rate=2 * np.pi)  # one turn per second: 8 turns in the clip
     noisy = _spin_motion(400, rate=2 * np.pi, noise=0.05)
-    out = smooth(noisy)
+    out = smooth(noisy, SmoothParams(window=41))
     np.testing.assert_allclose(np.linalg.norm(out.root_quat, axis=1), 1.0, atol=1e-12)
     err_before = quat_angle(noisy.root_quat, clean.root_quat)
     err_after = quat_angle(out.root_quat, clean.root_quat)
@@ -48,7 +48,7 @@ def test_root_quat_none_and_channels_filtered_independently():
     m = _spin_motion(200, rate=1.0, noise=0.05)
     rng = np.random.default_rng(1)
     m = replace(m, joint_pos=rng.normal(0, 0.1, (200, 2)), root_pos=m.root_pos + rng.normal(0, 0.01, (200, 3)))
-    out = smooth(m, SmoothParams(root_quat="none"))
+    out = smooth(m, SmoothParams(window=21, root_quat="none"))
     np.testing.assert_array_equal(out.root_quat, m.root_quat)
     from scipy.signal import savgol_filter
 
@@ -66,7 +66,7 @@ def test_piecewise_splits_at_kinks():
     m = Motion(50.0, np.stack([np.zeros(T), np.zeros(T), z], 1), np.tile([1.0, 0, 0, 0], (T, 1)), np.zeros((T, 1)), ["j"])
     out = smooth(m, SmoothParams(piecewise=True))
     np.testing.assert_allclose(out.root_pos[:, 2], z, atol=1e-9)  # linear pieces are kept
-    whole = smooth(m)
+    whole = smooth(m, SmoothParams.preset("paper"))
     assert np.abs(whole.root_pos[:, 2] - z).max() > 0.005  # the whole-clip window rounds the kinks
 
 
@@ -76,7 +76,7 @@ def test_short_clip_and_floor_guard(robot, default_motion):
     assert smooth(short).num_frames == 4
     rng = np.random.default_rng(0)
     noisy = replace(default_motion, joint_pos=default_motion.joint_pos + rng.normal(0, 0.03, default_motion.joint_pos.shape))
-    guarded = smooth(noisy, robot=robot)
-    assert ground_heights(robot, guarded).lowest.min() >= -1e-9
-    unguarded = smooth(noisy, SmoothParams(floor_guard=False), robot=robot)
+    for params in (SmoothParams(), SmoothParams(keep_contact=False, floor_guard=True)):
+        assert ground_heights(robot, smooth(noisy, params, robot=robot)).lowest.min() >= -1e-9
+    unguarded = smooth(noisy, SmoothParams(keep_contact=False), robot=robot)
     assert ground_heights(robot, unguarded).lowest.min() < -1e-4

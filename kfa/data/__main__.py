@@ -12,6 +12,7 @@ import json
 import sys
 from dataclasses import replace
 from functools import partial
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -19,17 +20,19 @@ import numpy as np
 from kfa.cli import run_cli
 from kfa.data.batch import default_jobs, process_dir, run_many
 from kfa.data.classify import FLOOR_MODES, SUPPORT_MODES, ContactParams
-from kfa.data.height import GROUND_AT, LANDING, TAU_MODES, HeightParams
+from kfa.data.height import FLOOR_TREND_WARN, GROUND_AT, LANDING, TAU_MODES, HeightParams, HeightResult, floor_trend_message
 from kfa.data.ground import GROUND_MODES
 from kfa.data.pipeline import (FORMATS, ProcessOptions, check_output, classify_clip, fix_clip, get_robot,
                                find_motion_files, load_clip, stats_clip, write_clip)
-from kfa.data.smoothing import ROOT_QUAT_MODES, SmoothParams, smooth
+from kfa.data.quality import smoothing_quality
+from kfa.data.smoothing import ROOT_QUAT_MODES, SmoothParams, adaptive_window, smooth
 from kfa.data.stats import clips_csv, group_table, markdown, to_csv, write_text
 from kfa.errors import KfaError
 from kfa.motion.io import detect_format
 
 PROG = "kfa.data"
 SAME_FORMAT = {"gmr_qpos": "gmr", "beyondmimic": "beyondmimic", "lafan_csv": "lafan_csv"}
+DOC = resources.files("kfa") / "docs" / "data.md"  # packaged copy of docs/data.md
 
 
 class CliError(KfaError):
@@ -49,7 +52,8 @@ def _add_contact(p: argparse.ArgumentParser) -> None:
 
 def _add_height(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("height correction (Algorithm 1)")
-    g.add_argument("--preset", choices=("kfa", "paper", "authors"), default="kfa", help="starting values (default kfa)")
+    g.add_argument("--preset", choices=("kfa", "paper", "authors"), default="kfa",
+                   help="starting values (default kfa); in process also the smoothing preset")
     g.add_argument("--tau", type=float, help="velocity threshold τ, m/s (default 0.05)")
     g.add_argument("--tau-mode", choices=TAU_MODES, help="'abs': |Ṗ|>τ (default); 'signed': Ṗ>τ (paper); 'none'")
     g.add_argument("--no-threshold", action="store_true", help="propagate Ṗ unconditionally (= --tau-mode none)")
@@ -64,15 +68,26 @@ def _add_height(p: argparse.ArgumentParser) -> None:
     _add_contact(p)
 
 
-def _add_smooth(p: argparse.ArgumentParser) -> None:
+def _add_smooth(p: argparse.ArgumentParser, preset: bool = True) -> None:
     g = p.add_argument_group("Savitzky–Golay smoothing")
-    g.add_argument("--window", type=int, help="frames (default ≈ T/10, odd, ≥ order+2, ≤ T)")
-    g.add_argument("--order", type=int, default=3, help="polynomial order (default 3)")
-    g.add_argument("--piecewise", action="store_true", help="authors' variant: split where |Δ²z| > k·σ, fixed window")
-    g.add_argument("--piecewise-window", type=int, default=24, help="window of the piecewise variant (default 24)")
-    g.add_argument("--split-sigma", type=float, default=4.0, help="k of the piecewise split (default 4)")
-    g.add_argument("--root-quat", choices=ROOT_QUAT_MODES, default="tangent", help="smooth the root orientation ('tangent') or not ('none')")
-    g.add_argument("--no-floor-guard", action="store_true", help="do not lift frames that smoothing pushed below the floor")
+    if preset:
+        g.add_argument("--preset", choices=("kfa", "paper", "authors"), default="kfa",
+                       help="kfa: 0.2 s window, contacts kept (default); paper: ≈ T/10 window, plain filter; "
+                            "authors: paper + piecewise")
+    g.add_argument("--window", type=int, help="frames (odd, ≥ order+2, ≤ T; default 0.2 s, see --window-s)")
+    g.add_argument("--window-s", type=float, help="window in seconds when --window is not given (default 0.2)")
+    g.add_argument("--order", type=int, help="polynomial order (default 3)")
+    g.add_argument("--piecewise", action="store_true", default=None,
+                   help="authors' variant: split where |Δ²z| > k·σ, fixed window")
+    g.add_argument("--piecewise-window", type=int, help="window of the piecewise variant (default 24)")
+    g.add_argument("--split-sigma", type=float, help="k of the piecewise split (default 4)")
+    g.add_argument("--root-quat", choices=ROOT_QUAT_MODES, help="smooth the root orientation ('tangent', default) or not ('none')")
+    g.add_argument("--keep-contact", action=argparse.BooleanOptionalAction, default=None,
+                   help="put the input's support frames back on the floor, lift frames below it (default on); "
+                        "--no-keep-contact: the paper's plain filter")
+    g.add_argument("--support-tol", type=float, help="m: input frames this close to the floor are support frames (default 0.01)")
+    g.add_argument("--floor-guard", action="store_true", default=None,
+                   help="with --no-keep-contact: still lift frames that smoothing pushed below the floor")
 
 
 def _frames(text: str) -> tuple[int, ...]:
@@ -101,9 +116,25 @@ def _height_params(a: argparse.Namespace) -> HeightParams:
 
 
 def _smooth_params(a: argparse.Namespace) -> SmoothParams:
-    return _checked(SmoothParams(window=a.window, order=a.order, piecewise=a.piecewise,
-                                 piecewise_window=a.piecewise_window, split_sigma=a.split_sigma,
-                                 root_quat=a.root_quat, floor_guard=not a.no_floor_guard))
+    keys = ("window", "window_s", "order", "piecewise", "piecewise_window", "split_sigma", "root_quat", "keep_contact",
+            "support_tol", "floor_guard")
+    over = {k: getattr(a, k) for k in keys if getattr(a, k) is not None}
+    if a.window is not None:
+        over["window_s"] = None
+    try:
+        params = SmoothParams.preset(a.preset, **over)
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    _checked(params)
+    for flag, asked in (("--window", params.window), ("--piecewise-window", params.piecewise_window if params.piecewise else None)):
+        used = adaptive_window(10 ** 9, params.order, asked) if asked is not None else None
+        if used is not None and used != asked:
+            _warn(f"{flag} {asked} → {used} frames (a Savitzky–Golay window is odd and at least order + 2 = {params.order + 2})")
+    return params
+
+
+def _warn(text: str, kind: str = "note") -> None:
+    print(f"{PROG}: {kind}: {text}", file=sys.stderr)
 
 
 def _checked(params):
@@ -129,7 +160,7 @@ def cmd_info(a: argparse.Namespace) -> int:
         if a.json:
             print(json.dumps(jsonable(info)))
         else:
-            print(("\n" if i else "") + format_info(info))
+            print(("\n" if i else "") + format_info(info, a.names))
     return 0
 
 
@@ -138,7 +169,8 @@ def cmd_convert(a: argparse.Namespace) -> int:
     robot = get_robot(a.robot)
     motion = load_clip(a.input, robot, fmt=a.in_format, fps=a.fps)
     write_clip(motion, a.output, robot, a.to)
-    print(f"{a.output}: {a.to}, {motion.num_frames} frames at {motion.fps:g} fps")
+    written = load_clip(a.output, robot, fmt=FORMATS[a.to])  # a format may resample (LAFAN CSV: 30 fps)
+    print(f"{a.output}: {a.to}, {written.num_frames} frames at {written.fps:g} fps")
     return 0
 
 
@@ -147,6 +179,7 @@ def cmd_fix_height(a: argparse.Namespace) -> int:
     params = _height_params(a)
     robot = get_robot(a.robot)
     res = fix_clip(robot, load_clip(a.input, robot, fmt=a.in_format), params)
+    _warn_floor_trend(a.input, res)
     write_clip(res.motion, a.output, robot, _out_format(a, a.input))
     dz = res.P_hat - res.P
     print(f"{a.output}: {res.P.size} frames; {res.maxima.size} maxima, {res.minima.size} minima, "
@@ -156,16 +189,33 @@ def cmd_fix_height(a: argparse.Namespace) -> int:
     return 0
 
 
+def _warn_floor_trend(path: str, res: HeightResult, threshold: float = FLOOR_TREND_WARN) -> None:
+    """One warning line when the input's supported lowest point trends by more than ``threshold`` m."""
+    message = floor_trend_message(res, threshold)
+    if message:
+        _warn(f"{path}: {message}", "warning")
+
+
 def cmd_smooth(a: argparse.Namespace) -> int:
     check_output(a.input, a.output)
     params = _smooth_params(a)
     robot = get_robot(a.robot)
     motion = load_clip(a.input, robot, fmt=a.in_format)
     out = smooth(motion, params, robot)
+    window = out.meta["smooth_window"]
+    if params.window is not None and not params.piecewise and window < adaptive_window(10 ** 9, params.order, params.window):
+        _warn(f"--window {params.window} → {window} frames (the clip has {motion.num_frames})")
     write_clip(out, a.output, robot, _out_format(a, a.input))
-    print(f"{a.output}: {out.num_frames} frames smoothed (max root change "
-          f"{np.abs(out.root_pos - motion.root_pos).max():.4f} m, max joint change "
-          f"{np.abs(out.joint_pos - motion.joint_pos).max():.4f} rad)")
+    dq = np.abs(out.joint_pos - motion.joint_pos)
+    t, j = np.unravel_index(np.argmax(dq), dq.shape)
+    quality = smoothing_quality(robot, motion, out, params.support_tol)
+    print(f"{a.output}: {out.num_frames} frames smoothed, window {window} frames ({window / motion.fps:.2f} s); "
+          f"max joint change {dq.max():.4f} rad ({motion.joint_names[j]}, t = {t / motion.fps:.2f} s), RMS "
+          f"{np.sqrt(np.mean(dq ** 2)):.4f} rad; max root change {np.abs(out.root_pos - motion.root_pos).max():.4f} m; "
+          f"{quality.summary()}")
+    if dq.max() > a.warn_joint_change:
+        _warn(f"{a.input}: smoothing moved {motion.joint_names[j]} by {dq.max():.3f} rad at t = {t / motion.fps:.2f} s "
+              f"(> {a.warn_joint_change:g} rad); a smaller --window keeps fast motions", "warning")
     return 0
 
 
@@ -178,9 +228,18 @@ def cmd_process(a: argparse.Namespace) -> int:
     opts = ProcessOptions(height=_height_params(a), smooth=_smooth_params(a), fmt=a.to or "beyondmimic",
                           fps=a.fps, robot=a.robot)
     res = process_dir(a.input, a.output, opts, jobs=a.jobs, force=a.force, progress=not a.quiet)
-    print(f"process: {len(res.results)} written, {len(res.skipped)} already done (skipped), {len(res.failed)} failed")
+    flagged = [(f, q) for f, q in res.results if q.problems()]
+    for f, q in res.results:
+        print(f"  {f}: {q.summary()}")
+    print(f"process: {len(res.results)} written ({len(flagged)} flagged), {len(res.skipped)} already done (skipped), "
+          f"{len(res.failed)} failed")
+    for f, q in flagged:
+        print(f"  FLAGGED {f}: written, but {'; '.join(q.problems())}", file=sys.stderr)
+    for f, q in res.results:
+        for note in q.notes:
+            print(f"  WARNING {f}: {note}", file=sys.stderr)
     _report_failures(res.failed)
-    return 1 if res.failed else 0
+    return 1 if res.failed or flagged else 0
 
 
 def _files(a: argparse.Namespace) -> list[Path]:
@@ -225,11 +284,11 @@ def cmd_plot(a: argparse.Namespace) -> int:
     robot = get_robot(a.robot)
     motion = load_clip(a.input, robot, fmt=a.in_format)
     res = fix_clip(robot, motion, _height_params(a))
-    after, after_fps = None, None
+    after, after_fps, label = None, None, None
     if a.compare:
         other = load_clip(a.compare, robot)
-        after, after_fps = other.root_pos[:, 2], other.fps
-    plot_height(res, motion.fps, out, after, after_fps, title=Path(a.input).name)
+        after, after_fps, label = other.root_pos[:, 2], other.fps, Path(a.compare).name
+    plot_height(res, motion.fps, out, after, after_fps, title=Path(a.input).name, after_label=label)
     print(f"{out}: root height plot ({len(res.jumps)} jump(s), {res.maxima.size} maxima, {res.minima.size} minima)")
     return 0
 
@@ -250,15 +309,17 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument("--in-format", default="auto", help="input motion_format plugin (default: detect)")
     batch = argparse.ArgumentParser(add_help=False)
     batch.add_argument("--jobs", "-j", type=int, default=default_jobs(), help="worker processes (default 2)")
-    batch.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+    batch.add_argument("--quiet", "-q", action="store_true", help="no progress bar (none is drawn unless stderr is a terminal)")
     fmt_help = "output format (default: the input's; .csv → lafan_csv)"
 
-    p = argparse.ArgumentParser(prog=PROG, description="Motion data pipeline for kfa (see docs/data.md).")
+    p = argparse.ArgumentParser(prog=PROG, description=f"Motion data pipeline for kfa.\nReference: {DOC}",
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     s = sub.add_parser("info", parents=[common], help="format, fps, frames, names, height ranges, class")
     s.add_argument("files", nargs="+", metavar="FILE")
     s.add_argument("--json", action="store_true", help="one JSON object per file")
+    s.add_argument("--names", action="store_true", help="list every joint and body name stored in the file")
     _add_contact(s)
     s.set_defaults(func=cmd_info)
 
@@ -280,6 +341,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("input", metavar="IN")
     s.add_argument("output", metavar="OUT")
     s.add_argument("--to", choices=sorted(FORMATS), help=fmt_help)
+    s.add_argument("--warn-joint-change", type=float, default=0.2, help="rad: warn when smoothing moves a joint more (default 0.2)")
     _add_smooth(s)
     s.set_defaults(func=cmd_smooth)
 
@@ -289,8 +351,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--to", choices=sorted(FORMATS), help="output format (default beyondmimic)")
     s.add_argument("--fps", type=float, help="resample the input to this rate first")
     s.add_argument("--force", action="store_true", help="redo clips whose output exists")
-    _add_height(s)
-    _add_smooth(s)
+    _add_height(s)  # its --preset also picks the smoothing preset
+    _add_smooth(s, preset=False)
     s.set_defaults(func=cmd_process)
 
     s = sub.add_parser("classify", parents=[common, batch], help="Ground vs Jump per clip")
@@ -307,7 +369,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("plot", parents=[common], help="root height before/after, extrema and flights (PNG)")
     s.add_argument("input", metavar="IN")
-    s.add_argument("--compare", metavar="OUT", help="a processed file whose root height is drawn as 'after'")
+    s.add_argument("--compare", metavar="OUT", help="a processed file whose root height is drawn too, labelled with its name")
     s.add_argument("-o", "--output", metavar="FIG.png", help="default: <IN stem>_height.png")
     _add_height(s)
     s.set_defaults(func=cmd_plot)

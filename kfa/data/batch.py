@@ -1,9 +1,10 @@
 """Running one clip-level function over many files in parallel (ProcessPoolExecutor), with a tqdm
-progress bar; a failing clip is recorded (file, reason) and does not stop the others."""
+progress bar on a terminal; a failing clip is recorded (file, reason) and does not stop the others."""
 
 from __future__ import annotations
 
 import os
+import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from functools import partial
@@ -43,6 +44,7 @@ def _call(fn: Callable, args: tuple) -> tuple[bool, Any]:
 def run_many(fn: Callable, items: list[tuple], jobs: int = 2, desc: str = "clips",
              progress: bool = True, robot: str = "g1_29dof") -> BatchResult:
     """``fn(*item)`` for every item; item[0] names the clip. ``jobs`` ≤ 1 runs in this process.
+    The progress bar (``progress``) is drawn only when stderr is a terminal.
 
     The motion-format plugins and the robot ``robot`` are loaded here first, so that forked workers
     inherit them instead of each importing and compiling them again.
@@ -52,7 +54,8 @@ def run_many(fn: Callable, items: list[tuple], jobs: int = 2, desc: str = "clips
         REGISTRY.load("motion_format")
         get_robot(robot)
     done: dict[int, tuple[bool, Any]] = {}
-    bar = tqdm(total=len(items), desc=desc, unit="clip", disable=not progress or not items, dynamic_ncols=True)
+    show = progress and bool(items) and sys.stderr.isatty()
+    bar = tqdm(total=len(items), desc=desc, unit="clip", disable=not show, dynamic_ncols=True)
     if jobs <= 1 or len(items) <= 1:
         for i, item in enumerate(items):
             done[i] = _call(fn, item)
@@ -77,7 +80,8 @@ def output_path(inp: Path, in_dir: Path, out_dir: Path) -> Path:
 
 def process_dir(in_dir: str | Path, out_dir: str | Path, opts: ProcessOptions | None = None, jobs: int = 2,
                 force: bool = False, progress: bool = True) -> BatchResult:
-    """fix-height → smooth → BeyondMimic ``.npz`` for every motion file under ``in_dir``.
+    """fix-height → smooth → BeyondMimic ``.npz`` for every motion file under ``in_dir``; results
+    hold each written clip's :class:`~kfa.data.quality.ClipQuality`.
 
     Resumable: an existing output (outputs are written atomically, so existing = finished) is
     skipped unless ``force``.
@@ -106,7 +110,7 @@ def process_dir(in_dir: str | Path, out_dir: str | Path, opts: ProcessOptions | 
     return result
 
 
-def _process_item(inp: Path, out: Path, opts: ProcessOptions) -> str:
+def _process_item(inp: Path, out: Path, opts: ProcessOptions):
     return process_clip(inp, out, opts)
 
 

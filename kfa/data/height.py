@@ -30,6 +30,7 @@ TAU_MODES = ("abs", "signed", "none")
 GROUND_AT = ("contact", "minima")
 LANDING = ("contact", "minimum")
 EPS = 1e-9  # m: heights closer than this are equal (float noise of the propagation)
+FLOOR_TREND_WARN = 0.05  # m: a floor trend above this is reported (fix-height assumes flat ground)
 
 
 @dataclass
@@ -166,4 +167,36 @@ def fix_height(motion: Motion, heights: GroundHeights, params: HeightParams | No
                         np.array(jumps, dtype=int).reshape(-1, 2), air, heights.shifted(P_hat - P))
 
 
-__all__ = ["HeightParams", "HeightResult", "TAU_MODES", "GROUND_AT", "LANDING", "fix_height"]
+def floor_trend(lowest: np.ndarray, airborne: np.ndarray, fps: float, window: float = 1.0,
+                quantile: float = 0.1) -> float:
+    """Rise (m, signed) of the floor under the robot over the clip: the ``quantile`` of the lowest
+    point over the last ``window`` s of supported (non-airborne) frames minus the same over the
+    first ``window`` s.
+
+    ``lowest``: (T,) lowest collision point (world z) of the input clip; ``airborne``: (T,) bool.
+    The floor is the lower envelope of the lowest point while the robot is supported. A low
+    quantile instead of the minimum ignores per-frame jitter (it cancels between the ends) and
+    short downward spikes (penetrating landings, capture glitches: up to 10 % of a window's
+    frames); flights are left out. Comparing the ends gives a climb's full rise, which a straight
+    line fitted to a climb between flat stretches would overstate. A flat floor gives ≈ 0; a
+    slope, stairs or a drift gives its rise between the two windows.
+    """
+    z = np.asarray(lowest, float)[~np.asarray(airborne, bool)]
+    n = min(max(3, int(round(window * fps))), z.size // 2)
+    if n < 1:
+        return 0.0
+    return float(np.quantile(z[-n:], quantile) - np.quantile(z[:n], quantile))
+
+
+def floor_trend_message(res: HeightResult, threshold: float = FLOOR_TREND_WARN) -> str | None:
+    """A one-line warning when the input's supported lowest point trends by more than ``threshold``
+    m (see :func:`floor_trend`), else None."""
+    rise = floor_trend(res.heights.shifted(res.P - res.P_hat).lowest, res.airborne, res.motion.fps)
+    if abs(rise) <= threshold:
+        return None
+    return (f"the supported lowest point {'rises' if rise > 0 else 'falls'} by {abs(rise):.2f} m over the clip "
+            f"(slope, stairs or drift?); fix-height assumes a flat floor at z = 0 and removes it")
+
+
+__all__ = ["HeightParams", "HeightResult", "TAU_MODES", "GROUND_AT", "LANDING", "FLOOR_TREND_WARN", "fix_height",
+           "floor_trend", "floor_trend_message"]

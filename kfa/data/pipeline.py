@@ -9,7 +9,8 @@ from pathlib import Path
 
 from kfa.data.classify import Classification, ContactParams, classify_heights
 from kfa.data.ground import GroundHeights, ground_heights
-from kfa.data.height import HeightParams, HeightResult, fix_height
+from kfa.data.height import HeightParams, HeightResult, fix_height, floor_trend_message
+from kfa.data.quality import ClipQuality, smoothing_quality
 from kfa.data.smoothing import SmoothParams, smooth
 from kfa.data.stats import ClipStats, clip_stats
 from kfa.errors import KfaError
@@ -69,14 +70,18 @@ class ProcessOptions:
     robot: str = "g1_29dof"
 
 
-def process_clip(inp: str | Path, out: str | Path, opts: ProcessOptions) -> str:
-    """fix-height → smooth → write; returns ``out`` as a string."""
+def process_clip(inp: str | Path, out: str | Path, opts: ProcessOptions) -> ClipQuality:
+    """fix-height → smooth → write ``out``; returns the quality of the written clip (support
+    frames: those that fix-height put on the floor)."""
     check_output(inp, out)
     robot = get_robot(opts.robot)
     motion = load_clip(inp, robot, fps=opts.fps)
-    fixed = fix_clip(robot, motion, opts.height).motion
-    write_clip(smooth(fixed, opts.smooth, robot), out, robot, opts.fmt)
-    return str(out)
+    res = fix_clip(robot, motion, opts.height)
+    done = smooth(res.motion, opts.smooth, robot)
+    quality = smoothing_quality(robot, res.motion, done, opts.smooth.support_tol, opts.height.contact)
+    quality.notes += [m for m in [floor_trend_message(res)] if m]
+    write_clip(done, out, robot, opts.fmt)
+    return quality
 
 
 def classify_clip(path: str | Path, contact: ContactParams | None = None, robot_name: str = "g1_29dof",

@@ -5,6 +5,15 @@ Root position components and joint angles are filtered independently along time
 body-frame rotation increments are accumulated into a continuous rotation-vector path u(t), which
 is filtered, and each frame is corrected by q̃_t = q_t ⊗ exp(SG(u)_t − u_t), i.e. smoothed in the
 tangent space around q_t itself (valid through full turns), then renormalised.
+
+Contact preservation (``keep_contact``, default): a filter rounds take-offs and landings and
+averages a support frame with its neighbours, so frames that were on the floor float or sink
+after it. The frames that were support frames in the input (lowest collision point within
+``support_tol`` of z = 0) are put back on the floor by a root-height offset d(t): on support frames
+d = −(lowest point of the smoothed pose), so the root height there follows the smoothed joints and
+orientation (no input jitter comes back); in the frames in between (flights) d fades from the
+boundary values to 0 within half a window (:func:`contact_offset`); finally no frame is left below
+the floor. ``preset("paper")`` is the paper's plain filter with its ≈ T/10 window.
 """
 
 from __future__ import annotations
@@ -22,26 +31,56 @@ ROOT_QUAT_MODES = ("tangent", "none")
 
 @dataclass
 class SmoothParams:
-    """window: frames, or None for ≈ T/10 (odd, ≥ order+2, ≤ T). order: polynomial order.
-    piecewise: the authors' variant: segments split where |second difference of the root height|
-    exceeds ``split_sigma`` standard deviations, each filtered with ``piecewise_window`` (forced odd
-    like every window here: an even window would shift the signal by half a frame).
-    root_quat: "tangent" (smoothed, unit length) or "none" (left as is). floor_guard: after
-    smoothing, lift frames whose lowest collision point went below the floor (needs the robot)."""
+    """window: frames (forced odd, ≥ order+2, ≤ T), or None for ``window_s`` seconds; with both
+    None, the paper's ≈ T/10. window_s: s, kfa's default 0.2 s (chosen by measurement, docs/data.md).
+    order: polynomial order. piecewise: the authors' variant: segments split where |second
+    difference of the root height| exceeds ``split_sigma`` standard deviations, each filtered with
+    ``piecewise_window`` frames (forced odd like every window here: an even window would shift the
+    signal by half a frame). root_quat: "tangent" (smoothed, unit length) or "none" (left as is).
+    keep_contact: put the input's support frames back on the floor and lift any frame below it
+    (needs the robot; module doc). support_tol: m, a frame of the input whose lowest collision point
+    is within this of z = 0 is a support frame. floor_guard: with ``keep_contact`` off, still lift
+    frames whose lowest point went below the floor (off by default: the plain filter)."""
 
     window: int | None = None
+    window_s: float | None = 0.2
     order: int = 3
     piecewise: bool = False
     piecewise_window: int = 24
     split_sigma: float = 4.0
     root_quat: str = "tangent"
-    floor_guard: bool = True
+    keep_contact: bool = True
+    support_tol: float = 0.01
+    floor_guard: bool = False
+
+    @classmethod
+    def preset(cls, name: str, **overrides) -> "SmoothParams":
+        """``kfa`` (the defaults), ``paper`` (≈ T/10 window, plain filter) or ``authors`` (paper's
+        plain filter, piecewise)."""
+        presets = {
+            "kfa": {},
+            "paper": dict(window_s=None, keep_contact=False),
+            "authors": dict(window_s=None, keep_contact=False, piecewise=True),
+        }
+        if name not in presets:
+            raise ValueError(f"unknown preset {name!r}; known: {sorted(presets)}")
+        return cls(**{**presets[name], **overrides})
 
     def check(self) -> None:
         if self.root_quat not in ROOT_QUAT_MODES:
             raise ValueError(f"root_quat must be one of {ROOT_QUAT_MODES}, got {self.root_quat!r}")
         if self.order < 0 or (self.window is not None and self.window < 1) or self.piecewise_window < 1:
             raise ValueError("order must be >= 0 and windows >= 1 frame")
+        if self.window_s is not None and not self.window_s > 0:
+            raise ValueError(f"window_s must be > 0 s, got {self.window_s}")
+        if not self.support_tol >= 0:
+            raise ValueError(f"support_tol must be >= 0 m, got {self.support_tol}")
+
+    def frames(self, T: int, fps: float) -> int:
+        """The whole-clip window (frames) for a clip of ``T`` frames at ``fps``."""
+        if self.window is None and self.window_s is not None:
+            return adaptive_window(T, self.order, max(1, int(round(self.window_s * fps))))
+        return adaptive_window(T, self.order, self.window)
 
 
 def adaptive_window(T: int, order: int = 3, window: int | None = None) -> int:
@@ -72,40 +111,95 @@ def split_points(z: np.ndarray, sigma: float) -> np.ndarray:
     return np.flatnonzero(d2 > sigma * sd) + 1
 
 
-def _filter(x: np.ndarray, params: SmoothParams, cuts: np.ndarray) -> np.ndarray:
-    if not params.piecewise:
-        return _savgol(x, adaptive_window(x.shape[0], params.order, params.window), params.order)
-    bounds = np.concatenate([[0], cuts, [x.shape[0]]])
-    return np.concatenate([_savgol(x[a:b], adaptive_window(b - a, params.order, params.piecewise_window), params.order)
+def _pieces(x: np.ndarray, cuts: np.ndarray, window: int, order: int) -> np.ndarray:
+    """Filter each piece between ``cuts`` (frame indices) on its own with ``window`` frames
+    (shortened to the piece, forced odd); no cuts: the whole signal."""
+    bounds = np.concatenate([[0], np.asarray(cuts, dtype=int), [x.shape[0]]])
+    return np.concatenate([_savgol(x[a:b], adaptive_window(b - a, order, window), order)
                            for a, b in zip(bounds[:-1], bounds[1:]) if b > a], axis=0)
 
 
-def _smooth_quat(q: np.ndarray, params: SmoothParams, cuts: np.ndarray) -> np.ndarray:
+def contact_cuts(support: np.ndarray, min_gap: int = 3) -> np.ndarray:
+    """Frames where a gap of at least ``min_gap`` non-support frames (a flight) starts or ends."""
+    d = np.diff(np.concatenate([[1], support.astype(np.int8), [1]]))
+    starts, ends = np.flatnonzero(d == -1), np.flatnonzero(d == 1)
+    long = ends - starts >= min_gap
+    cuts = np.concatenate([starts[long], ends[long]])
+    return np.unique(cuts[(cuts > 0) & (cuts < support.size)])
+
+
+def _smooth_quat(q: np.ndarray, cuts: np.ndarray, window: int, order: int) -> np.ndarray:
     delta = quat_to_axis_angle(quat_mul(quat_conj(q[:-1]), q[1:]))  # body-frame increments (rad)
     u = np.concatenate([np.zeros((1, 3)), np.cumsum(delta, axis=0)])
-    return quat_normalize(quat_mul(q, axis_angle_to_quat(_filter(u, params, cuts) - u)))
+    return quat_normalize(quat_mul(q, axis_angle_to_quat(_pieces(u, cuts, window, order) - u)))
 
 
 def smooth(motion: Motion, params: SmoothParams | None = None, robot=None) -> Motion:
-    """Smoothed copy of ``motion``; with ``robot`` and ``floor_guard``, no frame ends below the floor."""
+    """Smoothed copy of ``motion``. With ``robot``: ``keep_contact`` keeps the support frames on
+    the floor and lifts any frame below it (the root height is then also filtered separately on
+    each side of every take-off and landing, so a flight keeps its ballistic arc); ``floor_guard``
+    alone only lifts. The window used (frames) is recorded in ``meta["smooth_window"]``."""
     p = params or SmoothParams()
     p.check()
-    cuts = split_points(motion.root_pos[:, 2], p.split_sigma) if p.piecewise else np.zeros(0, int)
-    root_pos = _filter(motion.root_pos, p, cuts)
-    joints = _filter(motion.joint_pos, p, cuts)
-    quat = motion.root_quat if p.root_quat == "none" else _smooth_quat(motion.root_quat, p, cuts)
+    T = motion.num_frames
+    if p.piecewise:
+        window = p.piecewise_window
+        cuts = split_points(motion.root_pos[:, 2], p.split_sigma)
+    else:
+        window, cuts = p.frames(T, motion.fps), np.zeros(0, int)
+    window = adaptive_window(T, p.order, window)
+    root_pos = _pieces(motion.root_pos, cuts, window, p.order)
+    joints = _pieces(motion.joint_pos, cuts, window, p.order)
+    quat = motion.root_quat if p.root_quat == "none" else _smooth_quat(motion.root_quat, cuts, window, p.order)
+    low_before = None
+    if robot is not None and p.keep_contact:
+        low_before = _lowest(robot, motion)
+        z_cuts = np.union1d(cuts, contact_cuts(low_before <= p.support_tol))
+        root_pos[:, 2] = _pieces(motion.root_pos[:, 2], z_cuts, window, p.order)
     out = replace(motion, root_pos=root_pos, root_quat=quat, joint_pos=joints,
-                  meta={**motion.meta, "smooth": "savgol"})
-    if robot is not None and p.floor_guard:
-        out = floor_guard(robot, out)
-    return out
+                  meta={**motion.meta, "smooth": "savgol", "smooth_window": int(window)})
+    if low_before is not None:
+        root_pos[:, 2] += contact_offset(low_before, _lowest(robot, out), p.support_tol, window // 2)
+        return out
+    return floor_guard(robot, out) if robot is not None and p.floor_guard else out
+
+
+def _lowest(robot, motion: Motion) -> np.ndarray:
+    from kfa.data.ground import ground_heights
+
+    return ground_heights(robot, motion.reorder(robot.joint_names)).lowest
+
+
+def contact_offset(low_before: np.ndarray, low_after: np.ndarray, support_tol: float, half_window: int) -> np.ndarray:
+    """(T,) root-height offset (m) that puts the support frames of the input (``low_before`` ≤
+    ``support_tol``) on the floor and no frame below it, given the lowest points (m, world z)
+    before and after smoothing.
+
+    On support frames d = −low_after. In a gap between support frames (a flight), d is the linear
+    blend of the two boundary offsets, faded out by a raised cosine over ``half_window`` frames
+    from each boundary: the filter only changed the motion within half a window of a take-off or
+    landing, so the middle of a long flight keeps its filtered (ballistic) height.
+    """
+    T = low_after.size
+    sup = low_before <= support_tol
+    if not sup.any():
+        return np.maximum(0.0, -low_after)
+    idx = np.arange(T)
+    on = -low_after
+    prev = np.maximum.accumulate(np.where(sup, idx, -1))
+    nxt = np.minimum.accumulate(np.where(sup, idx, T)[::-1])[::-1]
+    left, right = np.where(prev >= 0, prev, nxt), np.where(nxt < T, nxt, prev)
+    gap = np.maximum(right - left, 1)
+    base = on[left] + (on[right] - on[left]) * np.clip(idx - left, 0, None) / gap
+    h = max(int(half_window), 1)
+    fade = lambda k: 0.5 * (1.0 + np.cos(np.pi * np.clip(k / h, 0.0, 1.0)))  # noqa: E731
+    taper = np.maximum(np.where(prev >= 0, fade(idx - prev), 0.0), np.where(nxt < T, fade(nxt - idx), 0.0))
+    return np.maximum(np.where(sup, on, base * taper), -low_after)
 
 
 def floor_guard(robot, motion: Motion) -> Motion:
     """Raise the root in frames whose lowest collision point is below z = 0 (m), by that depth."""
-    from kfa.data.ground import ground_heights
-
-    low = ground_heights(robot, motion.reorder(robot.joint_names)).lowest
+    low = _lowest(robot, motion)
     if np.all(low >= 0):
         return motion
     root = motion.root_pos.copy()
@@ -113,4 +207,5 @@ def floor_guard(robot, motion: Motion) -> Motion:
     return replace(motion, root_pos=root)
 
 
-__all__ = ["SmoothParams", "ROOT_QUAT_MODES", "adaptive_window", "split_points", "smooth", "floor_guard"]
+__all__ = ["SmoothParams", "ROOT_QUAT_MODES", "adaptive_window", "split_points", "contact_cuts", "smooth",
+           "contact_offset", "floor_guard"]

@@ -83,17 +83,44 @@ def jump_clip(robot, flight: float = 0.4, fps: float = FPS, duration: float = 6.
     return TruthClip(m, air)
 
 
+def fast_clip(robot, duration: float = 40.0, fps: float = FPS, seed: int = 0) -> TruthClip:
+    """``duration`` s of fast punching in a stance whose depth keeps changing: punches of 0.25 to
+    0.5 s, the crouch varying at 0.4 to 1 Hz, waist twists, and the feet lifted in turn (knee
+    raises of 0.5 to 0.8 s, one foot always down). Some foot is on the floor in every frame (every
+    frame a support frame), so the truth clearance is 0 throughout."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(int(round(duration * fps)) + 1) / fps
+    crouch = 0.45 + 0.25 * np.sin(2 * np.pi * rng.uniform(0.4, 1.0) * t + rng.uniform(0, np.pi))
+    q = _joints(robot, crouch)
+    names = robot.joint_names
+    for k, side in enumerate(("left", "right")):
+        period = rng.uniform(0.25, 0.5)
+        phase = (t / period + 0.5 * k) % 2.0  # out: 0..1, back: 1..2
+        reach = 0.5 - 0.5 * np.cos(np.pi * np.minimum(phase, 2.0 - phase))
+        q[:, names.index(f"{side}_shoulder_pitch_joint")] += -0.3 - 1.15 * reach
+        q[:, names.index(f"{side}_elbow_joint")] += 1.5 - 1.45 * reach
+    q[:, names.index("waist_yaw_joint")] += 0.4 * np.sin(2 * np.pi * 0.7 * t)
+    step = rng.uniform(0.5, 0.8)
+    lift = np.sin(np.pi * t / step)  # > 0: left foot up, < 0: right foot up
+    for side, amount in (("left", np.maximum(lift, 0.0)), ("right", np.maximum(-lift, 0.0))):
+        q[:, names.index(f"{side}_hip_pitch_joint")] += -0.9 * amount
+        q[:, names.index(f"{side}_knee_joint")] += 1.2 * amount
+    return TruthClip(_grounded(robot, q, fps, "synthetic fast punches"), np.zeros(t.size, bool))
+
+
 def corrupt(motion: Motion, drift: float = 0.12, jitter: float = 0.004, seed: int = 0,
-            waves: float = 0.5) -> Motion:
+            waves: float = 0.5, joint_jitter: float = 0.0) -> Motion:
     """Root height + a slow drift (peak to peak ``drift`` m: a ramp plus ``waves`` sine periods over
-    the clip) + Gaussian per-frame jitter (σ = ``jitter`` m)."""
+    the clip) + Gaussian per-frame jitter (σ = ``jitter`` m); joints + Gaussian per-frame jitter
+    (σ = ``joint_jitter`` rad)."""
     rng = np.random.default_rng(seed)
     s = np.linspace(0.0, 1.0, motion.num_frames)
     shape = 0.6 * s + 0.4 * np.sin(2 * np.pi * waves * s + rng.uniform(0, np.pi))
     d = drift * (shape - shape.min()) / max(np.ptp(shape), 1e-12)
     root = motion.root_pos.copy()
     root[:, 2] += d + rng.normal(0.0, jitter, motion.num_frames)
-    return replace(motion, root_pos=root, source=f"{motion.source} (corrupted)")
+    joints = motion.joint_pos + (rng.normal(0.0, joint_jitter, motion.joint_pos.shape) if joint_jitter else 0.0)
+    return replace(motion, root_pos=root, joint_pos=joints, source=f"{motion.source} (corrupted)")
 
 
 def variation(base: Motion, frames: int, seed: int) -> Motion:
@@ -117,4 +144,4 @@ def variation(base: Motion, frames: int, seed: int) -> Motion:
     return replace(base, root_pos=pos, root_quat=quat, joint_pos=joints, source=f"variation {seed}")
 
 
-__all__ = ["FPS", "TruthClip", "squat_clip", "jump_clip", "corrupt", "variation"]
+__all__ = ["FPS", "TruthClip", "squat_clip", "jump_clip", "fast_clip", "corrupt", "variation"]

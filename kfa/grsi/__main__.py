@@ -16,6 +16,7 @@ import dataclasses
 import json
 import sys
 import time
+from importlib import resources
 
 from kfa.cli import run_cli
 from kfa.errors import KfaError
@@ -23,6 +24,7 @@ from kfa.grsi.params import GrsiParams
 
 PROG = "kfa.grsi"
 PLOT_MIN, PLOT_MAX = 16, 64
+DOC = resources.files("kfa") / "docs" / "grsi.md"  # packaged copy of docs/grsi.md
 
 
 class CliError(KfaError):
@@ -36,7 +38,7 @@ def _robot(name: str):
 
 
 def _add_params(p: argparse.ArgumentParser) -> None:
-    g = p.add_argument_group("generation parameters (kfa.grsi.GrsiParams; docs/grsi.md)")
+    g = p.add_argument_group(f"generation parameters (kfa.grsi.GrsiParams; {DOC})")
     for f in dataclasses.fields(GrsiParams):
         flag = "--" + f.name.replace("_", "-")
         text = f"{f.metadata['help']} (default {f.default})"
@@ -108,11 +110,12 @@ def cmd_plot(a: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--robot", default="g1_29dof", help="robot config conf/robot/<name>.yaml (default g1_29dof)")
-    p = argparse.ArgumentParser(prog=PROG, description="Gravity-based fallen initial states (see docs/grsi.md).")
+    p = argparse.ArgumentParser(prog=PROG, description=f"Gravity-based fallen initial states.\nReference: {DOC}",
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     s = sub.add_parser("generate", parents=[common], help="drop, settle and recombine → a state file (.npz)")
-    s.add_argument("--out", metavar="FILE.npz", help="output file (default: the cache, see docs/grsi.md)")
+    s.add_argument("--out", metavar="FILE.npz", help="output file (default: the cache; see the reference named by kfa.grsi --help)")
     s.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     _add_params(s)
     s.set_defaults(func=cmd_generate)

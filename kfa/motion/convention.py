@@ -46,27 +46,38 @@ def _fk_error(robot, motion: Motion, body_names: list[str], body_pos: np.ndarray
     return float(np.mean(np.linalg.norm(fk.pos[:, ids] - body_pos[::step][:, cols], axis=-1)))
 
 
+def _in_order(motion: Motion, order: str) -> Motion:
+    return replace(motion, meta={**motion.meta, "root_quat_order_in_file": order})
+
+
 def resolve_root_convention(robot, motion: Motion, declared: str, body_names=None, body_pos=None,
                             tol: float = 0.02) -> Motion:
     """Return ``motion`` with its root quaternion in wxyz, checked by FK.
 
-    With body positions from the file, both orders are tried and the one whose FK reproduces the
-    stored bodies (mean error < ``tol`` m) wins. Without them, the order that keeps the torso
-    upright on average wins unless the declared order is at least as plausible.
+    ``declared`` is the order of the file's quaternion columns ("wxyz" or "xyzw"); ``motion``
+    holds them already converted from it to wxyz. The other candidate is the same columns read in
+    the other order. With body positions from the file, both orders are tried and the one whose FK
+    reproduces the stored bodies (mean error < ``tol`` m) wins. Without them, the order that keeps
+    the torso upright on average wins unless the declared order is at least as plausible.
+    ``meta["root_quat_order_in_file"]`` records the order used.
     """
-    other = replace(motion, root_quat=xyzw_to_wxyz(motion.root_quat) if declared == "wxyz" else wxyz_to_xyzw(motion.root_quat))
+    if declared not in ("wxyz", "xyzw"):
+        raise ValueError(f"declared must be 'wxyz' or 'xyzw', got {declared!r}")
+    flipped = "xyzw" if declared == "wxyz" else "wxyz"
+    columns = motion.root_quat if declared == "wxyz" else wxyz_to_xyzw(motion.root_quat)
+    other = replace(motion, root_quat=xyzw_to_wxyz(columns) if flipped == "xyzw" else columns)
     if robot is None:
-        return motion
+        return _in_order(motion, declared)
     if body_pos is not None:
         e_decl = _fk_error(robot, motion, body_names, body_pos)
         e_other = _fk_error(robot, other, body_names, body_pos)
         if e_decl <= tol:
-            return motion
+            return _in_order(motion, declared)
         if e_other <= tol:
-            return replace(other, meta={**motion.meta, "root_quat_order_in_file": "xyzw" if declared == "wxyz" else "wxyz"})
+            return _in_order(other, flipped)
         raise MotionFileError(f"{motion.source}: stored body positions disagree with forward kinematics on {robot.cfg.name} "
                               f"(mean error {min(e_decl, e_other):.3f} m with either quaternion order); wrong robot or corrupt file")
     up = lambda m: float(np.mean(quat_apply(m.root_quat, np.array([0.0, 0.0, 1.0]))[:, 2]))  # noqa: E731
     if up(other) > up(motion) + 0.5:
-        return replace(other, meta={**motion.meta, "root_quat_order_in_file": "xyzw" if declared == "wxyz" else "wxyz"})
-    return motion
+        return _in_order(other, flipped)
+    return _in_order(motion, declared)

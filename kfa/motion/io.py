@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import tempfile
 import zipfile
+import zlib
 from pathlib import Path
 from typing import Any
 
@@ -20,14 +21,26 @@ from kfa.registry import REGISTRY
 
 
 def read_npz(path: Path) -> dict[str, np.ndarray]:
-    """All arrays of an ``.npz`` file; a missing, truncated or non-npz file raises MotionFileError."""
+    """All arrays of an ``.npz`` file. A missing file, or one that is not an archive of plain
+    numeric arrays, raises MotionFileError ``<path>: not a motion file (<reason>)``."""
     if not path.is_file():
         raise MotionFileError(missing_file(path, "motion file"))
+    if not zipfile.is_zipfile(path):
+        raise MotionFileError(f"{path}: not a motion file (not a readable .npz archive)")
     try:
         with np.load(path, allow_pickle=False) as z:
-            return {k: z[k] for k in z.files}
-    except (zipfile.BadZipFile, OSError, ValueError, EOFError) as exc:
-        raise MotionFileError(f"{path}: not a readable .npz file ({type(exc).__name__}: {exc})".replace("\n", " ")) from None
+            arrays = {k: z[k] for k in z.files}
+    except ValueError as exc:
+        reason = ("holds Python objects, expected numeric arrays" if "pickle" in str(exc)
+                  else "not a readable .npz archive: corrupt array")
+        raise MotionFileError(f"{path}: not a motion file ({reason})") from None
+    except (zipfile.BadZipFile, OSError, EOFError, zlib.error):
+        raise MotionFileError(f"{path}: not a motion file (not a readable .npz archive)") from None
+    other = sorted(k for k, v in arrays.items() if not isinstance(v, np.ndarray))
+    if not arrays or other:
+        found = f"members {other} are not .npy arrays" if other else "archive is empty"
+        raise MotionFileError(f"{path}: not a motion file (zip archive without arrays: {found})")
+    return arrays
 
 
 def require(arrays: dict[str, np.ndarray], keys: list[str], path: Path) -> None:

@@ -36,7 +36,7 @@ class LafanCsv:
         if data.shape[1] != width:
             raise MotionFileError(f"{path}: {data.shape[1]} columns, expected {width} (root xyz, quat xyzw, 29 joints)")
         m = Motion(LAFAN_FPS, data[:, :3], xyzw_to_wxyz(data[:, 3:7]), data[:, 7:], list(G1_JOINT_ORDER), source=str(path))
-        return resolve_root_convention(robot, m, "wxyz")
+        return resolve_root_convention(robot, m, "xyzw")
 
     @staticmethod
     def save(motion: Motion, path: Path, robot=None) -> None:
