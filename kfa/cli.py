@@ -18,3 +18,8 @@ def run_cli(build_parser: Callable[[], argparse.ArgumentParser], argv: list[str]
     except KfaError as exc:
         print(f"{prog}: error: {exc}".replace("\n", " "), file=sys.stderr)
         return 2
+    except BrokenPipeError:  # `... | head` closed the pipe: stop quietly, as Unix tools do
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0

@@ -219,3 +219,21 @@ def test_garbage_npz_is_not_a_motion_file(capsys, tmp_path):
         assert code == 2 and out == "", kind
         assert len(lines) == 1 and lines[0].startswith(f"kfa.data: error: {path}: not a motion file ("), (kind, err)
         assert "allow_pickle" not in err and "pickle" not in err, (kind, err)
+
+
+def test_output_into_a_closed_pipe_ends_quietly(tmp_path):
+    """`kfa.data ... | head -1` with more output than a pipe holds: no BrokenPipeError traceback."""
+    import subprocess
+    import sys
+
+    script = ("import argparse, sys\n"
+              "from kfa.cli import run_cli\n"
+              "def build():\n"
+              "    p = argparse.ArgumentParser()\n"
+              "    p.set_defaults(func=lambda a: [print('x' * 99) for _ in range(20000)] and 0)\n"
+              "    return p\n"
+              "sys.exit(run_cli(build, [], 'kfa.test'))\n")
+    res = subprocess.run(["bash", "-c", f"{sys.executable} -c \"$KFA_SCRIPT\" | head -1"], capture_output=True, text=True,
+                         cwd=tmp_path, timeout=120, env={**__import__("os").environ, "KFA_SCRIPT": script})
+    assert res.stdout == "x" * 99 + "\n"
+    assert "Traceback" not in res.stderr and "BrokenPipe" not in res.stderr, res.stderr

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import zipfile
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -82,12 +83,15 @@ def _read(path: Path) -> dict[str, np.ndarray]:
     if not path.is_file():
         where = "" if Path(path).is_absolute() else f", relative to the working directory {Path.cwd()}"
         raise _fail(path, f"no such GRSI state file (expected an .npz written by `python -m kfa.grsi generate`{where})")
+    expected = "expected a state file from `python -m kfa.grsi generate`"
+    if not zipfile.is_zipfile(path):
+        raise _fail(path, f"not a readable .npz file (not a zip archive); {expected}")
     try:
         with np.load(path, allow_pickle=False) as z:
             return {k: z[k] for k in z.files}
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise _fail(path, f"not a readable .npz file ({reason})") from None
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as exc:
+        reason = "holds Python objects, expected numeric arrays" if "pickle" in str(exc) else f"corrupt: {type(exc).__name__}"
+        raise _fail(path, f"not a readable .npz file ({reason}); {expected}") from None
 
 
 def load_states(path: str | Path, robot) -> GrsiStates:
