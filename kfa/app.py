@@ -63,9 +63,21 @@ def _file_record(path: str | Path) -> dict[str, Any]:
     return {"path": str(p), "sha256": digest}
 
 
-def input_files(cfg: DictConfig, heldout_file: str | None) -> dict[str, Any]:
-    """Absolute paths and SHA-256 of the files a run read: motion, policy, fallen states."""
-    out: dict[str, Any] = {"motion": _file_record(cfg.motion.path or DEFAULT_MOTION)}
+def motion_record(motion) -> dict[str, Any]:
+    """The motion a run used: its file (path, SHA-256) when it came from one, else its source text
+    (e.g. a reference recorded in a policy file) and the SHA-256 of its qpos array."""
+    src = Path(str(motion.source))
+    if src.is_file():
+        return _file_record(src)
+    return {"path": None, "source": str(motion.source),
+            "sha256": hashlib.sha256(np.ascontiguousarray(motion.qpos(), dtype=np.float64).tobytes()).hexdigest()}
+
+
+def input_files(cfg: DictConfig, heldout_file: str | None, motion=None) -> dict[str, Any]:
+    """Absolute paths and SHA-256 of the files a run read: motion (``motion``: the one it used,
+    else ``motion.path``), policy, fallen states."""
+    out: dict[str, Any] = {"motion": motion_record(motion) if motion is not None
+                           else _file_record(cfg.motion.path or DEFAULT_MOTION)}
     if cfg.algo.get("path"):
         out["policy"] = _file_record(cfg.algo.path)
     fallen = cfg.recovery.get("fallen") or {}
@@ -175,27 +187,44 @@ def probe_terms(ctx: RunContext) -> int:
         env.close()
 
 
-def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget: str = "custom") -> dict[str, Any]:
-    """Train and evaluate as configured; returns the metrics written to ``metrics.json``.
-    ``budget`` labels the compute budget in the printed table (e.g. ``compute=cpu``)."""
+def prepare_run(cfg: DictConfig, run_dir: Path, progress: bool, budget: str) -> tuple[RunContext, Any, Any]:
+    """Validate, build the context and algorithm, load the held-out fallen states, then write
+    ``resolved_config.yaml`` and ``provenance.json``: nothing is written before all checks pass."""
     torch.set_num_threads(int(cfg.compute.torch_threads))
     seed_everything(int(cfg.seed))
     ctx, algo = setup(cfg, run_dir, progress)
     eval_cfg: EvalConfig = validate_params(EvalConfig, cfg.eval, "eval")
     rec_cfg = recovery_config(cfg.recovery)
-    # held-out fallen states for the recovery trials: generated (or read from the cache) and
-    # validated before anything is written
     heldout = heldout_states(ctx.robot, eval_cfg, rec_cfg, progress) if eval_cfg.recovery_trials > 0 else None
     log.info("motion %s: %d frames at %g fps; algorithm %s; %s", ctx.motion.source, ctx.motion.num_frames,
              ctx.motion.fps, cfg.algo.name, budget)
+    return ctx, algo, heldout
+
+
+def write_run_header(cfg: DictConfig, run_dir: Path) -> None:
     run_dir.mkdir(parents=True, exist_ok=True)
     atomic_write(run_dir / "resolved_config.yaml", lambda tmp: OmegaConf.save(cfg, tmp, resolve=True))
     write_json(run_dir / "provenance.json", provenance())
 
+
+def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget: str = "custom") -> dict[str, Any]:
+    """Train and evaluate as configured; returns the metrics written to ``metrics.json``.
+    ``budget`` labels the compute budget in the printed table (e.g. ``compute=cpu``)."""
+    ctx, algo, heldout = prepare_run(cfg, run_dir, progress, budget)
+    write_run_header(cfg, run_dir)
     train_summary = algo.train()
     write_policy_onnx(ctx, algo, run_dir)
     write_sampler_state(ctx, run_dir)
     write_training_curves(ctx, run_dir)
+    return evaluate_and_write(ctx, algo, heldout, run_dir, budget, train_summary)
+
+
+def evaluate_and_write(ctx: RunContext, algo: Any, heldout: Any, run_dir: Path, budget: str,
+                       summary: dict[str, Any], extra: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Tracking and recovery evaluation of ``algo.policy()``; writes ``metrics.json`` (with
+    ``extra`` merged in), ``eval_table.md``, the plots and GIFs into ``run_dir``."""
+    cfg, progress = ctx.cfg, ctx.progress
+    eval_cfg: EvalConfig = validate_params(EvalConfig, cfg.eval, "eval")
     tracking_only = {**OmegaConf.to_container(cfg.recovery, resolve=True), "p_reference": 1.0, "fallen": None}
     result = evaluate(lambda n, s: ctx.make_env(num_envs=n, training=False, init_scale=s, seed_offset=10_000,
                                                 recovery=tracking_only),
@@ -215,9 +244,10 @@ def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget
         "run_name": str(cfg.run_name),
         "algorithm": str(cfg.algo.name),
         "motion": str(ctx.motion.source),
-        "inputs": input_files(cfg, heldout[2] if heldout is not None else None),
+        "inputs": input_files(cfg, heldout[2] if heldout is not None else None, ctx.motion),
         "seed": int(cfg.seed),
-        "budget": {"label": budget, "ran": effective_budget(cfg), **train_summary},
+        "budget": {"label": budget, "ran": effective_budget(cfg), **summary},
+        **(extra or {}),
         **result,
     }
     write_json(run_dir / "metrics.json", metrics)

@@ -14,6 +14,8 @@ computed up to the failure:
 * Drift: xy distance between the robot and reference anchors at the end (m), reported apart.
 * With ``continue_after_failure``: bad frames (frames failing the test, all of the clip) and
   recovery_s, the time from the first failure to the first later frame that passes the test again.
+* Contact phase (per foot and overall) and per-body position error quantiles: see
+  :mod:`kfa.evaluation_contact`.
 """
 
 from __future__ import annotations
@@ -24,6 +26,8 @@ from typing import Any, Callable
 import numpy as np
 from tqdm import tqdm
 
+from kfa.evaluation_contact import DEFINITIONS as CONTACT_DEFINITIONS
+from kfa.evaluation_contact import ContactBodyMeter
 from kfa.geometry import quat_angle, quat_conj, quat_mul
 
 
@@ -42,6 +46,8 @@ class EvalConfig:
     recovery_seed: int = 1_000_003  # GRSI seed of the held-out states; training never uses it
     recovery_time_s: float = 10.0  # a trial must be back to tracking within this time
     recovery_hold_s: float = 0.5  # ... and stay there this long without a break
+    contact_force_threshold: float = 8.0  # N: a robot foot with more vertical contact force is in contact
+    contact_height_threshold: float = 0.03  # m: a reference foot this close to the floor is in contact
 
 
 Policy = Callable[[Any], np.ndarray]  # env → actions (N, J)
@@ -62,6 +68,7 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
     """Run ``cfg.num_trials`` trials in one batched env; ``make_env(num_envs, init_scale)`` builds it."""
     env = make_env(cfg.num_trials, cfg.init_noise_scale)
     try:
+        meter = ContactBodyMeter(env.robot, env, cfg.contact_force_threshold, cfg.contact_height_threshold)
         n = env.num_envs
         T = env.ref.num_frames
         last = T - 1 if cfg.max_frames is None else min(T - 1, cfg.start_frame + cfg.max_frames)
@@ -96,6 +103,7 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
             bad_frames += bad
             ang = _root_relative_angle(s).mean(axis=-1)
             count = alive & ~bad
+            meter.add(s, count)
             e_ori += np.where(count, ang, 0.0)
             e_count += count
             if prev_a is not None:
@@ -124,9 +132,11 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
                 "recovery_s": float((recovered_at[i] - failed_at[i]) * env.dt)
                 if cont and failed_at[i] >= 0 and recovered_at[i] >= 0 else None,
                 "final_xy_drift_m": float(drift[i]),
+                "contact_phase": meter.trial(i),
             })
         ok = np.array([t["success"] for t in trials])
         rec = [t["recovery_s"] for t in trials if t["recovery_s"] is not None]
+        contact, body_err = meter.summary()
         return {
             "success": float(ok.mean()),
             "successes": int(ok.sum()),
@@ -138,6 +148,8 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
             "clip_s": float(steps * env.dt),
             "recovered": len(rec) if cont else None,
             "mean_recovery_s": float(np.mean(rec)) if rec else None,
+            "contact_phase": contact,
+            "body_pos_error_m": body_err,
             "trials": trials,
             "config": asdict(cfg),
             "definitions": {
@@ -145,6 +157,7 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
                 "smoothness": "mean ||a_t - a_{t-1}||_2 over consecutive control steps, policy-action units, up to the failure",
                 "recovery_s": "with continue_after_failure: time from the first failure to the first later frame that passes the failure test again (null: no failure or no recovery)",
                 "success": "fraction of trials that reach the end of the clip with every tracked body within body_pos_threshold of the re-anchored reference and the anchor orientation within ori_threshold",
+                **CONTACT_DEFINITIONS,
             },
             "_pos_err_trace": pos_err_trace,
             "_trial0_qpos": np.array(trial0_qpos),
@@ -157,8 +170,8 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
 def format_table(rows: list[tuple[str, dict[str, Any]]], budget: str) -> str:
     """Markdown table of evaluation results (one row per policy)."""
     lines = [f"Evaluation ({budget}; measured by kfa, not the paper's numbers)", "",
-             "| policy | E_mpboe (1e-2 rad) | Succ. | Smooth | tracked (s) | clip (s) | Recov. | median / p95 time (s) |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| policy | E_mpboe (1e-2 rad) | Succ. | Smooth | tracked (s) | clip (s) | Contact | Recov. | median / p95 time (s) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for name, m in rows:
         rec = m.get("recovery")
         if rec:
@@ -166,8 +179,22 @@ def format_table(rows: list[tuple[str, dict[str, Any]]], budget: str) -> str:
             rec_cols = f"{rec['recovered']}/{rec['num_trials']} | {fmt(rec['median_time_s'])} / {fmt(rec['p95_time_s'])}"
         else:
             rec_cols = "– | –"
+        contact = m.get("contact_phase")
+        contact_col = "–" if not contact else f"{contact['overall']:.2f}"
         lines.append(f"| {name} | {m['e_mpboe']:.2f} | {m['successes']}/{m['num_trials']} | {m['smoothness']:.3f} "
-                     f"| {m['mean_tracked_s']:.2f} | {m['clip_s']:.2f} | {rec_cols} |")
+                     f"| {m['mean_tracked_s']:.2f} | {m['clip_s']:.2f} | {contact_col} | {rec_cols} |")
+    for name, m in rows:
+        contact, err = m.get("contact_phase"), m.get("body_pos_error_m")
+        if contact:
+            feet = ", ".join(f"{f} {v:.2f} (robot in contact {contact['robot_contact_share'][f]:.2f}, reference "
+                             f"{contact['reference_contact_share'][f]:.2f})" for f, v in contact["per_foot"].items())
+            lines += ["", f"Contact-phase agreement of {name}: {contact['overall']:.2f} overall; {feet}."]
+        if err and err.get("frames"):
+            qs = " / ".join(f"p{round(100 * q)}" for q in err["quantiles"])
+            worst = sorted(err["bodies"].items(), key=lambda kv: -kv[1][-1])[:3]
+            lines += ["", f"Body position error of {name} ({qs}, m): all bodies "
+                          + " / ".join(f"{v:.3f}" for v in err["all_bodies"]) + "; worst: "
+                          + "; ".join(f"{b} " + " / ".join(f"{v:.3f}" for v in q) for b, q in worst) + "."]
     recs = [(name, m["recovery"]) for name, m in rows if m.get("recovery")]
     for name, rec in recs:
         lines += ["", f"Recovery trials of {name} (held-out GRSI states; limit {rec['time_limit_s']:.0f} s, "

@@ -295,6 +295,19 @@ class FastSac:
         return row
 
     # -- evaluation and export ------------------------------------------------------------------
+    def load_checkpoint(self, path: Path) -> dict[str, Any]:
+        """Prepare ``policy()`` from a checkpoint (file or run folder) without training (``kfa.eval``)."""
+        ckpt_path = find_checkpoint(Path(path))
+        env = self.ctx.make_env(num_envs=1, training=False)
+        try:
+            learner = self._learner(env)
+        finally:
+            env.close()
+        ckpt = self._read_checkpoint(ckpt_path)
+        self._restore(learner, ckpt, ckpt_path)
+        self.learner = learner
+        return {"checkpoint": str(ckpt_path), "env_steps": int(ckpt["step"])}
+
     def policy(self):
         if self.learner is None:
             raise RuntimeError("fast_sac.policy() called before train()")

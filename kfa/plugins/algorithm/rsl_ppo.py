@@ -113,7 +113,7 @@ class RslPpo:
             shutil.copy2(ckpt, console.parent / ckpt.name)
             log_msg = (f"resume: {ckpt} is at iteration {start - 1}, already at algo.max_iterations="
                        f"{self.p.max_iterations}; nothing to train, evaluating that checkpoint (copied to train/). "
-                       f"Raise algo.max_iterations to train on (a separate python -m kfa.eval does not exist yet).")
+                       f"Raise algo.max_iterations to train on; python -m kfa.eval evaluates without training.")
             logging.getLogger("kfa").warning(log_msg)
         bar = tqdm(total=self.p.max_iterations, initial=start, desc="train (PPO)", disable=not self.ctx.progress,
                    unit="it", dynamic_ncols=True)
@@ -156,6 +156,20 @@ class RslPpo:
         return {"iterations": iterations, "resumed_from": start if self.ctx.resume else None,
                 "total_env_steps": int(iterations * self.p.runner["num_steps_per_env"] * env.num_envs),
                 "train_time_s": round(clock.elapsed, 1)}
+
+    def load_checkpoint(self, path: Path) -> dict[str, Any]:
+        """Prepare ``policy()`` from a checkpoint (file or run folder) without training (``kfa.eval``)."""
+        ckpt = find_checkpoint(Path(path))
+        env = self.ctx.make_env(num_envs=1, training=False)
+        try:
+            with open(os.devnull, "w") as null, contextlib.redirect_stdout(null):
+                runner = self.build_runner(env, log_dir=None)
+                self._load(runner, ckpt)
+        finally:
+            env.close()
+        self.runner = runner
+        self.actor = runner.get_inference_policy(device="cpu")
+        return {"checkpoint": str(ckpt), "iteration": runner.current_learning_iteration}
 
     def policy(self):
         if self.actor is None:

@@ -258,6 +258,21 @@ class RslSac:
 
     # -- evaluation and export ----------------------------------------------------------------
 
+    def load_checkpoint(self, path: Path) -> dict[str, Any]:
+        """Prepare ``policy()`` from a checkpoint (file or run folder) without training (``kfa.eval``)."""
+        self.check_resume(path)
+        ckpt = find_checkpoint(Path(path))
+        env = self.ctx.make_env(num_envs=1, training=False)
+        try:
+            with open(os.devnull, "w") as null, contextlib.redirect_stdout(null):
+                runner = self.build_runner(env, log_dir=None)
+                self._load(runner, ckpt)
+        finally:
+            env.close()
+        self.runner = runner
+        self.actor = runner.get_inference_policy(device="cpu")
+        return {"checkpoint": str(ckpt), "iteration": runner.current_learning_iteration}
+
     def policy(self):
         """``act(env) -> (num_envs, num_actions)`` float64: the deterministic action (the squashed
         mean of the actor), on the CPU."""

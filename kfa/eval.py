@@ -1,0 +1,186 @@
+"""``python -m kfa.eval TARGET [key=value ...] [--out DIR]``: evaluate a trained policy again,
+without training, with any ``eval.*`` or ``motion.*`` override (another clip, more trials, ...).
+
+TARGET is a run folder (its newest checkpoint and its ``resolved_config.yaml``), a checkpoint file
+inside a run folder (``<run>/train/model_<it>.pt``), or an ONNX policy (``algo=onnx_policy``:
+kfa's own exports and holosoma's). The results go to a new folder, by default beside the run
+(``<run>_eval_<time>``; for an ONNX file ``outputs/eval/<name>_<time>`` under the working
+directory), laid out like a run folder's evaluation part plus ``evaluation_of`` in ``metrics.json``.
+The training results are never touched; an existing ``--out`` is refused. Trackers are off.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+import yaml
+from omegaconf import DictConfig, OmegaConf
+
+from kfa.cli import run_cli
+from kfa.errors import ConfigError, KfaError
+
+PROG = "kfa.eval"
+
+
+def _stamp() -> str:
+    return datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+
+
+def run_folder_of(checkpoint: Path) -> Path:
+    """The run folder that holds ``checkpoint`` (``<run>/train/model_<it>.pt`` or ``<run>/model_<it>.pt``)."""
+    for d in (checkpoint.parent, checkpoint.parent.parent):
+        if (d / "resolved_config.yaml").is_file():
+            return d
+    raise ConfigError(f"{checkpoint}: no resolved_config.yaml in its run folder ({checkpoint.parent} or "
+                      f"{checkpoint.parent.parent}); pass the run folder of a kfa.run training")
+
+
+def apply_overrides(cfg: DictConfig, overrides: list[str]) -> DictConfig:
+    """``key=value`` (an existing key) or ``+key=value`` (a new one), values parsed as YAML."""
+    for item in overrides:
+        key, sep, text = item.partition("=")
+        add = key.startswith("+")
+        key = key.lstrip("+")
+        if not sep or not key:
+            raise ConfigError(f"{item}: expected key=value (e.g. eval.num_trials=20 or motion.path=clip.npz)")
+        try:
+            value = yaml.safe_load(text) if text else None
+        except yaml.YAMLError:
+            value = text
+        parent, _, leaf = key.rpartition(".")
+        node = OmegaConf.select(cfg, parent) if parent else cfg
+        if not isinstance(node, DictConfig) or (leaf not in node and not add):
+            raise ConfigError(f"{key}: no such key in the run's resolved_config.yaml (to add one, write +{key}=...); "
+                              f"config groups such as eval=NAME are not re-composed, set the keys themselves")
+        OmegaConf.update(cfg, key, value, merge=True, force_add=add)
+    return cfg
+
+
+def compose_onnx(policy: Path, overrides: list[str]) -> DictConfig:
+    """kfa's config with ``algo=onnx_policy algo.path=<policy>`` and Hydra ``overrides``."""
+    from hydra import compose, initialize_config_module
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    from kfa.run_dirs import register_resolvers
+    from kfa.schema import register_schema
+
+    register_schema()
+    register_resolvers()
+    try:
+        with initialize_config_module(version_base="1.3", config_module="kfa.conf"):
+            cfg = compose("config", overrides=["algo=onnx_policy", f"algo.path={policy}", *overrides])
+    except (HydraException, OmegaConfBaseException) as exc:
+        raise ConfigError(" ".join(str(exc).split())) from None
+    return cfg
+
+
+def resolve_target(target: Path, overrides: list[str]) -> tuple[DictConfig, Path | None, Path | None, Path]:
+    """(config, checkpoint or None, training run folder or None, default output folder)."""
+    if not target.exists():
+        raise ConfigError(f"{target}: no such run folder, checkpoint or ONNX policy")
+    if target.is_file() and target.suffix == ".onnx":
+        cfg = compose_onnx(target.resolve(), overrides)
+        return cfg, None, None, Path("outputs") / "eval" / f"{target.stem}_{_stamp()}"
+    if target.is_dir():
+        run = target
+        if not (run / "resolved_config.yaml").is_file():
+            raise ConfigError(f"{target}: not a kfa run folder (no resolved_config.yaml); expected the folder of a "
+                              f"python -m kfa.run training, a checkpoint in it, or an .onnx policy")
+        checkpoint = None
+    elif target.suffix == ".pt":
+        run, checkpoint = run_folder_of(target), target
+    else:
+        raise ConfigError(f"{target}: expected a run folder, a checkpoint (.pt) or an ONNX policy (.onnx)")
+    cfg = apply_overrides(OmegaConf.load(run / "resolved_config.yaml"), overrides)
+    if checkpoint is None:  # the newest one, if the run trained at all
+        from kfa.training_support import find_checkpoint
+
+        try:
+            checkpoint = find_checkpoint(run)
+        except ConfigError:
+            checkpoint = None
+    return cfg, checkpoint, run, run.parent / f"{run.name}_eval_{_stamp()}"
+
+
+def evaluate_target(target: Path, overrides: list[str], out: Path | None = None,
+                    progress: bool = False) -> tuple[dict[str, Any], Path]:
+    """Evaluate ``target`` with ``overrides`` into ``out`` (default: see the module doc); returns
+    the metrics and the output folder."""
+    import torch
+
+    from kfa.app import evaluate_and_write, prepare_run, write_run_header
+
+    cfg, checkpoint, run, default_out = resolve_target(Path(target), overrides)
+    out = Path(out) if out is not None else default_out
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise ConfigError(f"--out {out}: exists; choose a new folder (kfa.eval never overwrites results)")
+    OmegaConf.update(cfg, "resume", None, force_add=True)
+    OmegaConf.update(cfg, "logger", {"name": "none"}, merge=False, force_add=True)
+    budget = _budget_label(run)
+    ctx, algo, heldout = prepare_run(cfg, out, progress, budget)
+    if getattr(algo, "trains", True):
+        if checkpoint is None:
+            raise ConfigError(f"{target}: the run folder has no checkpoint (train/model_*.pt) to evaluate")
+        loaded = algo.load_checkpoint(checkpoint)
+    else:
+        loaded = algo.train()  # evaluation-only algorithms: their summary (policy file, gains, reference)
+    write_run_header(cfg, out)
+    source = {"target": str(Path(target).resolve()), "training_run": str(run.resolve()) if run else None,
+              "checkpoint": str(Path(checkpoint).resolve()) if checkpoint else None, "overrides": list(overrides)}
+    torch.set_num_threads(int(cfg.compute.torch_threads))
+    return evaluate_and_write(ctx, algo, heldout, out, budget, loaded, extra={"evaluation_of": source}), out
+
+
+def _budget_label(run: Path | None) -> str:
+    if run is None:
+        return "evaluation only"
+    import json
+
+    try:
+        label = json.loads((run / "metrics.json").read_text())["budget"]["label"]
+    except (OSError, ValueError, KeyError, TypeError):
+        label = "training budget unknown"
+    return f"{label}, re-evaluated"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0].replace("``", ""),
+                                epilog="Example: python -m kfa.eval outputs/kfa/2026-12-15_10-00-00 "
+                                       "eval.num_trials=20 motion.path=clip.npz")
+    p.add_argument("target", metavar="TARGET", help="run folder, checkpoint (.pt) or ONNX policy (.onnx)")
+    p.add_argument("overrides", nargs="*", metavar="key=value", help="config overrides (eval.*, motion.*, ...)")
+    p.add_argument("--out", type=Path, help="output folder (new); default beside the run")
+    p.set_defaults(func=_cmd)
+    return p
+
+
+def _cmd(a: argparse.Namespace) -> int:
+    progress = sys.stderr.isatty() or os.environ.get("KFA_PROGRESS") == "1"
+    metrics, out = evaluate_target(a.target, a.overrides, a.out, progress)
+    print(f"{PROG}: success {metrics['successes']}/{metrics['num_trials']}, E_mpboe {metrics['e_mpboe']:.2f}, "
+          f"contact phase {metrics['contact_phase']['overall']:.2f}; results in {out}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_cli(build_parser, argv, PROG)
+
+
+if __name__ == "__main__":
+    import logging
+
+    handler = logging.StreamHandler()
+    handler.setFormatter(logging.Formatter("[%(name)s] %(message)s"))
+    logging.getLogger("kfa").addHandler(handler)  # kfa's own records only (not every library's INFO)
+    logging.getLogger("kfa").setLevel(logging.INFO)
+    try:
+        sys.exit(main())
+    except KfaError as exc:  # raised outside a command (argument parsing is argparse's)
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        sys.exit(2)
