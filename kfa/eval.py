@@ -7,6 +7,10 @@ kfa's own exports and holosoma's). The results go to a new folder, by default be
 (``<run>_eval_<time>``; for an ONNX file ``outputs/eval/<name>_<time>`` under the working
 directory), laid out like a run folder's evaluation part plus ``evaluation_of`` in ``metrics.json``.
 The training results are never touched; an existing ``--out`` is refused. Trackers are off.
+
+``--push-sweep 0,0.5,1,1.5,2`` runs the push trials (``eval.push``) at those magnitudes (m/s) and
+writes ``push_sweep.png`` (success and recovery share per magnitude) and ``push_sweep.json`` beside
+``metrics.json``.
 """
 
 from __future__ import annotations
@@ -62,7 +66,9 @@ def apply_overrides(cfg: DictConfig, overrides: list[str]) -> DictConfig:
 
 
 def compose_onnx(policy: Path, overrides: list[str]) -> DictConfig:
-    """kfa's config with ``algo=onnx_policy algo.path=<policy>`` and Hydra ``overrides``."""
+    """kfa's config with ``+experiment=eval_onnx_policy algo.path=<policy>`` (run name
+    ``eval_onnx_policy``, the reference baked into the policy unless ``motion.path`` is given) and
+    Hydra ``overrides``."""
     from hydra import compose, initialize_config_module
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
@@ -74,9 +80,35 @@ def compose_onnx(policy: Path, overrides: list[str]) -> DictConfig:
     register_resolvers()
     try:
         with initialize_config_module(version_base="1.3", config_module="kfa.conf"):
-            cfg = compose("config", overrides=["algo=onnx_policy", f"algo.path={policy}", *overrides])
+            cfg = compose("config", overrides=["+experiment=eval_onnx_policy", f"algo.path={policy}", *overrides])
     except (HydraException, OmegaConfBaseException) as exc:
         raise ConfigError(" ".join(str(exc).split())) from None
+    return cfg
+
+
+def parse_push_sweep(text: str) -> list[float]:
+    """``0,0.5,1`` → [0.0, 0.5, 1.0] (m/s, each >= 0)."""
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        values = []
+    if not values or any(v < 0 or v != v for v in values):
+        raise ConfigError(f"--push-sweep: expected comma-separated push magnitudes >= 0 (m/s), e.g. 0,0.5,1, got {text!r}")
+    return values
+
+
+def _with_push_defaults(cfg: DictConfig) -> DictConfig:
+    """Run folders written before ``eval.push`` and ``eval.domain_rand`` existed get their defaults,
+    so that ``eval.push.*`` overrides apply to them too."""
+    from dataclasses import asdict
+
+    from kfa.evaluation import PushEvalConfig
+
+    if "eval" in cfg and isinstance(cfg.eval, DictConfig):
+        if "push" not in cfg.eval:
+            OmegaConf.update(cfg, "eval.push", asdict(PushEvalConfig()), force_add=True)
+        if "domain_rand" not in cfg.eval:
+            OmegaConf.update(cfg, "eval.domain_rand", False, force_add=True)
     return cfg
 
 
@@ -97,7 +129,7 @@ def resolve_target(target: Path, overrides: list[str]) -> tuple[DictConfig, Path
         run, checkpoint = run_folder_of(target), target
     else:
         raise ConfigError(f"{target}: expected a run folder, a checkpoint (.pt) or an ONNX policy (.onnx)")
-    cfg = apply_overrides(OmegaConf.load(run / "resolved_config.yaml"), overrides)
+    cfg = apply_overrides(_with_push_defaults(OmegaConf.load(run / "resolved_config.yaml")), overrides)
     if checkpoint is None:  # the newest one, if the run trained at all
         from kfa.training_support import find_checkpoint
 
@@ -109,14 +141,17 @@ def resolve_target(target: Path, overrides: list[str]) -> tuple[DictConfig, Path
 
 
 def evaluate_target(target: Path, overrides: list[str], out: Path | None = None,
-                    progress: bool = False) -> tuple[dict[str, Any], Path]:
+                    progress: bool = False, push_sweep: list[float] | None = None) -> tuple[dict[str, Any], Path]:
     """Evaluate ``target`` with ``overrides`` into ``out`` (default: see the module doc); returns
-    the metrics and the output folder."""
+    the metrics and the output folder. ``push_sweep``: push magnitudes (m/s) for ``eval.push``,
+    with ``push_sweep.png`` and ``push_sweep.json`` written."""
     import torch
 
     from kfa.app import evaluate_and_write, prepare_run, write_run_header
 
     cfg, checkpoint, run, default_out = resolve_target(Path(target), overrides)
+    if push_sweep is not None:
+        OmegaConf.update(cfg, "eval.push.magnitudes", list(push_sweep), force_add=True)
     out = Path(out) if out is not None else default_out
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise ConfigError(f"--out {out}: exists; choose a new folder (kfa.eval never overwrites results)")
@@ -124,6 +159,8 @@ def evaluate_target(target: Path, overrides: list[str], out: Path | None = None,
     OmegaConf.update(cfg, "logger", {"name": "none"}, merge=False, force_add=True)
     budget = _budget_label(run)
     ctx, algo, heldout = prepare_run(cfg, out, progress, budget)
+    if push_sweep is not None:
+        _check_push_times(ctx)
     if getattr(algo, "trains", True):
         if checkpoint is None:
             raise ConfigError(f"{target}: the run folder has no checkpoint (train/model_*.pt) to evaluate")
@@ -134,7 +171,42 @@ def evaluate_target(target: Path, overrides: list[str], out: Path | None = None,
     source = {"target": str(Path(target).resolve()), "training_run": str(run.resolve()) if run else None,
               "checkpoint": str(Path(checkpoint).resolve()) if checkpoint else None, "overrides": list(overrides)}
     torch.set_num_threads(int(cfg.compute.torch_threads))
-    return evaluate_and_write(ctx, algo, heldout, out, budget, loaded, extra={"evaluation_of": source}), out
+    metrics = evaluate_and_write(ctx, algo, heldout, out, budget, loaded, extra={"evaluation_of": source})
+    if push_sweep is not None:
+        write_push_sweep(metrics, out, f"{cfg.run_name}: {cfg.algo.name}")
+    return metrics, out
+
+
+def _check_push_times(ctx) -> None:
+    """Every ``eval.push.times_s`` within the evaluated clip (one line before anything is written)."""
+    from kfa.evaluation import EvalConfig, push_steps
+    from kfa.registry import validate_params
+
+    eval_cfg = validate_params(EvalConfig, ctx.cfg.eval, "eval")
+    env = ctx.make_env(num_envs=1, training=False)
+    try:
+        T = env.ref.num_frames
+        last = T - 1 if eval_cfg.max_frames is None else min(T - 1, eval_cfg.start_frame + eval_cfg.max_frames)
+        steps = last - eval_cfg.start_frame
+        _, skipped = push_steps(eval_cfg, env.dt, steps)
+        if skipped:
+            raise ConfigError(f"eval.push.times_s: {skipped} s not before the end of the evaluated clip "
+                              f"({steps * env.dt:.2f} s from eval.start_frame)")
+    finally:
+        env.close()
+
+
+def write_push_sweep(metrics: dict[str, Any], out: Path, title: str) -> None:
+    """``push_sweep.json`` (per magnitude: success and recovery k/n, shares) and ``push_sweep.png``."""
+    import json
+
+    from kfa.evaluation import plot_push
+    from kfa.motion.io import atomic_write
+
+    push = metrics["push"]
+    summary = {k: push[k] for k in ("times_s", "directions_deg", "window_s", "clip_s", "per_magnitude", "definitions")}
+    atomic_write(out / "push_sweep.json", lambda tmp: tmp.write_text(json.dumps(summary, indent=2) + "\n"))
+    atomic_write(out / "push_sweep.png", lambda tmp: plot_push(push, tmp, title))
 
 
 def _budget_label(run: Path | None) -> str:
@@ -156,15 +228,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("target", metavar="TARGET", help="run folder, checkpoint (.pt) or ONNX policy (.onnx)")
     p.add_argument("overrides", nargs="*", metavar="key=value", help="config overrides (eval.*, motion.*, ...)")
     p.add_argument("--out", type=Path, help="output folder (new); default beside the run")
+    p.add_argument("--push-sweep", metavar="M1,M2,...",
+                   help="push trials at these magnitudes (m/s, eval.push); writes push_sweep.png and push_sweep.json")
     p.set_defaults(func=_cmd)
     return p
 
 
 def _cmd(a: argparse.Namespace) -> int:
     progress = sys.stderr.isatty() or os.environ.get("KFA_PROGRESS") == "1"
-    metrics, out = evaluate_target(a.target, a.overrides, a.out, progress)
+    sweep = parse_push_sweep(a.push_sweep) if a.push_sweep is not None else None
+    metrics, out = evaluate_target(a.target, a.overrides, a.out, progress, push_sweep=sweep)
     print(f"{PROG}: success {metrics['successes']}/{metrics['num_trials']}, E_mpboe {metrics['e_mpboe']:.2f}, "
           f"contact phase {metrics['contact_phase']['overall']:.2f}; results in {out}")
+    if sweep is not None:
+        curve = ", ".join(f"{r['magnitude_mps']:g} m/s {r['successes']}/{r['num_trials']} "
+                          f"(recovered {r['recovered']}/{r['num_trials']})" for r in metrics["push"]["per_magnitude"])
+        print(f"{PROG}: push sweep: {curve}; push_sweep.png in {out}")
     return 0
 
 

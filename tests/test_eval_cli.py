@@ -67,11 +67,13 @@ def test_overrides_a_checkpoint_and_another_clip(run, tmp_path):
 
 def test_an_exported_onnx_policy(run, tmp_path):
     out = tmp_path / "onnx"
-    res = kfa_eval([run / "policy.onnx", "compute=smoke", "eval.video=false", "--out", out], cwd=tmp_path)
+    res = kfa_eval([run / "policy.onnx", "compute=smoke", "eval.video=false", "eval.num_trials=2", "--out", out],
+                   cwd=tmp_path)
     assert res.returncode == 0, res.stderr[-3000:]
     m = json.loads((out / "metrics.json").read_text())
     native = json.loads((run / "metrics.json").read_text())
     assert m["algorithm"] == "onnx_policy" and m["evaluation_of"]["checkpoint"] is None
+    assert m["run_name"] == "eval_onnx_policy" and m["num_trials"] == 2
     assert abs(m["e_mpboe"] - native["e_mpboe"]) < 1e-3  # the export of the same policy (tests/test_export.py: 1e-5)
     assert m["inputs"]["motion"]["sha256"] == native["inputs"]["motion"]["sha256"]
 
