@@ -60,6 +60,7 @@ class Run:
     key: dict[str, Any]
     metrics: dict[str, Any] | None
     provenance: dict[str, Any] | None
+    config_provenance: dict[str, Any] | None = None  # kfa.eval results: the training run's provenance
 
 
 @dataclass
@@ -190,8 +191,14 @@ def load_run(folder: Path, ignore: Iterable[str] = ()) -> Run:
         provenance = _load_json(folder / PROVENANCE_FILE, "expected a kfa run's provenance.json")
     flat = flatten(config)
     key = grouping_key(flat, ignore)
-    key["re-evaluated"] = bool(metrics and metrics.get("evaluation_of"))  # kfa.eval output: its own group
-    return Run(folder, config["run_name"], seed if isinstance(seed, int) else -1, flat, key, metrics, provenance)
+    source = (metrics or {}).get("evaluation_of") or {}
+    key["re-evaluated"] = bool(source)  # kfa.eval output: its own group
+    config_provenance = None
+    trained = Path(source["training_run"]) / PROVENANCE_FILE if source.get("training_run") else None
+    if trained is not None and trained.is_file():  # its config was composed by the training run's kfa
+        config_provenance = _load_json(trained, "expected a kfa run's provenance.json")
+    return Run(folder, config["run_name"], seed if isinstance(seed, int) else -1, flat, key, metrics, provenance,
+               config_provenance)
 
 
 def collect(paths: Iterable[str | Path], ignore: Iterable[str] = (), strict: bool = False) -> Collection:
@@ -223,6 +230,12 @@ def commit(r: Run) -> str | None:
     return ((r.provenance or {}).get("kfa_git") or {}).get("commit")
 
 
+def config_commit(r: Run) -> str | None:
+    """The kfa commit that composed the run's config: the training run's for kfa.eval results."""
+    source = r.config_provenance or r.provenance or {}
+    return (source.get("kfa_git") or {}).get("commit")
+
+
 def key_conflicts(a: Run, b: Run, strict: bool = False) -> tuple[list[str], list[str]]:
     """(keys both runs have with different values, keys only one of them has). Keys only one has
     are tolerated between runs of different known commits (kfa's config grew between them) unless
@@ -231,7 +244,8 @@ def key_conflicts(a: Run, b: Run, strict: bool = False) -> tuple[list[str], list
     keys = {k for k, _ in diff}
     conflicts = sorted(k for k in keys if k in a.key and k in b.key)
     only = sorted(keys.difference(conflicts))
-    if only and (strict or None in (commit(a), commit(b)) or commit(a) == commit(b)):
+    ca, cb = config_commit(a), config_commit(b)
+    if only and (strict or None in (ca, cb) or ca == cb):
         return conflicts + only, []
     return conflicts, only
 
