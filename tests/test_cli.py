@@ -20,11 +20,8 @@ def _metrics(run_dir: Path) -> dict:
 
 
 @pytest.fixture(scope="module")
-def trained(tmp_path_factory):
-    run_dir = tmp_path_factory.mktemp("runs") / "train"
-    res = run_kfa([*SMOKE, f"hydra.run.dir={run_dir}"], cwd=REPO)
-    assert res.returncode == 0, res.stderr[-3000:]
-    return run_dir
+def trained(smoke_run):
+    return smoke_run
 
 
 def test_main_job_leaves_a_complete_run_folder(trained):

@@ -123,8 +123,12 @@ def test_real_ablation_rows_pool_seeds_as_table_3(study, tmp_path, capsys):
         assert cells[6] == f"{sum(m['recovery']['recovered'] for m in ms)}/{sum(m['recovery']['num_trials'] for m in ms)}"
         assert "| " + " | ".join(cells) + " |" in table
     assert md_row(tmp_path, "ablation_beyondmimic")[3] == "13/18"  # the README's number, seeds 0-2
-    assert "contact phase" not in (tmp_path / "compare.md").read_text()  # no run has contact_phase
-    assert "note:" not in table  # one budget, motion (s0 predates inputs.motion: its path names it) and commit
+    has_contact = any("contact_phase" in m for row in ROWS for m in real_metrics(row))  # runs since evaluation gained it
+    assert ("contact phase" in (tmp_path / "compare.md").read_text()) == has_contact
+    notes = [line for line in table.splitlines() if line.startswith("note:")]
+    # one budget, motion (s0 predates inputs.motion: its path names it) and commit; at most a note
+    # that only some runs (evaluated after the metric existed) have a contact phase
+    assert all("contact_phase value" in n for n in notes) and len(notes) == int(has_contact), notes
 
 
 def test_baseline_adds_deltas_against_its_group(study, tmp_path):

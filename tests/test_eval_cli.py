@@ -12,10 +12,9 @@ from pathlib import Path
 
 import pytest
 
-from conftest import REPO, run_kfa
+from conftest import REPO
 
 pytestmark = pytest.mark.slow
-SMOKE = ["+experiment=ablation_beyondmimic", "compute=smoke", "eval.video=false"]
 
 
 def kfa_eval(args: list, cwd: Path):
@@ -29,11 +28,8 @@ def digest(folder: Path) -> dict[str, str]:
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
-    run_dir = tmp_path_factory.mktemp("runs") / "train_run"
-    res = run_kfa([*SMOKE, f"hydra.run.dir={run_dir}"], cwd=REPO)
-    assert res.returncode == 0, res.stderr[-3000:]
-    return run_dir
+def run(smoke_run):
+    return smoke_run
 
 
 def test_re_evaluation_reproduces_the_run_and_leaves_it_untouched(run, tmp_path):

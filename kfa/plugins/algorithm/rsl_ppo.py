@@ -20,7 +20,7 @@ from tqdm import tqdm
 
 from kfa.errors import ConfigError
 from kfa.registry import register
-from kfa.training_support import WallClock, find_checkpoint, log_writer_cfg
+from kfa.training_support import learn_within_budget, WallClock, find_checkpoint, log_writer_cfg
 
 
 @dataclass
@@ -29,27 +29,6 @@ class Params:
     device: str = "cpu"
     max_time_s: Optional[float] = None  # wall-clock budget: stop after the iteration that crosses it (null: none)
     runner: dict[str, Any] = field(default_factory=dict)
-
-
-class _BudgetSpent(Exception):
-    def __init__(self, iteration: int) -> None:
-        super().__init__(f"wall-clock budget spent after iteration {iteration}")
-        self.iteration = iteration
-
-
-def stop_after_logging(runner: Any, it: int) -> None:
-    """End ``runner.learn`` once iteration ``it`` is logged: save ``model_<it>.pt`` and leave the
-    loop as a normal end (the log writer is stopped, not aborted)."""
-    log_fn = runner.logger.log
-
-    def log_then_stop(**kwargs: Any) -> None:
-        log_fn(**kwargs)
-        if runner.logger.writer is not None:
-            runner.save(os.path.join(runner.logger.log_dir, f"model_{it}.pt"))
-            runner.logger.writer.abort = runner.logger.writer.stop
-        raise _BudgetSpent(it)
-
-    runner.logger.log = log_then_stop
 
 
 @register("algorithm", "rsl_ppo", params=Params)
@@ -134,18 +113,16 @@ class RslPpo:
                                               "%.0f s", it + 1, self.p.max_iterations, reward, ep_len,
                                               time.monotonic() - t_start)
             ran["last"] = it
-            if clock.spent and it + 1 < self.p.max_iterations:
-                stop_after_logging(r, it)
 
         runner.iteration_callbacks.append(on_iteration)
         try:
             with contextlib.redirect_stdout(log):
-                if todo > 0:
-                    runner.learn(num_learning_iterations=todo, init_at_random_ep_len=start == 0)
-        except _BudgetSpent as spent:
-            logging.getLogger("kfa").info("train: algo.max_time_s=%g s spent after iteration %d of %d; "
-                                          "stopped there (checkpoint model_%d.pt)", self.p.max_time_s,
-                                          spent.iteration + 1, self.p.max_iterations, spent.iteration)
+                stopped = (learn_within_budget(runner, todo, start == 0, lambda it: clock.spent)
+                           if todo > 0 else None)
+            if stopped is not None:
+                logging.getLogger("kfa").info("train: algo.max_time_s=%g s spent after iteration %d of %d; "
+                                              "stopped there (checkpoint model_%d.pt)", self.p.max_time_s,
+                                              stopped + 1, self.p.max_iterations, stopped)
         finally:
             bar.close()
             log.close()

@@ -20,7 +20,7 @@ import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Optional
+from typing import Any, Optional
 
 import numpy as np
 import torch
@@ -29,7 +29,7 @@ from tqdm import tqdm
 
 from kfa.errors import ConfigError, ParamError
 from kfa.registry import register
-from kfa.training_support import WallClock, find_checkpoint, log_writer_cfg
+from kfa.training_support import WallClock, find_checkpoint, log_writer_cfg, learn_within_budget
 
 log = logging.getLogger("kfa")
 
@@ -70,51 +70,6 @@ class Params:
             if key in alg:
                 raise ParamError(f"runner.algorithm.{key}", f"kfa sets it from algo.{ours} × num_envs; "
                                                             f"set algo.{ours} instead")
-
-
-class _StopTraining(Exception):
-    def __init__(self, iteration: int) -> None:
-        super().__init__(f"stopped after iteration {iteration}")
-        self.iteration = iteration
-
-
-def budgeted_runner_class():
-    """rsl-rl's ``OffPolicyRunner`` plus one hook, ``stop_after(it) -> bool``: asked after iteration
-    ``it`` is logged; when true, ``model_<it>.pt`` is saved and ``learn`` ends as a normal end (the
-    log writer is stopped, not aborted). The loop itself is rsl-rl's, unchanged."""
-    from rsl_rl.runners import OffPolicyRunner
-
-    class BudgetedOffPolicyRunner(OffPolicyRunner):
-        def __init__(self, *args: Any, stop_after: Callable[[int], bool] | None = None, **kwargs: Any) -> None:
-            super().__init__(*args, **kwargs)
-            self.stop_after = stop_after
-            self.stopped_at: int | None = None
-
-        def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
-            logger = self.logger
-            log_fn, abort_fn = logger.log, logger.abort_logging_writer
-
-            def log_then_maybe_stop(**kwargs: Any) -> None:
-                log_fn(**kwargs)
-                it = kwargs["it"]
-                if self.stop_after is not None and it + 1 < kwargs["total_it"] and self.stop_after(it):
-                    if logger.writer is not None:
-                        self.save(os.path.join(logger.log_dir, f"model_{it}.pt"))
-                    self.stopped_at = it
-                    raise _StopTraining(it)
-
-            def abort_or_stop() -> None:  # rsl-rl aborts the writer on any exception; ours is a normal end
-                (logger.stop_logging_writer if self.stopped_at is not None else abort_fn)()
-
-            logger.log, logger.abort_logging_writer = log_then_maybe_stop, abort_or_stop
-            try:
-                super().learn(num_learning_iterations, init_at_random_ep_len=init_at_random_ep_len)
-            except _StopTraining:
-                pass
-            finally:
-                logger.log, logger.abort_logging_writer = log_fn, abort_fn
-
-    return BudgetedOffPolicyRunner
 
 
 @register("algorithm", "rsl_sac", params=Params)
@@ -185,15 +140,15 @@ class RslSac:
         cfg["run_name"] = str(self.ctx.cfg.run_name)
         return cfg
 
-    def build_runner(self, env, log_dir: Path | None | str = "default",
-                     stop_after: Callable[[int], bool] | None = None) -> Any:
+    def build_runner(self, env, log_dir: Path | None | str = "default") -> Any:
+        from rsl_rl.runners import OffPolicyRunner
+
         import kfa
         from kfa.env.rsl_vecenv import RslVecEnv
 
         vec = RslVecEnv(env, device=self.p.device, cfg={"kfa": "see resolved_config.yaml"})
         log_dir = str(self.ctx.run_dir / "train") if log_dir == "default" else log_dir
-        runner = budgeted_runner_class()(vec, self.runner_cfg(env), log_dir=log_dir, device=self.p.device,
-                                         stop_after=stop_after)
+        runner = OffPolicyRunner(vec, self.runner_cfg(env), log_dir=log_dir, device=self.p.device)
         runner.add_git_repo_to_log(kfa.__file__)
         return runner
 
@@ -204,7 +159,7 @@ class RslSac:
         clock = WallClock(self.p.max_time_s)
         console_log = open(console, "a")
         with contextlib.redirect_stdout(console_log):  # rsl-rl prints models and a block per iteration
-            runner = self.build_runner(env, stop_after=lambda it: clock.spent)
+            runner = self.build_runner(env)
             if self.ctx.resume is not None:
                 self._load(runner, find_checkpoint(Path(self.ctx.resume)))
         start = 0 if runner.current_learning_iteration is None else runner.current_learning_iteration + 1
@@ -233,17 +188,18 @@ class RslSac:
             ran["last"] = it
 
         runner.iteration_callbacks.append(on_iteration)
+        stopped = None
         try:
             with contextlib.redirect_stdout(console_log):
                 if todo > 0:
-                    runner.learn(num_learning_iterations=todo, init_at_random_ep_len=start == 0)
+                    stopped = learn_within_budget(runner, todo, start == 0, lambda it: clock.spent)
         finally:
             bar.close()
             console_log.close()
             env.close()
-        if runner.stopped_at is not None:
+        if stopped is not None:
             log.info("train: algo.max_time_s=%g s spent after iteration %d of %d; stopped there (checkpoint "
-                     "model_%d.pt)", self.p.max_time_s, runner.stopped_at + 1, self.p.max_iterations, runner.stopped_at)
+                     "model_%d.pt)", self.p.max_time_s, stopped + 1, self.p.max_iterations, stopped)
         self.runner = runner
         self.actor = runner.get_inference_policy(device="cpu")
         iterations = ran["last"] + 1
