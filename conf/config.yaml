@@ -11,6 +11,7 @@ defaults:
   - sampler: uniform
   - init_state: reference
   - recovery: none
+  - domain_rand: none
   - algo: rsl_ppo
   - eval: default
   - logger: none

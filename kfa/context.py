@@ -25,9 +25,10 @@ class RunContext:
     def make_env(self, num_envs: int | None = None, training: bool = True, init_scale: float | None = None,
                  seed_offset: int = 0, recovery: Any = None, final_obs: bool = False) -> TrackingEnv:
         """A fresh TrackingEnv from the run's config. Evaluation uses ``training=False``: no
-        observation noise and (with ``init_scale``) scaled init-state noise; ``recovery`` replaces
-        the run's ``recovery`` node (evaluation's tracking and recovery trials); ``final_obs`` adds the
-        pre-reset observations to each step's info (off-policy learners)."""
+        observation noise, no domain randomisation (unless ``eval.domain_rand`` is true) and (with
+        ``init_scale``) scaled init-state noise; ``recovery`` replaces the run's ``recovery`` node
+        (evaluation's tracking and recovery trials); ``final_obs`` adds the pre-reset observations to
+        each step's info (off-policy learners). Training environments get the ``domain_rand`` events."""
         cfg = self.cfg
         overrides: dict[str, Any] = {}
         if num_envs is not None:
@@ -35,9 +36,11 @@ class RunContext:
         init_state = OmegaConf.to_container(cfg.init_state, resolve=True)
         if init_scale is not None:  # a fraction of the configured init-state noise
             init_state["scale"] = float(init_state.get("scale", 1.0)) * float(init_scale)
+        randomise = training or bool(OmegaConf.select(cfg, "eval.domain_rand", default=False))
         env = TrackingEnv(self.robot, self.motion, env_config(cfg.env, **overrides), cfg.reward, cfg.termination,
                           cfg.observation, cfg.sampler, init_state, seed=self.seed + seed_offset, training=training,
-                          recovery=recovery if recovery is not None else cfg.recovery, final_obs=final_obs)
+                          recovery=recovery if recovery is not None else cfg.recovery, final_obs=final_obs,
+                          domain_rand=cfg.get("domain_rand") if randomise else None)
         if training and num_envs is None:
             self.training_env = env
         return env

@@ -16,11 +16,15 @@ computed up to the failure:
   recovery_s, the time from the first failure to the first later frame that passes the test again.
 * Contact phase (per foot and overall) and per-body position error quantiles: see
   :mod:`kfa.evaluation_contact`.
+* Push trials (``eval.push``, off unless ``magnitudes`` is given): see :func:`evaluate_push`.
+
+Evaluation environments are never randomised (``domain_rand``) unless ``eval.domain_rand`` is true.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+import warnings
+from dataclasses import asdict, dataclass, field
 from typing import Any, Callable
 
 import numpy as np
@@ -28,7 +32,42 @@ from tqdm import tqdm
 
 from kfa.evaluation_contact import DEFINITIONS as CONTACT_DEFINITIONS
 from kfa.evaluation_contact import ContactBodyMeter
+from kfa.errors import ParamError
 from kfa.geometry import quat_angle, quat_conj, quat_mul
+
+
+def _numbers(name: str, value: Any, nonnegative: bool = True) -> list[float]:
+    ok = isinstance(value, (list, tuple)) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+    if not ok:
+        raise ParamError(name, f"expected a list of numbers, got {value!r}")
+    if nonnegative and any(v < 0 for v in value):
+        raise ParamError(name, f"expected numbers >= 0, got {list(value)}")
+    return [float(v) for v in value]
+
+
+@dataclass
+class PushEvalConfig:
+    """``eval.push``: push trials. Every (magnitude, direction) pair is one trial that starts
+    exactly on the reference at ``eval.start_frame``; at each of ``times_s`` (s after the start)
+    ``magnitude`` m/s is added to the root's horizontal velocity, in ``direction`` (deg) from the
+    robot's heading (0 forward, 90 left). A trial succeeds as a tracking trial does (the end of the
+    evaluated clip without a failure) and has recovered when it did not fail before the first push
+    nor within ``window_s`` after any push."""
+
+    # lists of numbers, checked in __post_init__ (so that a bad element is reported with its key)
+    magnitudes: Any = field(default_factory=list)  # m/s; empty: no push trials
+    times_s: Any = field(default_factory=lambda: [2.0])  # s after the trial start
+    directions_deg: Any = field(default_factory=lambda: [0.0, 90.0, 180.0, 270.0])  # from the heading, 90 = left
+    window_s: float = 2.0  # s after each push without a failure: recovered
+
+    def __post_init__(self) -> None:
+        self.magnitudes = _numbers("magnitudes", self.magnitudes)
+        self.times_s = _numbers("times_s", self.times_s)
+        self.directions_deg = _numbers("directions_deg", self.directions_deg, nonnegative=False)
+        if self.magnitudes and not (self.times_s and self.directions_deg):
+            raise ParamError("times_s", "times_s and directions_deg need at least one value each when magnitudes are given")
+        if not self.window_s > 0:
+            raise ParamError("window_s", f"must be > 0 (s), got {self.window_s}")
 
 
 @dataclass
@@ -48,6 +87,14 @@ class EvalConfig:
     recovery_hold_s: float = 0.5  # ... and stay there this long without a break
     contact_force_threshold: float = 8.0  # N: a robot foot with more vertical contact force is in contact
     contact_height_threshold: float = 0.03  # m: a reference foot this close to the floor is in contact
+    domain_rand: bool = False  # true: evaluation environments get the run's domain_rand events too
+    push: Any = field(default_factory=lambda: asdict(PushEvalConfig()))  # push trials (PushEvalConfig; off: no magnitudes)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.push, PushEvalConfig):  # a config node: checked with its own key
+            from kfa.registry import validate_params
+
+            self.push = validate_params(PushEvalConfig, self.push, "eval.push")
 
 
 Policy = Callable[[Any], np.ndarray]  # env → actions (N, J)
@@ -65,7 +112,17 @@ def _root_relative_angle(state) -> np.ndarray:
 
 def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed: int = 0,
              progress: bool = True) -> dict[str, Any]:
-    """Run ``cfg.num_trials`` trials in one batched env; ``make_env(num_envs, init_scale)`` builds it."""
+    """Run ``cfg.num_trials`` trials in one batched env; ``make_env(num_envs, init_scale)`` builds it.
+    With ``cfg.push.magnitudes``, the push trials too (``result["push"]``, :func:`evaluate_push`)."""
+    result = _evaluate_tracking(make_env, policy, cfg, progress)
+    push = evaluate_push(make_env, policy, cfg, progress)
+    if push is not None:
+        result["push"] = push
+    return result
+
+
+def _evaluate_tracking(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig,
+                       progress: bool = True) -> dict[str, Any]:
     env = make_env(cfg.num_trials, cfg.init_noise_scale)
     try:
         meter = ContactBodyMeter(env.robot, env, cfg.contact_force_threshold, cfg.contact_height_threshold)
@@ -167,6 +224,178 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
         env.close()
 
 
+def _heading(quat_wxyz: np.ndarray) -> np.ndarray:
+    """(n,) yaw (rad) of wxyz quaternions."""
+    w, x, y, z = (quat_wxyz[:, i] for i in range(4))
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def push_steps(cfg: EvalConfig, dt: float, steps: int) -> tuple[list[int], list[float]]:
+    """Control steps (after the trial start) of the pushes within the evaluated ``steps``, and the
+    times of ``cfg.push.times_s`` that fall outside it (skipped)."""
+    kept, skipped = [], []
+    for t in cfg.push.times_s:
+        k = int(round(t / dt))
+        (kept if k < steps else skipped).append(k if k < steps else t)
+    return sorted(set(kept)), skipped
+
+
+def evaluate_push(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig,
+                  progress: bool = True) -> dict[str, Any] | None:
+    """Push trials (``cfg.push``; None without magnitudes): one batched env of magnitudes ×
+    directions trials, each exactly on the reference at ``start_frame``. Before the control step
+    at each push time, the push's velocity is added to the root (``BatchedSim.add_root_velocity``,
+    world frame, horizontal, ``direction`` from the robot's heading at that moment). Failure test,
+    E_mpboe and tracked time as in :func:`evaluate`. Per trial: ``success`` (end of the evaluated
+    clip without a failure), ``recovered`` (no failure before the first push nor within
+    ``window_s`` after a push; a window cut by the clip's end counts up to the end),
+    ``failed_after_push_s`` and ``peak_pos_error_m`` (largest body position error from the first
+    push to the end of the last window, up to a failure). A magnitude of 0 reproduces evaluation
+    trial 0 (the same start, no push)."""
+    pc = cfg.push
+    if not pc.magnitudes:
+        return None
+    mags = np.asarray(pc.magnitudes, dtype=float)
+    dirs = np.asarray(pc.directions_deg, dtype=float)
+    n = len(mags) * len(dirs)
+    env = make_env(n, 0.0)
+    try:
+        dt = env.dt
+        T = env.ref.num_frames
+        last = T - 1 if cfg.max_frames is None else min(T - 1, cfg.start_frame + cfg.max_frames)
+        steps = last - cfg.start_frame
+        pushes, skipped = push_steps(cfg, dt, steps)
+        if skipped:
+            warnings.warn(f"eval.push.times_s: {skipped} s not within the evaluated clip ({steps * dt:.2f} s); "
+                          "those pushes are skipped", stacklevel=2)
+        if not pushes:
+            return {"skipped": f"no eval.push.times_s within the evaluated clip ({steps * dt:.2f} s)",
+                    "config": asdict(pc)}
+        scale = env.init_state.p.scale
+        env.init_state.p.scale = 0.0  # every trial exactly on the reference
+        env.reset(np.arange(n), np.full(n, cfg.start_frame))
+        env.init_state.p.scale = scale
+        mag = np.repeat(mags, len(dirs))
+        direction = np.deg2rad(np.tile(dirs, len(mags)))
+        rows = np.arange(n)
+        window = max(1, int(round(pc.window_s / dt)))
+        first, end = pushes[0], pushes[-1] + window
+        failed_at = np.full(n, -1)
+        e_ori, e_count, smooth, peak = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+        in_window = np.zeros(steps, dtype=bool)
+        for k in pushes:
+            in_window[k:k + window] = True
+        prev_a = None
+        adr = env.sim.root_qpos_adr + 3
+        for k in tqdm(range(steps), desc="push trials", disable=not progress, leave=False):
+            if k in pushes:
+                h = _heading(env.sim.qpos[:, adr:adr + 4]) + direction
+                dv = mag[:, None] * np.stack([np.cos(h), np.sin(h), np.zeros(n)], axis=-1)
+                env.sim.add_root_velocity(rows, dv)
+            diverged = env.advance(policy(env))
+            s = env.state
+            alive = failed_at < 0
+            pos_err = np.linalg.norm(s.ref_body_pos_rel - s.body_pos_w, axis=-1).max(axis=-1)
+            ori_err = quat_angle(s.ref_body_quat_rel[:, s.anchor], s.body_quat_w[:, s.anchor])
+            bad = (pos_err > cfg.body_pos_threshold) | (ori_err > cfg.ori_threshold) | diverged
+            count = alive & ~bad
+            e_ori += np.where(count, _root_relative_angle(s).mean(axis=-1), 0.0)
+            e_count += count
+            if prev_a is not None:
+                smooth += np.where(count, np.linalg.norm(s.action - prev_a, axis=-1), 0.0)
+            prev_a = s.action.copy()
+            if in_window[k]:
+                peak = np.where(alive, np.maximum(peak, np.where(diverged, np.inf, pos_err)), peak)
+            failed_at = np.where(alive & bad, k, failed_at)
+            if (failed_at >= 0).all():
+                break
+            env.observe()
+        ok = failed_at < 0
+        recovered = ok | (failed_at >= end)
+        trials = []
+        for i in range(n):
+            f = int(failed_at[i])
+            trials.append({
+                "trial": i,
+                "magnitude_mps": float(mag[i]),
+                "direction_deg": float(np.rad2deg(direction[i])),
+                "success": bool(ok[i]),
+                "recovered": bool(recovered[i]),
+                "failed_before_push": bool(0 <= f < first),
+                "failed_at_s": float((f + 1) * dt) if f >= 0 else None,
+                "failed_after_push_s": float((f + 1 - first) * dt) if f >= first else None,
+                "tracked_s": float((f if f >= 0 else steps) * dt),
+                "e_mpboe": float(100.0 * e_ori[i] / max(e_count[i], 1)),
+                "smoothness": float(smooth[i] / max(e_count[i] - 1, 1)),
+                "peak_pos_error_m": float(peak[i]) if np.isfinite(peak[i]) else None,
+            })
+        per_mag = []
+        for m in mags:
+            sel = [t for t in trials if t["magnitude_mps"] == float(m)]
+            peaks = [t["peak_pos_error_m"] for t in sel if t["peak_pos_error_m"] is not None]
+            k_ok, k_rec = sum(t["success"] for t in sel), sum(t["recovered"] for t in sel)
+            per_mag.append({"magnitude_mps": float(m), "successes": int(k_ok), "recovered": int(k_rec),
+                            "num_trials": len(sel), "success": k_ok / len(sel), "recovery": k_rec / len(sel),
+                            "mean_tracked_s": float(np.mean([t["tracked_s"] for t in sel])),
+                            "mean_peak_pos_error_m": float(np.mean(peaks)) if peaks else None})
+        return {
+            "times_s": [float(k * dt) for k in pushes],
+            "directions_deg": [float(d) for d in dirs],
+            "window_s": float(window * dt),
+            "clip_s": float(steps * dt),
+            "per_magnitude": per_mag,
+            "trials": trials,
+            "config": asdict(pc),
+            "definitions": {
+                "push": "magnitude m/s added to the root (pelvis) horizontal velocity, world frame, in direction_deg from the robot's heading (0 forward, 90 left), before the control step at each push time; every trial starts exactly on the reference at eval.start_frame",
+                "success": "the trial reaches the end of the evaluated clip without a failure (the tracking failure test)",
+                "recovered": "no failure before the first push and none within window_s after a push (a window cut by the end of the clip counts up to the end)",
+                "peak_pos_error_m": "largest tracked-body position error (m, vs the re-anchored reference) inside the push windows, up to a failure",
+            },
+        }
+    finally:
+        env.close()
+
+
+def plot_push(push: dict[str, Any], path, title: str) -> None:
+    """Success and recovery share per push magnitude (the push-robustness curve)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = push["per_magnitude"]
+    m = [r["magnitude_mps"] for r in rows]
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.plot(m, [r["success"] for r in rows], "o-", label="success (end of clip)")
+    ax.plot(m, [r["recovery"] for r in rows], "s--", label=f"recovered (no failure within {push['window_s']:.1f} s)")
+    ax.set_xlabel("push (m/s added to the root velocity)")
+    ax.set_ylabel(f"share of trials (n = {rows[0]['num_trials']} per push)")
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def format_push(name: str, push: dict[str, Any]) -> list[str]:
+    """Markdown lines of the push trials of ``name``."""
+    if "per_magnitude" not in push:
+        return ["", f"Push trials of {name}: {push.get('skipped', 'none')}."]
+    times = ", ".join(f"{t:.2f}" for t in push["times_s"])
+    dirs = "/".join(f"{d:g}" for d in push["directions_deg"])
+    lines = ["", f"Push trials of {name} (pushes at {times} s, directions {dirs} deg from the heading, from the "
+                 f"reference at the start; recovered = no failure within {push['window_s']:.2f} s of a push):", "",
+             "| push (m/s) | success | recovered | tracked (s) | peak error (m) |",
+             "| --- | --- | --- | --- | --- |"]
+    for r in push["per_magnitude"]:
+        peak = "–" if r["mean_peak_pos_error_m"] is None else f"{r['mean_peak_pos_error_m']:.3f}"
+        lines.append(f"| {r['magnitude_mps']:g} | {r['successes']}/{r['num_trials']} | {r['recovered']}/{r['num_trials']} "
+                     f"| {r['mean_tracked_s']:.2f} | {peak} |")
+    return lines
+
+
 def format_table(rows: list[tuple[str, dict[str, Any]]], budget: str) -> str:
     """Markdown table of evaluation results (one row per policy)."""
     lines = [f"Evaluation ({budget}; measured by kfa, not the paper's numbers)", "",
@@ -210,6 +439,9 @@ def format_table(rows: list[tuple[str, dict[str, Any]]], budget: str) -> str:
                          f"| {t['final_shoulder_gap_m']:.2f} |")
         lines.append(f"\nStood up: {rec['stood']}/{rec['num_trials']}; recovered (back to tracking): "
                      f"{rec['recovered']}/{rec['num_trials']}.")
+    for name, m in rows:
+        if m.get("push"):
+            lines += format_push(name, m["push"])
     return "\n".join(lines) + "\n"
 
 

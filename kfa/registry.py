@@ -1,5 +1,6 @@
-"""Plugin registry: every reward, termination, observation, sampler, init-state source, algorithm
-and motion format is registered here by name, with a typed parameter dataclass.
+"""Plugin registry: every reward, termination, observation, sampler, init-state source, algorithm,
+motion format and event (domain randomisation, ``kfa.env.events``) is registered here by name, with
+a typed parameter dataclass.
 
 In-tree plugins live one per file under ``kfa/plugins/<kind>/``; external packages register
 theirs through the ``kfa.plugins`` entry-point group (the entry point names a module to import)
@@ -24,7 +25,7 @@ from omegaconf.errors import OmegaConfBaseException
 
 from kfa.errors import ConfigError, ParamError
 
-KINDS = ("reward", "termination", "observation", "sampler", "init_state", "algorithm", "motion_format")
+KINDS = ("reward", "termination", "observation", "sampler", "init_state", "algorithm", "motion_format", "event")
 ENTRY_POINT_GROUP = "kfa.plugins"
 
 

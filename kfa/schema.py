@@ -2,7 +2,7 @@
 
 Core nodes (robot, motion, env, eval, compute) are dataclasses, so a misspelt key or a wrong type
 fails while Hydra composes the config. Plugin nodes (reward, termination, observation, sampler,
-init_state, recovery.fallen, algo, logger) are validated against each plugin's own parameter dataclass by
+init_state, recovery.fallen, domain_rand.events, algo, logger) are validated against each plugin's own parameter dataclass by
 :func:`validate_config` before anything is simulated.
 """
 
@@ -14,6 +14,7 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig
 
+from kfa.env.events import DomainRandConfig, domain_rand_config
 from kfa.env.recovery import RecoveryConfig, recovery_config
 from kfa.env.terms import build_terms
 from kfa.env.tracking_env import EnvConfig, env_config
@@ -79,6 +80,7 @@ class KfaConfig:
     sampler: Any = None
     init_state: Any = None
     recovery: RecoveryConfig = field(default_factory=RecoveryConfig)
+    domain_rand: DomainRandConfig = field(default_factory=DomainRandConfig)
     algo: Any = None
     logger: Any = None
 
@@ -99,6 +101,7 @@ def validate_config(cfg: DictConfig) -> None:
     REGISTRY.named("sampler", cfg.sampler, "sampler")
     REGISTRY.named("init_state", cfg.init_state, "init_state")
     recovery_config(cfg.recovery)
+    domain_rand_config(cfg.get("domain_rand"))
     REGISTRY.named("algorithm", cfg.algo, "algo")
     name = cfg.logger.get("name") if cfg.logger is not None else None
     if name not in LOGGERS:

@@ -7,11 +7,13 @@ from kfa.registry import KINDS, REGISTRY, Registry, validate_params
 
 
 def test_all_kinds_and_in_tree_plugins_are_registered():
-    assert set(KINDS) == {"reward", "termination", "observation", "sampler", "init_state", "algorithm", "motion_format"}
+    assert set(KINDS) == {"reward", "termination", "observation", "sampler", "init_state", "algorithm", "motion_format",
+                          "event"}
     assert {"feet_slip", "action_rate", "undesired_contacts"} <= set(REGISTRY.names("reward"))
     assert {"uniform", "beyondmimic_adaptive"} <= set(REGISTRY.names("sampler"))
     assert {"rsl_ppo", "reference_replay"} <= set(REGISTRY.names("algorithm"))
     assert {"gmr_qpos", "beyondmimic", "lafan_csv"} <= set(REGISTRY.names("motion_format"))
+    assert {"push", "friction", "action_delay"} <= set(REGISTRY.names("event"))
 
 
 def test_unknown_name_lists_known_and_closest():

@@ -14,6 +14,8 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
+from kfa.geometry import quat_apply_inv
+
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 
@@ -99,6 +101,10 @@ class BatchedSim:
     start of its last physics substep (5 ms before ``state``), like a sensor latency of one substep.
     kfa reads every robot quantity (joints and bodies) from ``sensordata`` so each step is one
     consistent snapshot; ``state`` is only fed back to the simulator.
+
+    ``models`` is the per-environment model list that ``rollout`` (and ``set_state``) use: ``model``
+    for every environment unless domain randomisation assigns model variants (``set_models``; see
+    ``kfa.env.events``). All variants share ``model``'s sizes.
     """
 
     def __init__(self, model: mujoco.MjModel, num_envs: int, decimation: int, nthread: int) -> None:
@@ -117,6 +123,10 @@ class BatchedSim:
         self._state_out = np.zeros((num_envs, decimation, self.nstate))
         self._sens_out = np.zeros((num_envs, decimation, model.nsensordata))
         self._pool = rollout.Rollout(nthread=self.nthread) if self.nthread > 1 else None
+        self.models: list[mujoco.MjModel] = [model] * num_envs
+        free = np.flatnonzero(model.jnt_type == mujoco.mjtJoint.mjJNT_FREE)
+        self.root_qpos_adr = int(model.jnt_qposadr[free[0]]) if len(free) else None
+        self.root_dof_adr = int(model.jnt_dofadr[free[0]]) if len(free) else None
 
     def close(self) -> None:
         if self._pool is not None:
@@ -131,15 +141,35 @@ class BatchedSim:
     def qvel(self) -> np.ndarray:
         return self.state[:, self.qvel_slice]
 
+    def set_models(self, env_ids: np.ndarray, models: list[mujoco.MjModel]) -> None:
+        """Step ``env_ids`` with ``models`` (one each, same sizes as ``model``) from now on."""
+        for i, m in zip(env_ids, models):  # resets only: a few environments per step
+            self.models[i] = m
+
+    def add_root_velocity(self, env_ids: np.ndarray, lin_vel_w: np.ndarray, ang_vel_w: np.ndarray | None = None) -> None:
+        """Add (n, 3) linear and optionally (n, 3) angular velocity, both world frame (m/s, rad/s), to
+        the root (free joint) velocity of ``env_ids``: MuJoCo's free-joint qvel holds the linear part
+        in the world frame and the angular part in the root body frame, so the angular part is rotated
+        by the root orientation's inverse. Positions and the other joints are untouched."""
+        if self.root_dof_adr is None:
+            raise ValueError("the model has no free joint: no root velocity to push")
+        v = self.root_dof_adr
+        qv = self.state[:, self.qvel_slice]  # a view: writes go to the state
+        qv[env_ids, v:v + 3] += lin_vel_w
+        if ang_vel_w is not None:
+            a = self.root_qpos_adr + 3
+            quat = self.state[env_ids, self.qpos_slice][:, a:a + 4]
+            qv[env_ids, v + 3:v + 6] += quat_apply_inv(quat / np.linalg.norm(quat, axis=-1, keepdims=True), ang_vel_w)
+
     def step(self, targets: np.ndarray) -> None:
         """Hold PD targets (N, nu) for ``decimation`` physics steps in every environment."""
         self._ctrl[:] = targets[:, None, :]
         if self._pool is not None:
-            self._pool.rollout([self.model] * self.num_envs, self.datas, self.state, self._ctrl,
+            self._pool.rollout(self.models, self.datas, self.state, self._ctrl,
                                nstep=self.decimation, state=self._state_out, sensordata=self._sens_out,
                                skip_checks=True)
         else:
-            rollout.rollout([self.model] * self.num_envs, self.datas[0], self.state, self._ctrl,
+            rollout.rollout(self.models, self.datas[0], self.state, self._ctrl,
                             nstep=self.decimation, state=self._state_out, sensordata=self._sens_out,
                             skip_checks=True)
         self.state[:] = self._state_out[:, -1]
@@ -149,9 +179,10 @@ class BatchedSim:
         """Overwrite the physics state of ``env_ids`` and recompute their sensors (mj_forward)."""
         d = self.scratch
         for k, i in enumerate(env_ids):  # resets only: a few environments per step
-            mujoco.mj_resetData(self.model, d)
+            m = self.models[i]
+            mujoco.mj_resetData(m, d)
             d.qpos[:] = qpos[k]
             d.qvel[:] = qvel[k]
-            mujoco.mj_forward(self.model, d)
-            mujoco.mj_getState(self.model, d, self.state[i], STATE_SPEC)
+            mujoco.mj_forward(m, d)
+            mujoco.mj_getState(m, d, self.state[i], STATE_SPEC)
             self.sensordata[i] = d.sensordata

@@ -5,7 +5,8 @@ termination and observation terms from the registry. Numpy in, numpy out; see
 Per control step: actions → PD targets (default pose + scale·a) → ``decimation`` physics steps →
 one shared :class:`TrackingState` → terminations, time-outs, rewards → resets → observations.
 Episodes start from the reference or, with probability 1 − ``recovery.p_reference``, from a fallen
-state (``kfa.env.recovery``).
+state (``kfa.env.recovery``). Domain randomisation (``domain_rand``: events at startup, resets and
+intervals; ``kfa.env.events``) is on only where the caller passes it (training environments).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from kfa.env.events import EventManager, domain_rand_config
 from kfa.env.recovery import fallen_source, recovery_config
 from kfa.env.reference import Reference
 from kfa.env.sim import BatchedSim, build_sim_model
@@ -51,10 +53,11 @@ class StepResult:
 class TrackingEnv:
     def __init__(self, robot, motion, env: EnvConfig, reward: Any, termination: Any, observation: Any,
                  sampler: Any, init_state: Any, seed: int = 0, training: bool = True, recovery: Any = None,
-                 final_obs: bool = False) -> None:
+                 final_obs: bool = False, domain_rand: Any = None) -> None:
         """``final_obs``: also return, in ``step``'s ``info["final_obs"]``, the observation groups
         before the automatic reset (rows of done environments; off-policy learners bootstrap
-        time-outs from them)."""
+        time-outs from them). ``domain_rand``: a ``domain_rand`` config node (``num_variants``,
+        ``events``); None or no events: no randomisation (``events`` is None)."""
         from omegaconf import OmegaConf
 
         to_dict = lambda c: OmegaConf.to_container(c, resolve=True) if not isinstance(c, dict) else dict(c)  # noqa: E731
@@ -97,6 +100,9 @@ class TrackingEnv:
             recovery_episode=np.zeros(self.num_envs, dtype=bool),
         )
         self.state.body_index(self.state.shoulder_bodies)  # robot.shoulder_bodies must be tracked
+        dr_cfg, dr_terms = domain_rand_config(domain_rand)
+        # a stream of its own, spawned after the others: without events nothing else changes
+        self.events = EventManager(dr_cfg, dr_terms, self.sim, robot, self.dt, rng.spawn(1)[0]) if dr_terms else None
         self._step_counts = np.zeros(3)  # env-steps, 1_rc steps, below-reference steps since the last log
         self.nonfinite_resets = 0
         self.obs: dict[str, np.ndarray] = {}
@@ -184,7 +190,10 @@ class TrackingEnv:
 
     def _begin(self, ids: np.ndarray, t0: np.ndarray | None = None,
                states: tuple[np.ndarray, np.ndarray] | None = None) -> None:
-        """New episodes for ``ids``: placed (see :meth:`reset`), step counter and actions zeroed."""
+        """New episodes for ``ids``: placed (see :meth:`reset`), step counter and actions zeroed;
+        with domain randomisation, their model variants and reset events first."""
+        if self.events is not None:
+            self.events.reset(ids)
         if states is None:
             self._place(ids, t0)
         else:
@@ -209,7 +218,11 @@ class TrackingEnv:
         s.prev_action = s.action
         s.action = actions
         s.prev_body_pos_w, s.prev_com_w = s.body_pos_w, s.com_w
-        self.sim.step(self.robot.default_joint_pos + self.action_scale * actions)
+        targets = self.robot.default_joint_pos + self.action_scale * actions
+        if self.events is not None:  # interval events (pushes), then delayed and biased PD targets
+            self.events.interval()
+            targets = self.events.pd_targets(targets)
+        self.sim.step(targets)
         diverged = ~np.isfinite(self.sim.state).all(axis=1) | (np.abs(self.sim.qvel) > self.cfg.nonfinite_qvel).any(axis=1)
         if diverged.any():  # replace by a finite state so no NaN reaches terms or the learner
             self.sim.state[diverged] = np.nan_to_num(self.sim.state[diverged], nan=0.0, posinf=0.0, neginf=0.0)
