@@ -8,7 +8,7 @@ events:
     static_range: [0.3, 1.6]
     dynamic_range: [0.3, 1.2]
     coefficient: static
-  restitution:  # via the contact damping ratio: zeta(e) = -ln e / sqrt(pi^2 + ln^2 e), e = 0 -> zeta = 1
+  restitution:  # contact damping at the nominal stiffness, from a rebound curve measured in MuJoCo; realised max(e, nominal rebound ~0.15-0.23)
     range: [0.0, 0.5]
   torso_com:  # m, body frame, U[-offset, offset] per axis
     body: torso_link
