@@ -10,6 +10,7 @@ from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from kfa.errors import KfaError
@@ -27,9 +28,14 @@ def main(cfg: DictConfig) -> None:
     hc = HydraConfig.get()
     run_dir = Path(hc.runtime.output_dir)
     budget = f"compute={hc.runtime.choices.get('compute', 'custom')}"
+    progress = sys.stderr.isatty() or os.environ.get("KFA_PROGRESS") == "1"
+    if hc.mode == RunMode.MULTIRUN:  # a sweep job: isolated, recorded in its folder, resumable (kfa.sweep_job)
+        from kfa.sweep_job import run_job
+
+        return run_job(cfg, run_dir, Path(str(hc.sweep.dir)), int(hc.job.num), list(hc.overrides.task),
+                       lambda c: run_experiment(c, run_dir, progress=progress, budget=budget))
     try:
-        run_experiment(cfg, run_dir, progress=sys.stderr.isatty() or os.environ.get("KFA_PROGRESS") == "1",
-                       budget=budget)
+        run_experiment(cfg, run_dir, progress=progress, budget=budget)
     except KfaError as exc:
         if os.environ.get("HYDRA_FULL_ERROR") == "1":
             raise
@@ -89,4 +95,13 @@ def check_experiments(argv: list[str]) -> None:
 if __name__ == "__main__":
     warn_search_path_plugins()
     check_experiments(sys.argv[1:])
-    main()
+    from kfa import sweep
+
+    # -m: every job is checked before the first one runs (bad input: one line per bad job, exit 2);
+    # +dry_run=true stops after the checks; hydra.sweep.dir is pinned so that a re-run continues the sweep
+    sys.argv = [sys.argv[0], *sweep.preflight(sys.argv[1:])]
+    try:
+        main()
+    except KeyboardInterrupt:
+        sys.exit(sweep.report(interrupted=True))
+    sys.exit(sweep.report())

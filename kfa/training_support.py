@@ -23,6 +23,16 @@ def find_checkpoint(path: Path) -> Path:
     raise ConfigError(f"resume: no checkpoint file or run folder with model_*.pt at {path}")
 
 
+def keep_checkpoint(ckpt: Path, train_dir: Path) -> None:
+    """Copy a resumed checkpoint into ``train_dir`` (a run with nothing left to train evaluates it)
+    unless it is already there (resuming from the run's own folder)."""
+    import shutil
+
+    target = Path(train_dir) / Path(ckpt).name
+    if not (target.exists() and target.resolve() == Path(ckpt).resolve()):
+        shutil.copy2(ckpt, target)
+
+
 def log_writer_cfg(ctx: Any) -> dict[str, Any]:
     """rsl-rl ``logger`` entry (a ``kfa.log_writers`` class and its arguments) for ``ctx.cfg.logger``."""
     from omegaconf import OmegaConf

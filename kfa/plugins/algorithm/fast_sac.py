@@ -16,7 +16,6 @@ from __future__ import annotations
 import collections
 import contextlib
 import logging
-import shutil
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional
@@ -29,7 +28,7 @@ from kfa.errors import ConfigError, ParamError
 from kfa.fastsac.agent import FastSacLearner, LearnerConfig, PolicyModule
 from kfa.fastsac.replay import ReplayBuffer
 from kfa.registry import register
-from kfa.training_support import WallClock, find_checkpoint, make_log_writer
+from kfa.training_support import WallClock, find_checkpoint, make_log_writer, keep_checkpoint
 
 log = logging.getLogger("kfa")
 ALGORITHM = "fast_sac"
@@ -212,7 +211,7 @@ class FastSac:
             log.info("resume: %s at env step %d (%s)", ckpt_path, start,
                      "with its replay buffer" if replay_file.is_file() else "replay buffer refilled from scratch")
             if start >= p.max_steps:
-                shutil.copy2(ckpt_path, train_dir / ckpt_path.name)
+                keep_checkpoint(ckpt_path, train_dir)
                 log.warning("resume: %s is at env step %d, already at algo.max_steps=%d; nothing to train, "
                             "evaluating that checkpoint (copied to train/)", ckpt_path, start, p.max_steps)
         per_env = max(1, p.batch_size // env.num_envs)

@@ -7,7 +7,6 @@ import contextlib
 import copy
 import logging
 import os
-import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,7 +19,7 @@ from tqdm import tqdm
 
 from kfa.errors import ConfigError
 from kfa.registry import register
-from kfa.training_support import learn_within_budget, WallClock, find_checkpoint, log_writer_cfg
+from kfa.training_support import learn_within_budget, WallClock, find_checkpoint, log_writer_cfg, keep_checkpoint
 
 
 @dataclass
@@ -89,7 +88,7 @@ class RslPpo:
         todo = max(0, self.p.max_iterations - start)
         if todo == 0 and self.ctx.resume is not None:  # nothing to train: keep the evaluated checkpoint
             ckpt = find_checkpoint(Path(self.ctx.resume))
-            shutil.copy2(ckpt, console.parent / ckpt.name)
+            keep_checkpoint(ckpt, console.parent)
             log_msg = (f"resume: {ckpt} is at iteration {start - 1}, already at algo.max_iterations="
                        f"{self.p.max_iterations}; nothing to train, evaluating that checkpoint (copied to train/). "
                        f"Raise algo.max_iterations to train on; python -m kfa.eval evaluates without training.")

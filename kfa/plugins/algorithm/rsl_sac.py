@@ -16,7 +16,6 @@ import contextlib
 import copy
 import logging
 import os
-import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,7 +28,7 @@ from tqdm import tqdm
 
 from kfa.errors import ConfigError, ParamError
 from kfa.registry import register
-from kfa.training_support import WallClock, find_checkpoint, log_writer_cfg, learn_within_budget
+from kfa.training_support import WallClock, find_checkpoint, log_writer_cfg, learn_within_budget, keep_checkpoint
 
 log = logging.getLogger("kfa")
 
@@ -166,7 +165,7 @@ class RslSac:
         todo = max(0, self.p.max_iterations - start)
         if todo == 0 and self.ctx.resume is not None:  # nothing to train: keep the evaluated checkpoint
             ckpt = find_checkpoint(Path(self.ctx.resume))
-            shutil.copy2(ckpt, console.parent / ckpt.name)
+            keep_checkpoint(ckpt, console.parent)
             log.warning(f"resume: {ckpt} is at iteration {start - 1}, already at algo.max_iterations="
                         f"{self.p.max_iterations}; nothing to train, evaluating that checkpoint (copied to train/). "
                         f"Raise algo.max_iterations to train on.")
