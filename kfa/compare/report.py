@@ -19,6 +19,15 @@ OUTPUTS = ("compare.md", "compare.csv", "compare.png")
 DASH = "—"
 
 
+def failure_reason(folder: Path) -> str | None:
+    """The one-line reason a sweep job recorded in ``error.txt`` (kfa.sweep_job), if it failed."""
+    err = Path(folder) / "error.txt"
+    if not err.is_file():
+        return None
+    first = err.read_text(errors="replace").strip().splitlines()
+    return first[0] if first else "failed (empty error.txt)"
+
+
 def definitions(s: Summary) -> str:
     """The legend under the table, naming only the columns it has."""
     pooled = "E_mpboe, Smooth, tracked (s)" + (" and contact phase" if s.has_contact else "")
@@ -86,8 +95,14 @@ def markdown(s: Summary, ignored: list[Path] = ()) -> str:
     if missing:
         lines += ["", "## Missing results", ""]
         for r in (r for r in s.rows if r.missing):
-            lines.append(f"missing: {r.label}: {len(r.missing)} run folder(s) without metrics.json (crashed or "
-                         f"still running): {', '.join(map(str, r.missing))}")
+            failed = {p: failure_reason(p) for p in r.missing}
+            pending = [p for p, why in failed.items() if why is None]
+            for p, why in failed.items():
+                if why is not None:
+                    lines.append(f"failed: {r.label}: {p}: {why}")
+            if pending:
+                lines.append(f"missing: {r.label}: {len(pending)} run folder(s) without metrics.json (crashed or "
+                             f"still running): {', '.join(map(str, pending))}")
     if ignored:
         lines += ["", "## Ignored", "", *(f"ignored: {p} (no resolved_config.yaml beside it: not a run folder)"
                                          for p in ignored)]
