@@ -23,6 +23,23 @@ def find_checkpoint(path: Path) -> Path:
     raise ConfigError(f"resume: no checkpoint file or run folder with model_*.pt at {path}")
 
 
+def runner_from_checkpoint(algo: Any, path: Path, **env_kwargs: Any) -> tuple[Path, Any]:
+    """(checkpoint, rsl-rl runner with it loaded) for an rsl-rl algorithm plugin (``build_runner``,
+    ``_load``), built on a one-env training env without writing anything; a checkpoint that does
+    not fit raises the plugin's one-line ConfigError."""
+    import contextlib
+
+    ckpt = find_checkpoint(Path(path))
+    env = algo.ctx.make_env(num_envs=1, training=True, **env_kwargs)
+    try:
+        with open(os.devnull, "w") as null, contextlib.redirect_stdout(null):
+            runner = algo.build_runner(env, log_dir=None)
+            algo._load(runner, ckpt)
+    finally:
+        env.close()
+    return ckpt, runner
+
+
 def keep_checkpoint(ckpt: Path, train_dir: Path) -> None:
     """Copy a resumed checkpoint into ``train_dir`` (a run with nothing left to train evaluates it)
     unless it is already there (resuming from the run's own folder)."""

@@ -6,7 +6,6 @@ from __future__ import annotations
 import contextlib
 import copy
 import logging
-import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,7 +18,7 @@ from tqdm import tqdm
 
 from kfa.errors import ConfigError
 from kfa.registry import register
-from kfa.training_support import learn_within_budget, WallClock, find_checkpoint, log_writer_cfg, keep_checkpoint
+from kfa.training_support import learn_within_budget, WallClock, find_checkpoint, log_writer_cfg, keep_checkpoint, runner_from_checkpoint
 
 
 @dataclass
@@ -43,14 +42,7 @@ class RslPpo:
     def check_resume(self, path: Path) -> None:
         """Fail before anything is written if ``resume`` points at no checkpoint or at one whose
         networks do not match this config (layer sizes, observation groups)."""
-        ckpt = find_checkpoint(Path(path))
-        env = self.ctx.make_env(num_envs=1, training=True)
-        try:
-            with open(os.devnull, "w") as null, contextlib.redirect_stdout(null):
-                runner = self.build_runner(env, log_dir=None)
-                self._load(runner, ckpt)
-        finally:
-            env.close()
+        runner_from_checkpoint(self, path)
 
     @staticmethod
     def _load(runner, ckpt: Path) -> None:
@@ -135,17 +127,9 @@ class RslPpo:
 
     def load_checkpoint(self, path: Path) -> dict[str, Any]:
         """Prepare ``policy()`` from a checkpoint (file or run folder) without training (``kfa.eval``)."""
-        ckpt = find_checkpoint(Path(path))
-        env = self.ctx.make_env(num_envs=1, training=False)
-        try:
-            with open(os.devnull, "w") as null, contextlib.redirect_stdout(null):
-                runner = self.build_runner(env, log_dir=None)
-                self._load(runner, ckpt)
-        finally:
-            env.close()
-        self.runner = runner
-        self.actor = runner.get_inference_policy(device="cpu")
-        return {"checkpoint": str(ckpt), "iteration": runner.current_learning_iteration}
+        ckpt, self.runner = runner_from_checkpoint(self, path)
+        self.actor = self.runner.get_inference_policy(device="cpu")
+        return {"checkpoint": str(ckpt), "iteration": self.runner.current_learning_iteration}
 
     def policy(self):
         if self.actor is None:

@@ -15,7 +15,6 @@ from __future__ import annotations
 import contextlib
 import copy
 import logging
-import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,7 +27,7 @@ from tqdm import tqdm
 
 from kfa.errors import ConfigError, ParamError
 from kfa.registry import register
-from kfa.training_support import WallClock, find_checkpoint, log_writer_cfg, learn_within_budget, keep_checkpoint
+from kfa.training_support import WallClock, find_checkpoint, log_writer_cfg, learn_within_budget, keep_checkpoint, runner_from_checkpoint
 
 log = logging.getLogger("kfa")
 
@@ -86,14 +85,7 @@ class RslSac:
     def check_resume(self, path: Path) -> None:
         """Fail before anything is written if ``resume`` points at no checkpoint, at one another
         algorithm wrote (e.g. rsl_ppo), or at one whose networks do not match this config."""
-        ckpt = find_checkpoint(Path(path))
-        env = self.ctx.make_env(num_envs=1, training=True, final_obs=True)
-        try:
-            with open(os.devnull, "w") as null, contextlib.redirect_stdout(null):
-                runner = self.build_runner(env, log_dir=None)
-                self._load(runner, ckpt)
-        finally:
-            env.close()
+        runner_from_checkpoint(self, path, final_obs=True)
 
     @staticmethod
     def _load(runner: Any, ckpt: Path) -> None:
@@ -215,18 +207,9 @@ class RslSac:
 
     def load_checkpoint(self, path: Path) -> dict[str, Any]:
         """Prepare ``policy()`` from a checkpoint (file or run folder) without training (``kfa.eval``)."""
-        self.check_resume(path)
-        ckpt = find_checkpoint(Path(path))
-        env = self.ctx.make_env(num_envs=1, training=False)
-        try:
-            with open(os.devnull, "w") as null, contextlib.redirect_stdout(null):
-                runner = self.build_runner(env, log_dir=None)
-                self._load(runner, ckpt)
-        finally:
-            env.close()
-        self.runner = runner
-        self.actor = runner.get_inference_policy(device="cpu")
-        return {"checkpoint": str(ckpt), "iteration": runner.current_learning_iteration}
+        ckpt, self.runner = runner_from_checkpoint(self, path, final_obs=True)
+        self.actor = self.runner.get_inference_policy(device="cpu")
+        return {"checkpoint": str(ckpt), "iteration": self.runner.current_learning_iteration}
 
     def policy(self):
         """``act(env) -> (num_envs, num_actions)`` float64: the deterministic action (the squashed
