@@ -125,17 +125,6 @@ def test_composition_errors_name_the_key(tmp_path, override, expected):
     assert not (tmp_path / "o").exists()
 
 
-@pytest.mark.parametrize("launcher", [["hydra/launcher=joblib", "hydra.launcher.n_jobs=2"], []], ids=["joblib", "basic"])
-def test_multirun_leaves_two_complete_folders(tmp_path, launcher):
-    sweep = tmp_path / "sweep"
-    res = run_kfa(["-m", *SMOKE, "seed=0,1", *launcher, f"hydra.sweep.dir={sweep}"], cwd=REPO, timeout=900)
-    assert res.returncode == 0, res.stderr[-3000:]
-    runs = sorted(p.parent for p in sweep.glob("*/metrics.json"))
-    assert len(runs) == 2
-    assert {json.loads((r / "metrics.json").read_text())["seed"] for r in runs} == {0, 1}
-    assert all((r / "train" / "model_1.pt").is_file() for r in runs)
-
-
 def test_wandb_offline_run_lands_in_the_run_folder(tmp_path):
     out = tmp_path / "wb"
     res = run_kfa([*SMOKE, "logger=wandb", f"hydra.run.dir={out}"], cwd=REPO,

@@ -162,7 +162,7 @@ def test_joblib_failure_does_not_stop_the_sweep_and_another_sweep_is_refused(tmp
     assert res.returncode == 1, res.stderr[-3000:]
     jobs = _jobs(sweep)
     assert [_status(j)["status"] for j in jobs] == ["done", "failed"]
-    assert (jobs[0] / "metrics.json").is_file()
+    assert (jobs[0] / "metrics.json").is_file() and (jobs[0] / "train" / "model_1.pt").is_file()
     assert (jobs[1] / "error.txt").read_text().splitlines()[0].startswith("reward.terms.fault: reward plugin ")
     assert "2 jobs: 1 done, 1 failed, 0 skipped" in res.stderr
     before = (sweep / "sweep.json").read_text()
@@ -231,6 +231,7 @@ def test_a_killed_sweep_resumes_where_it_stopped(tmp_path):
     assert OmegaConf.load(jobs[1] / "resolved_config.yaml").resume is None  # the sweep's config, as it was set
     m2 = json.loads((jobs[2] / "metrics.json").read_text())
     assert m2["budget"]["resumed_from"] is None and m2["seed"] == 2
+    assert [json.loads((j / "metrics.json").read_text())["seed"] for j in jobs] == [0, 1, 2]
 
     (jobs[2] / "metrics.json").unlink()  # killed after training, during the evaluation: nothing left to train
     res = run_kfa(args, cwd=tmp_path)
