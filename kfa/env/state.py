@@ -1,7 +1,8 @@
 """The shared per-step state that every reward, termination and observation term reads.
 
-Computed once per control step (mjlab's MotionCommand idea). Arrays are numpy, leading axis =
-environment. Frames: ``*_w`` world; quaternions wxyz. Body axis B = the robot's tracked bodies
+Computed once per control step (mjlab's MotionCommand idea). Arrays are numpy on the CPU MuJoCo
+backend and torch tensors on the MuJoCo Warp backend's device (terms use their array namespace,
+:mod:`kfa.xp`); leading axis = environment. Frames: ``*_w`` world; quaternions wxyz. Body axis B = the robot's tracked bodies
 (``robot.tracked_bodies``), in that order; ``body_index(names)`` maps names to that axis.
 
 Recovery (method.md §2): ``recovery_episode`` marks episodes that started from a fallen state;
@@ -19,6 +20,7 @@ import numpy as np
 from kfa.errors import ConfigError
 from kfa.geometry import quat_apply, quat_conj, quat_mul, yaw_quat
 from kfa.robot import match_joints
+from kfa.xp import asarray_like, namespace
 
 GATES = ("always", "recovering", "below_reference")
 """Reward gates: every step; only while 1_rc; only while the shoulders are more than
@@ -77,11 +79,29 @@ class TrackingState:
     def num_envs(self) -> int:
         return self.joint_pos.shape[0]
 
+    def map_arrays(self, fn) -> "TrackingState":
+        """A copy whose numpy fields (per-env arrays and the constants ``default_joint_pos``,
+        ``joint_limits``) are ``fn(array)``: e.g. torch tensors on a device, for the Warp backend."""
+        import dataclasses
+
+        out = dataclasses.replace(self, _index_cache={})
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, np.ndarray):
+                setattr(out, f.name, fn(v))
+        return out
+
     def _lookup(self, kind: str, names: tuple[str, ...]) -> np.ndarray:
         key = (kind, names)
         if key not in self._index_cache:
             self._index_cache[key] = self._resolve(kind, names)
-        return self._index_cache[key]
+        like = self.joint_pos
+        if like is None or isinstance(like, np.ndarray):
+            return self._index_cache[key]
+        xkey = (kind, names, "xp")  # the same indices on the state's device
+        if xkey not in self._index_cache:
+            self._index_cache[xkey] = asarray_like(self._index_cache[key], like)
+        return self._index_cache[xkey]
 
     def _resolve(self, kind: str, names: tuple[str, ...]) -> np.ndarray:
         if kind == "joint":
@@ -107,25 +127,27 @@ class TrackingState:
 
     def gate(self, name: str) -> np.ndarray:
         """(N,) float mask of the reward gate ``name`` (one of :data:`GATES`)."""
+        xp, gap = namespace(self.shoulder_gap), self.shoulder_gap
         if name == "always":
-            return np.ones(self.num_envs)
+            return xp.ones_like(gap)
         if name == "recovering":
-            return self.recovering.astype(float)
+            return xp.astype(self.recovering, gap.dtype)
         if name == "below_reference":
-            return (self.shoulder_gap > self.stand_epsilon).astype(float)
+            return xp.astype(gap > self.stand_epsilon, gap.dtype)
         raise ConfigError(f"unknown gate {name!r}; expected one of {list(GATES)}")
 
     def update_recovery(self, ids: np.ndarray | None = None) -> None:
         """Shoulder-height gap and 1_rc from the current robot and reference bodies."""
         sh = self.body_index(self.shoulder_bodies)
         sel = slice(None) if ids is None else ids
-        gap = self.ref_body_pos_w[sel][:, sh, 2].mean(axis=-1) - self.body_pos_w[sel][:, sh, 2].mean(axis=-1)
+        xp = namespace(self.body_pos_w)
+        gap = xp.mean(self.ref_body_pos_w[sel][:, sh, 2], axis=-1) - xp.mean(self.body_pos_w[sel][:, sh, 2], axis=-1)
         if ids is None:
             self.shoulder_gap = gap
-            self.recovering = np.abs(gap) > self.shoulder_threshold
+            self.recovering = xp.abs(gap) > self.shoulder_threshold
         else:
             self.shoulder_gap[ids] = gap
-            self.recovering[ids] = np.abs(gap) > self.shoulder_threshold
+            self.recovering[ids] = xp.abs(gap) > self.shoulder_threshold
 
     def update_relative(self, ids: np.ndarray | None = None) -> None:
         """Re-anchor the reference bodies to the robot anchor (BeyondMimic's relative frame): rotate
@@ -145,9 +167,9 @@ class TrackingState:
 def relative_reference(pos: np.ndarray, quat: np.ndarray, ref_pos: np.ndarray, ref_quat: np.ndarray,
                        anchor: int) -> tuple[np.ndarray, np.ndarray]:
     """(N, B, 3), (N, B, 4): reference bodies re-anchored to the robot anchor (see update_relative)."""
+    xp = namespace(pos)
     ref_anchor_pos = ref_pos[:, anchor]
     delta_quat = yaw_quat(quat_mul(quat[:, anchor], quat_conj(ref_quat[:, anchor])))
-    delta_pos = pos[:, anchor].copy()
-    delta_pos[:, 2] = ref_anchor_pos[:, 2]
-    dq = np.broadcast_to(delta_quat[:, None, :], ref_quat.shape)
+    delta_pos = xp.concat([pos[:, anchor, :2], ref_anchor_pos[:, 2:3]], axis=-1)
+    dq = xp.broadcast_to(delta_quat[:, None, :], tuple(ref_quat.shape))
     return delta_pos[:, None, :] + quat_apply(dq, ref_pos - ref_anchor_pos[:, None, :]), quat_mul(dq, ref_quat)

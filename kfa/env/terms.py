@@ -6,7 +6,8 @@ manager keys are ``weight`` and ``gate`` (rewards: ``always``, ``recovering`` = 
 ``patience_s`` and ``patience_episodes`` (terminations: ``recovery`` = the patience applies only
 in episodes that started fallen, the others end at the first bad step; ``all``), ``noise``
 (observations). Every plugin is a pure function ``fn(state, params) -> array`` over all
-environments.
+environments, in the array namespace of the state (numpy or torch, :mod:`kfa.xp`); the managers
+keep that namespace and device.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from omegaconf import DictConfig, OmegaConf
 from kfa.env.state import GATES
 from kfa.errors import ConfigError, PluginError
 from kfa.registry import REGISTRY
+from kfa.xp import asarray_like, namespace
 
 PATIENCE_EPISODES = ("all", "recovery")
 MANAGER_KEYS = {"reward": {"weight": float, "gate": str},
@@ -41,19 +43,23 @@ class Term:
         """The term's (N,) values ((N, ...) for observations), checked: a wrong shape, a
         non-finite value or an exception inside the plugin is a one-line error naming the term
         and the module it comes from."""
+        like = state.joint_pos
         try:
-            out = np.asarray(self.fn(state, self.params))
+            out = self.fn(state, self.params)
+            if namespace(out) is not namespace(like) or not hasattr(out, "shape"):  # e.g. a numpy-only plugin
+                out = asarray_like(out, like)
         except ConfigError as exc:  # a body or joint name the robot lacks, found at first use
             raise ConfigError(f"{self.key}: {exc}") from None
         except Exception as exc:
             msg = " ".join(str(exc).split())
             raise PluginError(f"{self.key}: {self.where()} raised {type(exc).__name__}: {msg}") from exc
         n = state.num_envs
-        if (out.shape[:1] != (n,)) or (self.kind != "observation" and out.shape != (n,)):
+        if (tuple(out.shape[:1]) != (n,)) or (self.kind != "observation" and tuple(out.shape) != (n,)):
             want = f"({n}, ...)" if self.kind == "observation" else f"({n},)"
-            raise PluginError(f"{self.key}: {self.where()} returned shape {out.shape}; expected {want}, one value per environment")
-        if self.kind != "termination" and not np.isfinite(out).all():
-            bad = int((~np.isfinite(out.reshape(n, -1))).any(axis=1).sum())
+            raise PluginError(f"{self.key}: {self.where()} returned shape {tuple(out.shape)}; expected {want}, one value per environment")
+        xp = namespace(out)
+        if self.kind != "termination" and not bool(xp.all(xp.isfinite(out))):
+            bad = int(xp.sum(xp.any(~xp.isfinite(xp.reshape(out, (n, -1))), axis=1)))
             raise PluginError(f"{self.key}: {self.where()} returned non-finite values (NaN or inf) in {bad} of {n} environments")
         return out
 
@@ -107,9 +113,14 @@ class RewardManager:
         self.episode_sums = {t.name: np.zeros(num_envs) for t in self.terms}
 
     def compute(self, state) -> np.ndarray:
-        total = np.zeros(state.num_envs)
+        """(N,) weighted reward of this step, in the state's namespace and float dtype."""
+        like = state.joint_pos[:, 0]
+        xp = namespace(like)
+        if self.terms and namespace(next(iter(self.episode_sums.values()))) is not xp:
+            self.episode_sums = {k: xp.zeros_like(like) for k in self.episode_sums}
+        total = xp.zeros_like(like)
         for t in self.terms:
-            r = t.settings["weight"] * np.asarray(t(state), dtype=float) * self.dt
+            r = t.settings["weight"] * xp.astype(t(state), like.dtype) * self.dt
             gate = t.settings.get("gate", "always")
             if gate != "always":
                 r = r * state.gate(gate)
@@ -121,7 +132,8 @@ class RewardManager:
         """Mean per-second reward of each term over the finished episodes, then zero them."""
         out = {}
         for name, s in self.episode_sums.items():
-            out[f"Episode_Reward/{name}"] = float(np.mean(s[env_ids] / np.maximum(episode_len_s, 1e-6)))
+            xp = namespace(s)
+            out[f"Episode_Reward/{name}"] = float(xp.mean(s[env_ids] / xp.clip(episode_len_s, min=1e-6)))
             s[env_ids] = 0.0
         return out
 
@@ -139,14 +151,19 @@ class TerminationManager:
         self.last = {t.name: np.zeros(num_envs, dtype=bool) for t in self.terms}
 
     def compute(self, state) -> np.ndarray:
-        done = np.zeros(state.num_envs, dtype=bool)
+        """(N,) bool: some term fired, in the state's namespace."""
+        xp = namespace(state.recovery_episode)
+        if self.terms and namespace(next(iter(self.counters.values()))) is not xp:
+            self.counters = {k: asarray_like(v, state.recovery_episode) for k, v in self.counters.items()}
+            self.last = {k: asarray_like(v, state.recovery_episode) for k, v in self.last.items()}
+        done = xp.zeros_like(state.recovery_episode)
         for t in self.terms:
-            bad = np.asarray(t(state), dtype=bool)
+            bad = xp.astype(t(state), xp.bool)
             c = self.counters[t.name]
-            c[:] = np.where(bad, c + 1, 0)
+            c[:] = xp.where(bad, c + 1, 0)
             patience = t.settings.get("patience_s", 0.0)
             if t.settings.get("patience_episodes", "all") == "recovery":
-                patience = np.where(state.recovery_episode, patience, 0.0)
+                patience = patience * xp.astype(state.recovery_episode, state.joint_pos.dtype)
             fire = (c * self.dt >= patience - 1e-9) & bad
             self.last[t.name] = fire
             done |= fire
@@ -178,15 +195,29 @@ class ObservationManager:
         return list(self.sizes[group])
 
     def compute(self, state, noise: bool) -> dict[str, np.ndarray]:
+        """Groups of (N, width) float32 arrays in the state's namespace and device."""
+        like = state.joint_pos
+        xp = namespace(like)
         out = {}
         for g, terms in self.groups.items():
             parts = []
             for t in terms:
-                v = np.asarray(t(state), dtype=float).reshape(state.num_envs, -1)
+                v = xp.reshape(xp.astype(t(state), like.dtype), (state.num_envs, -1))
                 n = t.settings.get("noise", 0.0)
                 if noise and n > 0:
-                    v = v + self.rng.uniform(-n, n, size=v.shape)
+                    v = v + self._uniform(n, v)
                 parts.append(v)
-            self.sizes[g] = [(t.name, p.shape[1]) for t, p in zip(terms, parts)]
-            out[g] = np.concatenate(parts, axis=1).astype(np.float32)
+            self.sizes[g] = [(t.name, int(p.shape[1])) for t, p in zip(terms, parts)]
+            out[g] = xp.astype(xp.concat(parts, axis=1), xp.float32)
         return out
+
+    def _uniform(self, n: float, like):
+        """U(−n, n) noise shaped like ``like``: numpy draws from ``rng``; other namespaces from a
+        torch generator on ``like``'s device seeded once from ``rng``."""
+        if isinstance(like, np.ndarray):
+            return self.rng.uniform(-n, n, size=like.shape)
+        import torch
+
+        if getattr(self, "_torch_gen", None) is None or self._torch_gen.device != like.device:
+            self._torch_gen = torch.Generator(device=like.device).manual_seed(int(self.rng.integers(2**62)))
+        return (torch.rand(like.shape, generator=self._torch_gen, device=like.device, dtype=like.dtype) * 2 - 1) * n

@@ -4,10 +4,12 @@ import numpy as np
 
 from kfa.geometry import mat_first_two_columns, quat_conj, quat_mul
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @register("observation", "body_ori_b")
 def body_ori_b(state, p: None) -> np.ndarray:
+    xp = namespace(state.joint_pos)
     a = state.anchor
-    q = np.broadcast_to(quat_conj(state.body_quat_w[:, a:a + 1]), state.body_quat_w.shape)
+    q = xp.broadcast_to(quat_conj(state.body_quat_w[:, a:a + 1]), tuple(state.body_quat_w.shape))
     return mat_first_two_columns(quat_mul(q, state.body_quat_w)).reshape(state.num_envs, -1)

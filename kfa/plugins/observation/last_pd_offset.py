@@ -8,6 +8,8 @@ import numpy as np
 
 from kfa.errors import ParamError
 from kfa.registry import register
+from kfa.robot import match_joints
+from kfa.xp import asarray_like
 
 
 @dataclass
@@ -21,11 +23,12 @@ class Params:
 
 
 def _scale(state, scale: Any) -> np.ndarray:
+    """(J,) numpy scale per joint, robot joint order."""
     if not isinstance(scale, dict):
         return np.full(len(state.joint_names), float(scale))
     out = np.full(len(state.joint_names), np.nan)
     for pat, v in scale.items():
-        out[state.joint_index([pat])] = float(v)
+        out[match_joints(state.joint_names, [pat], "joints")] = float(v)
     if np.isnan(out).any():
         missing = [n for n, v in zip(state.joint_names, out) if np.isnan(v)]
         raise ParamError("action_scale", f"no scale for joints {missing}")
@@ -34,4 +37,4 @@ def _scale(state, scale: Any) -> np.ndarray:
 
 @register("observation", "last_pd_offset", params=Params)
 def last_pd_offset(state, p: Params) -> np.ndarray:
-    return state.action * _scale(state, p.action_scale)
+    return state.action * asarray_like(_scale(state, p.action_scale), state.action)

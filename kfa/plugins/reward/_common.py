@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from kfa.xp import namespace
+
 
 def exp_kernel(err: np.ndarray, std: float) -> np.ndarray:
-    return np.exp(-err / (std * std))
+    xp = namespace(err)
+    return xp.exp(-err / (std * std))
 
 
 def bodies_or_all(state, bodies: list[str]) -> np.ndarray | slice:
@@ -16,4 +19,5 @@ def bodies_or_all(state, bodies: list[str]) -> np.ndarray | slice:
 
 def mean_squared_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(N,) mean over bodies of ‖a_b − b_b‖² for (N, B, 3) arrays."""
-    return np.sum((a - b) ** 2, axis=-1).mean(axis=-1)
+    xp = namespace(a)
+    return xp.mean(xp.sum((a - b) ** 2, axis=-1), axis=-1)

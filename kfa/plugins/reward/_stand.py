@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from kfa.xp import namespace
+
 
 def stand_epsilon(state, eps: float | None) -> float:
     """ε in m: ``eps``, or the state's ``stand_epsilon`` when None."""
@@ -29,6 +31,7 @@ def after_stand(state, eps: float | None) -> np.ndarray:
 def xy_step(state, body: str | None) -> np.ndarray:
     """(N,) m: horizontal distance ‖p_xy − p_xy^prev‖ a body moved over the last control step
     (world frame); ``body`` None = the root (pelvis)."""
+    xp = namespace(state.joint_pos)
     b = state.root if body is None else int(state.body_index([body])[0])
     d = state.body_pos_w[:, b, :2] - state.prev_body_pos_w[:, b, :2]
-    return np.sqrt(np.sum(d * d, axis=-1))
+    return xp.sqrt(xp.sum(d * d, axis=-1))

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -16,7 +17,8 @@ class Params:
 
 @register("reward", "action_acceleration", params=Params)
 def action_acceleration(state, p: Params) -> np.ndarray:
+    xp = namespace(state.joint_pos)
     j = state.joint_index(p.joints)
-    acc = (np.take(state.action, j, axis=1) - 2.0 * np.take(state.prev_action, j, axis=1)
-           + np.take(state.prev_prev_action, j, axis=1))
-    return np.sum(acc * acc, axis=-1)
+    acc = (xp.take(state.action, j, axis=1) - 2.0 * xp.take(state.prev_action, j, axis=1)
+           + xp.take(state.prev_prev_action, j, axis=1))
+    return xp.sum(acc * acc, axis=-1)

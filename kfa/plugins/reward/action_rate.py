@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -15,5 +16,6 @@ class Params:
 
 @register("reward", "action_rate", params=Params)
 def action_rate(state, p: Params) -> np.ndarray:
+    xp = namespace(state.joint_pos)
     j = state.joint_index(p.joints)
-    return np.sum((state.action[:, j] - state.prev_action[:, j]) ** 2, axis=-1)
+    return xp.sum((state.action[:, j] - state.prev_action[:, j]) ** 2, axis=-1)

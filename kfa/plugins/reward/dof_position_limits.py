@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -16,8 +17,9 @@ class Params:
 
 @register("reward", "dof_position_limits", params=Params)
 def dof_position_limits(state, p: Params) -> np.ndarray:
+    xp = namespace(state.joint_pos)
     j = state.joint_index(p.joints)
     lo, hi = state.joint_limits[j, 0], state.joint_limits[j, 1]
     mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo) * p.soft_ratio
     q = state.joint_pos[:, j]
-    return np.sum(np.clip(q - (mid + half), 0.0, None) + np.clip((mid - half) - q, 0.0, None), axis=-1)
+    return xp.sum(xp.clip(q - (mid + half), min=0.0) + xp.clip((mid - half) - q, min=0.0), axis=-1)

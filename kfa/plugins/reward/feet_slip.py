@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -16,7 +17,8 @@ class Params:
 
 @register("reward", "feet_slip", params=Params)
 def feet_slip(state, p: Params) -> np.ndarray:
+    xp = namespace(state.joint_pos)
     feet = p.feet or state.feet_bodies
-    speed = np.linalg.norm(state.body_lin_vel_w[:, state.body_index(feet), :2], axis=-1)
-    loaded = np.abs(state.contact_force_w[:, state.contact_index(feet), 2]) > p.threshold
-    return np.sum(np.sqrt(speed) * loaded, axis=-1)
+    speed = xp.linalg.vector_norm(state.body_lin_vel_w[:, state.body_index(feet), :2], axis=-1)
+    loaded = xp.abs(state.contact_force_w[:, state.contact_index(feet), 2]) > p.threshold
+    return xp.sum(xp.where(loaded, xp.sqrt(speed), 0.0), axis=-1)

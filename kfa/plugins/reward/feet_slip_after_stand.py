@@ -10,6 +10,7 @@ from kfa.plugins.reward._stand import after_stand
 from kfa.plugins.reward.feet_slip import Params as FeetSlipParams
 from kfa.plugins.reward.feet_slip import feet_slip
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -21,5 +22,6 @@ class Params:
 
 @register("reward", "feet_slip_after_stand", params=Params)
 def feet_slip_after_stand(state, p: Params) -> np.ndarray:
+    xp = namespace(state.joint_pos)
     slip = feet_slip(state, FeetSlipParams(threshold=p.threshold, feet=list(p.feet)))
-    return np.where(after_stand(state, p.stand_epsilon), slip, 0.0)
+    return xp.where(after_stand(state, p.stand_epsilon), slip, 0.0)

@@ -16,6 +16,7 @@ import numpy as np
 from kfa.errors import ConfigError
 from kfa.plugins.reward._common import exp_kernel
 from kfa.registry import register
+from kfa.xp import namespace
 
 RULES = ("contact", "height")
 
@@ -32,21 +33,22 @@ class Params:
 
 @register("reward", "motion_center_of_mass", params=Params)
 def motion_center_of_mass(state, p: Params) -> np.ndarray:
+    xp = namespace(state.joint_pos)
     feet = p.feet or state.feet_bodies
     if len(feet) != 2:
         raise ConfigError(f"feet: expected two feet bodies, got {list(feet)}")
     if p.unbalanced not in RULES:
         raise ConfigError(f"unbalanced: expected one of {list(RULES)}, got {p.unbalanced!r}")
-    f = np.take(state.body_pos_w, state.body_index(feet), axis=1)  # (N, 2, 3)
+    f = xp.take(state.body_pos_w, state.body_index(feet), axis=1)  # (N, 2, 3)
     z0, z1 = f[:, 0, 2], f[:, 1, 2]
-    lower = np.where((z1 < z0)[:, None], f[:, 1, :2], f[:, 0, :2])  # ties: the first foot
+    lower = xp.where((z1 < z0)[:, None], f[:, 1, :2], f[:, 0, :2])  # ties: the first foot
     d = state.com_w[:, :2] - lower
-    err = np.sum(d * d, axis=-1)
-    err = err if p.squared else np.sqrt(err)
+    err = xp.sum(d * d, axis=-1)
+    err = err if p.squared else xp.sqrt(err)
     if p.unbalanced == "contact":
-        fz = np.abs(np.take(state.contact_force_w[:, :, 2], state.contact_index(feet), axis=1))
+        fz = xp.abs(xp.take(state.contact_force_w[:, :, 2], state.contact_index(feet), axis=1))
         loaded = fz > p.threshold
         single = loaded[:, 0] != loaded[:, 1]
     else:
-        single = np.abs(z0 - z1) > p.height_gap
-    return np.where(single, exp_kernel(err, p.std), 0.0)
+        single = xp.abs(z0 - z1) > p.height_gap
+    return xp.where(single, exp_kernel(err, p.std), 0.0)

@@ -9,6 +9,7 @@ import numpy as np
 
 from kfa.errors import ConfigError
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -19,9 +20,10 @@ class Params:
 
 @register("reward", "motion_close_feet", params=Params)
 def motion_close_feet(state, p: Params) -> np.ndarray:
+    xp = namespace(state.joint_pos)
     feet = p.feet or state.feet_bodies
     if len(feet) != 2:
         raise ConfigError(f"feet: expected two feet bodies, got {list(feet)}")
-    f = np.take(state.body_pos_w, state.body_index(feet), axis=1)
+    f = xp.take(state.body_pos_w, state.body_index(feet), axis=1)
     d = f[:, 0, :2] - f[:, 1, :2]
-    return np.maximum(p.min_distance - np.sqrt(np.sum(d * d, axis=-1)), 0.0)
+    return xp.clip(p.min_distance - xp.sqrt(xp.sum(d * d, axis=-1)), min=0.0)

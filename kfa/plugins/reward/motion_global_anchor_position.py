@@ -6,6 +6,7 @@ import numpy as np
 
 from kfa.plugins.reward._common import exp_kernel
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -15,6 +16,7 @@ class Params:
 
 @register("reward", "motion_global_anchor_position", params=Params)
 def motion_global_anchor_position(state, p: Params) -> np.ndarray:
+    xp = namespace(state.joint_pos)
     a = state.anchor
-    err = np.sum((state.ref_body_pos_w[:, a] - state.body_pos_w[:, a]) ** 2, axis=-1)
+    err = xp.sum((state.ref_body_pos_w[:, a] - state.body_pos_w[:, a]) ** 2, axis=-1)
     return exp_kernel(err, p.std)

@@ -7,6 +7,7 @@ import numpy as np
 from kfa.geometry import quat_angle
 from kfa.plugins.reward._common import bodies_or_all, exp_kernel
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -17,6 +18,7 @@ class Params:
 
 @register("reward", "motion_relative_body_orientation", params=Params)
 def motion_relative_body_orientation(state, p: Params) -> np.ndarray:
+    xp = namespace(state.joint_pos)
     b = bodies_or_all(state, p.bodies)
-    err = (quat_angle(state.ref_body_quat_rel[:, b], state.body_quat_w[:, b]) ** 2).mean(axis=-1)
+    err = xp.mean(quat_angle(state.ref_body_quat_rel[:, b], state.body_quat_w[:, b]) ** 2, axis=-1)
     return exp_kernel(err, p.std)

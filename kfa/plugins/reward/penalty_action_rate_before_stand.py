@@ -10,6 +10,7 @@ from kfa.plugins.reward._stand import before_stand
 from kfa.plugins.reward.action_rate import Params as ActionRateParams
 from kfa.plugins.reward.action_rate import action_rate
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -20,5 +21,6 @@ class Params:
 
 @register("reward", "penalty_action_rate_before_stand", params=Params)
 def penalty_action_rate_before_stand(state, p: Params) -> np.ndarray:
+    xp = namespace(state.joint_pos)
     rate = action_rate(state, ActionRateParams(joints=list(p.joints)))
-    return np.where(before_stand(state, p.stand_epsilon), rate, 0.0)
+    return xp.where(before_stand(state, p.stand_epsilon), rate, 0.0)

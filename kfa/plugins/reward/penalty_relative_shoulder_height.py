@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -17,6 +18,7 @@ class Params:
 
 @register("reward", "penalty_relative_shoulder_height", params=Params)
 def penalty_relative_shoulder_height(state, p: Params) -> np.ndarray:
+    xp = namespace(state.joint_pos)
     b = state.body_index(p.bodies or state.shoulder_bodies)
-    dz = np.take(state.ref_body_pos_rel[:, :, 2], b, axis=1) - np.take(state.body_pos_w[:, :, 2], b, axis=1)
-    return np.sum(dz * dz, axis=-1)
+    dz = xp.take(state.ref_body_pos_rel[:, :, 2], b, axis=1) - xp.take(state.body_pos_w[:, :, 2], b, axis=1)
+    return xp.sum(dz * dz, axis=-1)

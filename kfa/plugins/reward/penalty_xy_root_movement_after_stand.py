@@ -11,6 +11,7 @@ import numpy as np
 
 from kfa.plugins.reward._stand import after_stand, xy_step
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -21,4 +22,5 @@ class Params:
 
 @register("reward", "penalty_xy_root_movement_after_stand", params=Params)
 def penalty_xy_root_movement_after_stand(state, p: Params) -> np.ndarray:
-    return np.where(after_stand(state, p.stand_epsilon), xy_step(state, p.body), 0.0)
+    xp = namespace(state.joint_pos)
+    return xp.where(after_stand(state, p.stand_epsilon), xy_step(state, p.body), 0.0)

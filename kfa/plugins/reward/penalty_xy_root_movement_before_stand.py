@@ -10,6 +10,7 @@ import numpy as np
 
 from kfa.plugins.reward._stand import before_stand, xy_step
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -20,4 +21,5 @@ class Params:
 
 @register("reward", "penalty_xy_root_movement_before_stand", params=Params)
 def penalty_xy_root_movement_before_stand(state, p: Params) -> np.ndarray:
-    return np.where(before_stand(state, p.stand_epsilon), xy_step(state, p.body), 0.0)
+    xp = namespace(state.joint_pos)
+    return xp.where(before_stand(state, p.stand_epsilon), xy_step(state, p.body), 0.0)

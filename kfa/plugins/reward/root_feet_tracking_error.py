@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -18,8 +19,9 @@ class Params:
 
 @register("reward", "root_feet_tracking_error", params=Params)
 def root_feet_tracking_error(state, p: Params) -> np.ndarray:
+    xp = namespace(state.joint_pos)
     f, r = state.body_index(p.feet or state.feet_bodies), state.root
-    robot = np.take(state.body_pos_w, f, axis=1) - state.body_pos_w[:, r:r + 1]
-    ref = np.take(state.ref_body_pos_rel, f, axis=1) - state.ref_body_pos_rel[:, r:r + 1]
+    robot = xp.take(state.body_pos_w, f, axis=1) - state.body_pos_w[:, r:r + 1]
+    ref = xp.take(state.ref_body_pos_rel, f, axis=1) - state.ref_body_pos_rel[:, r:r + 1]
     e = robot - ref
-    return np.sum(np.sum(e * e, axis=-1), axis=-1)
+    return xp.sum(xp.sum(e * e, axis=-1), axis=-1)

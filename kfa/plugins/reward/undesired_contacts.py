@@ -6,6 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -16,8 +17,9 @@ class Params:
 
 @register("reward", "undesired_contacts", params=Params)
 def undesired_contacts(state, p: Params) -> np.ndarray:
+    xp = namespace(state.joint_pos)
     exclude = (state.feet_bodies + state.hand_bodies) if p.exclude is None else tuple(p.exclude)
     state.contact_index(exclude)  # every excluded name must be a body with collision geometry
     keep = [n for n in state.contact_body_names if n not in set(exclude)]
-    f = np.linalg.norm(state.contact_force_w[:, state.contact_index(keep)], axis=-1)
-    return np.sum(f > p.threshold, axis=-1).astype(float)
+    f = xp.linalg.vector_norm(state.contact_force_w[:, state.contact_index(keep)], axis=-1)
+    return xp.sum(xp.astype(f > p.threshold, f.dtype), axis=-1)

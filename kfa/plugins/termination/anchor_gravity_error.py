@@ -6,6 +6,7 @@ import numpy as np
 
 from kfa.geometry import quat_apply_inv
 from kfa.registry import register
+from kfa.xp import namespace
 
 GRAVITY_DIR = np.array([0.0, 0.0, -1.0])
 
@@ -17,10 +18,11 @@ class Params:
 
 def gravity_z_difference(state) -> np.ndarray:
     """(N,) |(R̂ᵀg)_z − (Rᵀg)_z| of the anchor (gravity expressed in the anchor frame)."""
+    xp = namespace(state.joint_pos)
     a = state.anchor
     g_ref = quat_apply_inv(state.ref_body_quat_w[:, a], GRAVITY_DIR)
     g_rob = quat_apply_inv(state.body_quat_w[:, a], GRAVITY_DIR)
-    return np.abs(g_ref[:, 2] - g_rob[:, 2])
+    return xp.abs(g_ref[:, 2] - g_rob[:, 2])
 
 
 @register("termination", "anchor_gravity_error", params=Params)

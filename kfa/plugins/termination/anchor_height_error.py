@@ -5,6 +5,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -14,5 +15,6 @@ class Params:
 
 @register("termination", "anchor_height_error", params=Params)
 def anchor_height_error(state, p: Params) -> np.ndarray:
+    xp = namespace(state.joint_pos)
     a = state.anchor
-    return np.abs(state.ref_body_pos_w[:, a, 2] - state.body_pos_w[:, a, 2]) > p.threshold
+    return xp.abs(state.ref_body_pos_w[:, a, 2] - state.body_pos_w[:, a, 2]) > p.threshold

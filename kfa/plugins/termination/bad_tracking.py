@@ -8,6 +8,7 @@ import numpy as np
 
 from kfa.plugins.termination.anchor_gravity_error import gravity_z_difference
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -20,9 +21,10 @@ class Params:
 
 @register("termination", "bad_tracking", params=Params)
 def bad_tracking(state, p: Params) -> np.ndarray:
+    xp = namespace(state.joint_pos)
     a = state.anchor
-    pos_bad = np.linalg.norm(state.ref_body_pos_w[:, a] - state.body_pos_w[:, a], axis=-1) > p.pos_threshold
+    pos_bad = xp.linalg.vector_norm(state.ref_body_pos_w[:, a] - state.body_pos_w[:, a], axis=-1) > p.pos_threshold
     ori_bad = gravity_z_difference(state) > p.ori_threshold
     b = state.body_index(p.bodies or state.feet_bodies + state.hand_bodies)
-    body_bad = np.any(np.linalg.norm(state.ref_body_pos_rel[:, b] - state.body_pos_w[:, b], axis=-1) > p.body_threshold, axis=-1)
+    body_bad = xp.any(xp.linalg.vector_norm(state.ref_body_pos_rel[:, b] - state.body_pos_w[:, b], axis=-1) > p.body_threshold, axis=-1)
     return pos_bad | ori_bad | body_bad

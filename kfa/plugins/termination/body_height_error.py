@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -16,6 +17,7 @@ class Params:
 
 @register("termination", "body_height_error", params=Params)
 def body_height_error(state, p: Params) -> np.ndarray:
+    xp = namespace(state.joint_pos)
     b = state.body_index(p.bodies or state.feet_bodies + state.hand_bodies)
-    err = np.abs(state.ref_body_pos_rel[:, b, 2] - state.body_pos_w[:, b, 2])
-    return np.any(err > p.threshold, axis=-1)
+    err = xp.abs(state.ref_body_pos_rel[:, b, 2] - state.body_pos_w[:, b, 2])
+    return xp.any(err > p.threshold, axis=-1)
