@@ -179,7 +179,7 @@ def probe_terms(ctx: RunContext) -> int:
     """Build a one-environment env and take one step, so that every body and joint name in the
     reward, termination and observation terms is resolved (errors name the term) before any
     file is written. Returns the number of reference frames at the control rate."""
-    env = ctx.make_env(num_envs=1, training=True)
+    env = ctx.make_env(num_envs=1, training=True, backend="mujoco")  # names resolve alike on every backend
     try:
         env.step(np.zeros((1, env.num_actions)))
         return env.ref.num_frames

@@ -23,14 +23,19 @@ class RunContext:
     training_env: TrackingEnv | None = None  # the last full-size training env made (its sampler's final state)
 
     def make_env(self, num_envs: int | None = None, training: bool = True, init_scale: float | None = None,
-                 seed_offset: int = 0, recovery: Any = None, final_obs: bool = False) -> TrackingEnv:
+                 seed_offset: int = 0, recovery: Any = None, final_obs: bool = False,
+                 backend: str | None = None) -> TrackingEnv:
         """A fresh TrackingEnv from the run's config. Evaluation uses ``training=False``: no
         observation noise, no domain randomisation (unless ``eval.domain_rand`` is true) and (with
         ``init_scale``) scaled init-state noise; ``recovery`` replaces the run's ``recovery`` node
         (evaluation's tracking and recovery trials); ``final_obs`` adds the pre-reset observations to
-        each step's info (off-policy learners). Training environments get the ``domain_rand`` events."""
+        each step's info (off-policy learners). Training environments get the ``domain_rand`` events.
+        Evaluation environments always simulate on CPU MuJoCo (``env.backend`` applies to training;
+        ``backend`` overrides it)."""
         cfg = self.cfg
         overrides: dict[str, Any] = {}
+        if backend is not None or not training:
+            overrides["backend"] = backend or "mujoco"
         if num_envs is not None:
             overrides["num_envs"] = int(num_envs)
         init_state = OmegaConf.to_container(cfg.init_state, resolve=True)

@@ -49,6 +49,7 @@ class FastSacCompute:
 @dataclass
 class ComputeConfig:
     device: str = "cpu"
+    backend: str = "mujoco"  # env.backend: mujoco | mujoco_warp | auto
     num_envs: int = 64
     sim_threads: int = 2
     torch_threads: int = 2
@@ -106,9 +107,25 @@ def validate_config(cfg: DictConfig) -> None:
     name = cfg.logger.get("name") if cfg.logger is not None else None
     if name not in LOGGERS:
         raise ConfigError(f"logger.name: unknown logger {name!r}; known: {list(LOGGERS)}")
-    env_config(cfg.env)
+    env = env_config(cfg.env)
     validate_params(EvalConfig, cfg.eval, "eval")
     check_devices(cfg)
+    check_backend(env, cfg)
+
+
+def check_backend(env: Any, cfg: DictConfig) -> None:
+    """``env.backend`` resolvable, and for MuJoCo Warp: installed, on an existing device, without
+    domain-randomisation events (not implemented there yet)."""
+    from kfa.env.tracking_env import resolve_backend
+
+    if resolve_backend(env) != "mujoco_warp":
+        return
+    from kfa.env.sim_warp import warp_device
+
+    warp_device(env.device)
+    if domain_rand_config(cfg.get("domain_rand"))[1]:
+        raise ConfigError("domain_rand: events are not implemented on env.backend=mujoco_warp yet; "
+                          "use env.backend=mujoco or domain_rand=none")
 
 
 def _device_keys(node: Any, prefix: str = "") -> list[tuple[str, str]]:
@@ -128,7 +145,8 @@ def check_devices(cfg: DictConfig) -> None:
     """Every ``device`` key must name a device this torch build has (one line otherwise)."""
     import torch
 
-    for key, dev in _device_keys(cfg):
+    keys = sorted(_device_keys(cfg), key=lambda kv: not kv[0].startswith("compute."))  # the key users set first
+    for key, dev in keys:
         try:
             d = torch.device(dev)
         except (RuntimeError, TypeError) as exc:

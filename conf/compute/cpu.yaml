@@ -1,6 +1,7 @@
 # Laptop / 2-core budget: the default experiment trains for about 8 minutes. A demonstration,
 # not the paper's numbers.
 device: cpu
+backend: mujoco  # env.backend: CPU MuJoCo (mujoco.rollout threads)
 num_envs: 256
 sim_threads: 2
 torch_threads: 2

@@ -1,6 +1,7 @@
 # Paper-scale settings (BeyondMimic: 4096 environments, 30k iterations, 512-256-128 networks).
 # The learner runs on CUDA; MuJoCo runs on the host CPUs with sim_threads threads.
 device: cuda
+backend: auto  # env.backend: MuJoCo Warp on the GPU when CUDA and mujoco-warp are there, else CPU MuJoCo
 num_envs: 4096
 sim_threads: 16
 torch_threads: 4

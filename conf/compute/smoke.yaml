@@ -1,5 +1,6 @@
 # Seconds-long runs for tests and CI: every code path, no learning to speak of.
 device: cpu
+backend: mujoco  # env.backend: CPU MuJoCo (mujoco.rollout threads)
 num_envs: 8
 sim_threads: 1
 torch_threads: 1

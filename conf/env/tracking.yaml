@@ -7,3 +7,7 @@ action_scale: 1.0
 num_threads: ${compute.sim_threads}
 observation_noise: true
 nonfinite_qvel: 1000.0
+backend: ${compute.backend}  # mujoco (CPU) | mujoco_warp | auto; evaluation always runs on CPU MuJoCo
+device: ${compute.device}  # mujoco_warp: where the worlds live (cpu | cuda | cuda:<n>)
+nconmax: 96  # mujoco_warp: contacts per world (a fallen G1 has up to ~40)
+njmax: 384  # mujoco_warp: constraint rows per world (a fallen G1 has up to ~190)

@@ -1,4 +1,5 @@
-"""rsl-rl-lib ``VecEnv`` adapter around :class:`~kfa.env.tracking_env.TrackingEnv` (torch ↔ numpy)."""
+"""rsl-rl-lib ``VecEnv`` adapter around :class:`~kfa.env.tracking_env.TrackingEnv` (torch ↔ numpy on the
+CPU MuJoCo backend; tensors pass through on MuJoCo Warp)."""
 
 from __future__ import annotations
 
@@ -33,7 +34,8 @@ class RslVecEnv(VecEnv):
     @episode_length_buf.setter
     def episode_length_buf(self, value: torch.Tensor) -> None:
         # rsl-rl's init_at_random_ep_len spreads the first time-outs over an episode
-        self.env.state.episode_step = value.detach().cpu().numpy().astype(int) % self.env.max_episode_steps
+        steps = value.detach().to(torch.int64) % self.env.max_episode_steps
+        self.env.state.episode_step = steps.cpu().numpy() if self.env.xp is np else self.env.sim.to_device(steps)
 
     def _obs(self, obs: dict[str, np.ndarray]) -> TensorDict:
         return TensorDict({k: torch.as_tensor(v, device=self.device) for k, v in obs.items()}, batch_size=[self.num_envs])
@@ -42,7 +44,8 @@ class RslVecEnv(VecEnv):
         return self._obs(self.env.obs)
 
     def step(self, actions: torch.Tensor):
-        res = self.env.step(actions.detach().cpu().numpy().astype(np.float64))
+        a = actions.detach()  # the MuJoCo Warp backend takes tensors on its device; CPU MuJoCo numpy
+        res = self.env.step(a.cpu().numpy().astype(np.float64) if self.env.xp is np else a)
         done = res.terminated | res.truncated
         extras = {"time_outs": torch.as_tensor(res.truncated, device=self.device)}
         if "final_obs" in res.info:  # rows of done environments: the observation before the reset

@@ -128,6 +128,22 @@ class BatchedSim:
         self.root_qpos_adr = int(model.jnt_qposadr[free[0]]) if len(free) else None
         self.root_dof_adr = int(model.jnt_dofadr[free[0]]) if len(free) else None
 
+    xp = np  # the array namespace of qpos, qvel and sensordata
+    backend = "mujoco"
+
+    def to_device(self, a: np.ndarray) -> np.ndarray:
+        """Host arrays stay numpy on this backend."""
+        return a
+
+    def diverged(self, qvel_limit: float) -> np.ndarray:
+        """(N,) bool: a non-finite physics state or |qvel| above ``qvel_limit`` (rad/s, m/s)."""
+        return ~np.isfinite(self.state).all(axis=1) | (np.abs(self.qvel) > qvel_limit).any(axis=1)
+
+    def sanitize(self, mask: np.ndarray) -> None:
+        """Replace non-finite values of the environments in ``mask`` by 0 (state and sensors)."""
+        self.state[mask] = np.nan_to_num(self.state[mask], nan=0.0, posinf=0.0, neginf=0.0)
+        self.sensordata[mask] = np.nan_to_num(self.sensordata[mask], nan=0.0, posinf=0.0, neginf=0.0)
+
     def close(self) -> None:
         if self._pool is not None:
             self._pool.close()

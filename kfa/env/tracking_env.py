@@ -7,6 +7,11 @@ one shared :class:`TrackingState` → terminations, time-outs, rewards → reset
 Episodes start from the reference or, with probability 1 − ``recovery.p_reference``, from a fallen
 state (``kfa.env.recovery``). Domain randomisation (``domain_rand``: events at startup, resets and
 intervals; ``kfa.env.events``) is on only where the caller passes it (training environments).
+
+Backends (``env.backend``): ``mujoco`` (CPU MuJoCo through ``mujoco.rollout``; numpy float64
+state) or ``mujoco_warp`` (``kfa.env.sim_warp``; the state, terms, rewards and observations stay
+torch float32 tensors on ``env.device``). Host-side parts (sampler, init-state sources, episode
+statistics) get only the ids of resetting environments and their few values.
 """
 
 from __future__ import annotations
@@ -24,6 +29,7 @@ from kfa.env.state import TrackingState
 from kfa.env.terms import ObservationManager, RewardManager, TerminationManager
 from kfa.errors import ConfigError
 from kfa.registry import REGISTRY
+from kfa.xp import to_numpy
 
 
 @dataclass
@@ -37,8 +43,50 @@ class EnvConfig:
     observation_noise: bool = True  # training only; evaluation never adds noise
     nonfinite_qvel: float = 1.0e3  # |qvel| above this counts as a diverged simulation
     end_of_motion: str = "timeout"  # timeout: end the episode (bootstrapped); restart: BeyondMimic's re-initialisation at a new frame, episode goes on
+    backend: str = "mujoco"  # mujoco (CPU) | mujoco_warp | auto (mujoco_warp when CUDA and mujoco-warp are there)
+    device: str = "cpu"  # mujoco_warp only: cpu | cuda | cuda:<n>
+    nconmax: int = 96  # mujoco_warp only: contacts per world (one pool of nconmax × num_envs)
+    njmax: int = 384  # mujoco_warp only: constraint rows per world
 
 END_OF_MOTION = ("timeout", "restart")
+BACKENDS = ("mujoco", "mujoco_warp", "auto")
+
+
+def resolve_backend(env: EnvConfig) -> str:
+    """``env.backend`` with ``auto`` decided: mujoco_warp when the device is CUDA, CUDA is present and
+    mujoco-warp is installed, mujoco otherwise (logged either way). Bad values raise ConfigError."""
+    import logging
+
+    if env.backend not in BACKENDS:
+        raise ConfigError(f"env.backend: expected one of {list(BACKENDS)}, got {env.backend!r}")
+    if env.backend != "auto":
+        return env.backend
+    log = logging.getLogger("kfa")
+    if not str(env.device).startswith("cuda"):
+        log.info("env.backend=auto: env.device=%s, so the CPU MuJoCo backend", env.device)
+        return "mujoco"
+    import importlib.util
+
+    import torch
+
+    if not torch.cuda.is_available():
+        log.info("env.backend=auto: no CUDA device, so the CPU MuJoCo backend")
+        return "mujoco"
+    if importlib.util.find_spec("mujoco_warp") is None:
+        log.warning("env.backend=auto: CUDA is present but mujoco-warp is not installed (pip install -e '.[gpu]'); "
+                    "simulating on CPU MuJoCo")
+        return "mujoco"
+    log.info("env.backend=auto: MuJoCo Warp on %s", env.device)
+    return "mujoco_warp"
+
+
+def make_sim(env: EnvConfig, model, backend: str):
+    """The batched simulator of ``backend`` for ``model``."""
+    if backend == "mujoco_warp":
+        from kfa.env.sim_warp import WarpSim
+
+        return WarpSim(model, env.num_envs, env.decimation, env.device, env.nconmax, env.njmax)
+    return BatchedSim(model, env.num_envs, env.decimation, env.num_threads)
 
 
 @dataclass
@@ -72,8 +120,21 @@ class TrackingEnv:
         rng = np.random.default_rng(seed)
         r_sampler, r_init, r_obs, r_fallen, self._r_start = rng.spawn(5)
         model, self.layout = build_sim_model(robot, env.physics_dt)
-        self.sim = BatchedSim(model, self.num_envs, env.decimation, env.num_threads)
+        self.backend = resolve_backend(env)
+        dr_cfg, dr_terms = domain_rand_config(domain_rand)
+        if dr_terms and self.backend != "mujoco":
+            raise ConfigError(f"domain_rand: events are not implemented on env.backend={self.backend} yet; "
+                              "use env.backend=mujoco or domain_rand=none")
+        self.sim = make_sim(env, model, self.backend)
+        self.xp = self.sim.xp
+        dev = self.sim.to_device
         self.action_scale = self._action_scale(env.action_scale)
+        self._default_pos, self._scale = dev(robot.default_joint_pos), dev(self.action_scale)
+        lay = self.layout
+        self._cols = {k: dev(getattr(lay, k)) for k in ("joint_pos", "joint_vel", "pos", "quat", "lin_vel", "ang_vel",
+                                                         "contact", "com")}
+        self._ref = {k: dev(getattr(self.ref, k)) for k in ("joint_pos", "joint_vel", "body_pos", "body_quat",
+                                                              "body_lin_vel", "body_ang_vel")}
         self.rewards = RewardManager(to_dict(reward), self.num_envs, self.dt)
         self.terminations = TerminationManager(to_dict(termination), self.num_envs, self.dt)
         self.observations = ObservationManager(to_dict(observation), r_obs)
@@ -100,10 +161,11 @@ class TrackingEnv:
             recovery_episode=np.zeros(self.num_envs, dtype=bool),
         )
         self.state.body_index(self.state.shoulder_bodies)  # robot.shoulder_bodies must be tracked
-        dr_cfg, dr_terms = domain_rand_config(domain_rand)
+        if self.xp is not np:
+            self.state = self.state.map_arrays(dev)
         # a stream of its own, spawned after the others: without events nothing else changes
         self.events = EventManager(dr_cfg, dr_terms, self.sim, robot, self.dt, rng.spawn(1)[0]) if dr_terms else None
-        self._step_counts = np.zeros(3)  # env-steps, 1_rc steps, below-reference steps since the last log
+        self._step_counts = [0, 0, 0]  # env-steps, 1_rc steps, below-reference steps since the last log (on device)
         self.nonfinite_resets = 0
         self.obs: dict[str, np.ndarray] = {}
         self.reset()
@@ -132,17 +194,17 @@ class TrackingEnv:
         """Fill the shared state from the sensors and the reference (only ``ids`` when given).
         ``placed``: these environments were just (re)placed, so their previous-step quantities
         are their current ones."""
-        s, lay, ref = self.state, self.layout, self.ref
+        s, c, ref = self.state, self._cols, self._ref
         sd = self.sim.sensordata if ids is None else self.sim.sensordata[ids]
         t = s.time_idx if ids is None else s.time_idx[ids]
         values = {
-            "joint_pos": sd[:, lay.joint_pos], "joint_vel": sd[:, lay.joint_vel],
-            "body_pos_w": sd[:, lay.pos], "body_quat_w": sd[:, lay.quat],
-            "body_lin_vel_w": sd[:, lay.lin_vel], "body_ang_vel_w": sd[:, lay.ang_vel],
-            "contact_force_w": sd[:, lay.contact], "com_w": sd[:, lay.com],
-            "ref_joint_pos": ref.joint_pos[t], "ref_joint_vel": ref.joint_vel[t],
-            "ref_body_pos_w": ref.body_pos[t], "ref_body_quat_w": ref.body_quat[t],
-            "ref_body_lin_vel_w": ref.body_lin_vel[t], "ref_body_ang_vel_w": ref.body_ang_vel[t],
+            "joint_pos": sd[:, c["joint_pos"]], "joint_vel": sd[:, c["joint_vel"]],
+            "body_pos_w": sd[:, c["pos"]], "body_quat_w": sd[:, c["quat"]],
+            "body_lin_vel_w": sd[:, c["lin_vel"]], "body_ang_vel_w": sd[:, c["ang_vel"]],
+            "contact_force_w": sd[:, c["contact"]], "com_w": sd[:, c["com"]],
+            "ref_joint_pos": ref["joint_pos"][t], "ref_joint_vel": ref["joint_vel"][t],
+            "ref_body_pos_w": ref["body_pos"][t], "ref_body_quat_w": ref["body_quat"][t],
+            "ref_body_lin_vel_w": ref["body_lin_vel"][t], "ref_body_ang_vel_w": ref["body_ang_vel"][t],
         }
         for name, v in values.items():
             if ids is None:
@@ -153,7 +215,7 @@ class TrackingEnv:
         s.update_recovery(ids)
         if placed or s.prev_body_pos_w is None:
             if ids is None or s.prev_body_pos_w is None:
-                s.prev_body_pos_w, s.prev_com_w = s.body_pos_w.copy(), s.com_w.copy()
+                s.prev_body_pos_w, s.prev_com_w = self._copy(s.body_pos_w), self._copy(s.com_w)
             else:
                 s.prev_body_pos_w[ids], s.prev_com_w[ids] = s.body_pos_w[ids], s.com_w[ids]
 
@@ -174,8 +236,8 @@ class TrackingEnv:
         at reference frames ``t0``; ``fallen`` marks recovery episodes. Shared state is refreshed
         by the caller (``reset`` does both)."""
         self.sim.set_state(ids, qpos, qvel)
-        self.state.time_idx[ids] = t0
-        self.state.recovery_episode[ids] = fallen
+        self.state.time_idx[ids] = self.sim.to_device(np.asarray(t0))
+        self.state.recovery_episode[ids] = self.sim.to_device(np.asarray(fallen))
         self.terminations.reset(ids)
 
     def reset(self, env_ids: np.ndarray | None = None, t0: np.ndarray | None = None,
@@ -210,49 +272,50 @@ class TrackingEnv:
         terminations or resets. Returns the (N,) mask of diverged (non-finite) simulations,
         whose state is replaced by a finite one."""
         s = self.state
-        actions = np.asarray(actions, dtype=float)
-        if actions.shape != (self.num_envs, self.num_actions):
-            raise ValueError(f"actions: expected shape {(self.num_envs, self.num_actions)}, got {actions.shape}")
-        actions = np.nan_to_num(actions, nan=0.0, posinf=0.0, neginf=0.0)
+        actions = self._actions(actions)
         s.prev_prev_action = s.prev_action
         s.prev_action = s.action
         s.action = actions
         s.prev_body_pos_w, s.prev_com_w = s.body_pos_w, s.com_w
-        targets = self.robot.default_joint_pos + self.action_scale * actions
+        targets = self._default_pos + self._scale * actions
         if self.events is not None:  # interval events (pushes), then delayed and biased PD targets
             self.events.interval()
             targets = self.events.pd_targets(targets)
         self.sim.step(targets)
-        diverged = ~np.isfinite(self.sim.state).all(axis=1) | (np.abs(self.sim.qvel) > self.cfg.nonfinite_qvel).any(axis=1)
-        if diverged.any():  # replace by a finite state so no NaN reaches terms or the learner
-            self.sim.state[diverged] = np.nan_to_num(self.sim.state[diverged], nan=0.0, posinf=0.0, neginf=0.0)
-            self.sim.sensordata[diverged] = np.nan_to_num(self.sim.sensordata[diverged], nan=0.0, posinf=0.0, neginf=0.0)
-            self.nonfinite_resets += int(diverged.sum())
+        diverged = self.sim.diverged(self.cfg.nonfinite_qvel)
+        n_diverged = int(self.xp.sum(self.xp.astype(diverged, self.xp.int64)))
+        if n_diverged:  # replace by a finite state so no NaN reaches terms or the learner
+            self.sim.sanitize(diverged)
+            self.nonfinite_resets += n_diverged
         s.episode_step = s.episode_step + 1
-        s.time_idx = np.minimum(s.time_idx + 1, self.ref.num_frames - 1)
+        s.time_idx = self.xp.clip(s.time_idx + 1, max=self.ref.num_frames - 1)
         self._refresh_state()
         return diverged
 
     def step(self, actions: np.ndarray) -> StepResult:
         """One control step with rewards, terminations, time-outs and automatic resets."""
-        s = self.state
+        s, xp = self.state, self.xp
         diverged = self.advance(actions)
         terminated = self.terminations.compute(s) | diverged
         at_end = s.time_idx >= self.ref.num_frames - 1
-        restart = at_end & ~terminated if self.cfg.end_of_motion == "restart" else np.zeros_like(at_end)
+        restart = at_end & ~terminated if self.cfg.end_of_motion == "restart" else xp.zeros_like(at_end)
         truncated = ((s.episode_step >= self.max_episode_steps) | (at_end & ~restart)) & ~terminated
         restart &= ~truncated
-        reward = np.where(diverged, 0.0, self.rewards.compute(s))
-        self.sampler.update(s.time_idx[terminated])  # every step, also when nothing failed
+        reward = xp.where(diverged, 0.0, self.rewards.compute(s))
+        self.sampler.update(to_numpy(s.time_idx[terminated]))  # every step, also when nothing failed
         done = terminated | truncated
         info: dict[str, Any] = {"time_outs": truncated, "diverged": diverged}
-        if restart.any():  # BeyondMimic: a new reference frame and state, the episode goes on
-            self._place(np.flatnonzero(restart), None)
-        self._step_counts += (s.num_envs, s.recovering.sum(), np.sum(s.shoulder_gap > s.stand_epsilon))
-        ids = np.flatnonzero(done)
+        restart_ids = np.flatnonzero(to_numpy(restart))
+        if len(restart_ids):  # BeyondMimic: a new reference frame and state, the episode goes on
+            self._place(restart_ids, None)
+        counts = self._step_counts
+        counts[0] += s.num_envs
+        counts[1] = counts[1] + xp.sum(xp.astype(s.recovering, xp.int64))
+        counts[2] = counts[2] + xp.sum(xp.astype(s.shoulder_gap > s.stand_epsilon, xp.int64))
+        ids = np.flatnonzero(to_numpy(done))
         if len(ids):
             info["log"] = self._episode_log(ids, truncated, diverged)
-        moved = np.flatnonzero(done | restart)
+        moved = np.union1d(ids, restart_ids)
         if len(ids) and self.final_obs:  # the true last observation, before the reset replaces it
             info["final_obs"] = self.observe()
         if len(ids):
@@ -266,24 +329,45 @@ class TrackingEnv:
         """Per-episode statistics of the episodes ``ids`` that just ended: reward sums, the share
         each termination ended (all, and split by episode kind), length, sampler, recovery shares."""
         s = self.state
-        log = self.rewards.pop_episode_sums(ids, s.episode_step[ids] * self.dt)
-        ended = {t.name: self.terminations.last[t.name] for t in self.terminations.terms}
-        ended.update(time_out=truncated, diverged=diverged)
-        kinds = {"recovery": s.recovery_episode[ids], "tracking": ~s.recovery_episode[ids]} if self.fallen else {}
+        steps = to_numpy(s.episode_step)[ids]
+        log = self.rewards.pop_episode_sums(ids, self.sim.to_device(steps * self.dt))
+        ended = {t.name: to_numpy(self.terminations.last[t.name]) for t in self.terminations.terms}
+        ended.update(time_out=to_numpy(truncated), diverged=to_numpy(diverged))
+        rec = to_numpy(s.recovery_episode)[ids]
+        kinds = {"recovery": rec, "tracking": ~rec} if self.fallen else {}
         for name, mask in ended.items():
             log[f"Episode_Termination/{name}"] = float(mask[ids].mean())
             for kind, sel in kinds.items():
                 if sel.any():
                     log[f"Episode_Termination/{name}/{kind}"] = float(mask[ids][sel].mean())
-        log["Episode/length_s"] = float(np.mean(s.episode_step[ids]) * self.dt)
+        log["Episode/length_s"] = float(np.mean(steps) * self.dt)
         if self.fallen is not None:
-            log["Episode/recovery_share"] = float(s.recovery_episode[ids].mean())
+            log["Episode/recovery_share"] = float(rec.mean())
         n, rc, below = self._step_counts
-        log["Recovery/rc_step_share"] = float(rc / max(n, 1))
-        log["Recovery/below_reference_step_share"] = float(below / max(n, 1))
-        self._step_counts[:] = 0
+        log["Recovery/rc_step_share"] = float(rc) / max(n, 1)
+        log["Recovery/below_reference_step_share"] = float(below) / max(n, 1)
+        self._step_counts = [0, 0, 0]
         log.update(self.sampler.stats())
         return log
+
+    def _copy(self, a):
+        return a.copy() if isinstance(a, np.ndarray) else a.clone()
+
+    def _actions(self, actions):
+        """(N, J) policy actions (numpy or torch) in the backend's namespace, NaN/inf replaced by 0."""
+        if self.xp is np:
+            actions = np.asarray(to_numpy(actions), dtype=float)
+        else:
+            import torch
+
+            actions = self.sim.to_device(torch.as_tensor(actions))
+        if tuple(actions.shape) != (self.num_envs, self.num_actions):
+            raise ValueError(f"actions: expected shape {(self.num_envs, self.num_actions)}, got {tuple(actions.shape)}")
+        if self.xp is np:
+            return np.nan_to_num(actions, nan=0.0, posinf=0.0, neginf=0.0)
+        import torch
+
+        return torch.nan_to_num(actions, nan=0.0, posinf=0.0, neginf=0.0)
 
     def observe(self) -> dict[str, np.ndarray]:
         """Recompute the observation groups from the current state."""

@@ -28,6 +28,7 @@ from kfa.errors import ConfigError, ParamError
 from kfa.fastsac.agent import FastSacLearner, LearnerConfig, PolicyModule
 from kfa.fastsac.replay import ReplayBuffer
 from kfa.registry import register
+from kfa.xp import to_numpy
 from kfa.training_support import WallClock, find_checkpoint, make_log_writer, keep_checkpoint
 
 log = logging.getLogger("kfa")
@@ -231,7 +232,7 @@ class FastSac:
             while step < p.max_steps and not clock.spent:
                 obs_a, obs_c = to_t(env.obs["policy"]), to_t(env.obs["critic"])
                 actions = learner.act(obs_a)
-                res = env.step(actions.cpu().numpy().astype(np.float64))
+                res = env.step(actions if env.xp is not np else actions.cpu().numpy().astype(np.float64))
                 next_a, next_c = to_t(res.obs["policy"]), to_t(res.obs["critic"])
                 truncated = to_t(res.truncated)
                 if "final_obs" in res.info:  # time-outs bootstrap from the true final observation
@@ -240,7 +241,7 @@ class FastSac:
                     next_c = torch.where(t, to_t(res.info["final_obs"]["critic"]), next_c)
                 replay.add(obs=obs_a, critic_obs=obs_c, actions=actions, rewards=to_t(res.reward).float(),
                            next_obs=next_a, next_critic_obs=next_c, terminated=to_t(res.terminated), truncated=truncated)
-                stats.add(res.reward, res.terminated | res.truncated, res.info)
+                stats.add(to_numpy(res.reward), to_numpy(res.terminated | res.truncated), res.info)
                 step += 1
                 if replay.added > p.learning_starts:  # also after a resume that refilled the replay
                     drawn = learner.normalize_batch(replay.sample(per_env, sampler, batches=p.num_updates))

@@ -1,0 +1,210 @@
+"""MuJoCo Warp backend: N worlds of the same compiled model (``kfa.env.sim.build_sim_model``: same
+MJCF, PD actuators, sensors and contact settings) stepped by ``mujoco_warp`` on a CUDA device or on
+the CPU. The interface is :class:`kfa.env.sim.BatchedSim`'s; ``qpos``, ``qvel`` and ``sensordata``
+are float32 torch tensors that share memory with the warp arrays (no host copy per step).
+
+Sensor timing matches the CPU backend: ``mujoco_warp.step`` computes the sensors in its forward
+pass before integrating, so after a control step ``sensordata`` describes the start of its last
+physics substep, as ``mujoco.rollout`` records it.
+
+Contacts of all worlds share one pool of ``nconmax`` × N contacts; constraints are limited to
+``njmax`` per world. A fallen G1 measured on the CPU backend has up to 39 contacts and 185
+constraint rows (12 random falls, 2 s each), so the defaults (96, 384) leave twice that. An
+overflow is never silent: the step raises :class:`SimOverflowError` naming the setting to raise.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from kfa.errors import ConfigError, KfaError
+
+INSTALL_HINT = "pip install -e '.[gpu]' (mujoco-warp), or env.backend=mujoco"
+
+
+class SimOverflowError(KfaError, RuntimeError):
+    """MuJoCo Warp ran out of contact or constraint buffer space."""
+
+
+def import_warp():
+    """(warp, mujoco_warp), or a ConfigError saying what to install."""
+    try:
+        import warp
+
+        warp.config.log_level = warp.LOG_WARNING  # before mujoco_warp initialises warp: no banner, no module-load lines
+        import mujoco_warp
+    except ImportError as exc:
+        raise ConfigError(f"env.backend=mujoco_warp: {exc.name or 'mujoco_warp'} is not installed; {INSTALL_HINT}") from None
+    return warp, mujoco_warp
+
+
+def warp_device(device: str) -> str:
+    """The warp device for kfa's ``env.device`` ("cpu", "cuda", "cuda:1"); ConfigError when CUDA is asked
+    for and absent."""
+    wp, _ = import_warp()
+    if str(device).startswith("cuda"):
+        wp.init()
+        if wp.get_cuda_device_count() == 0:
+            raise ConfigError(f"env.device={device}: MuJoCo Warp finds no CUDA device; use compute=cpu "
+                              "(warp on the CPU, slow) or env.backend=mujoco")
+        return "cuda:0" if str(device) == "cuda" else str(device)
+    if str(device) != "cpu":
+        raise ConfigError(f"env.device: expected cpu, cuda or cuda:<n>, got {device!r}")
+    return "cpu"
+
+
+class WarpSim:
+    """N MuJoCo Warp worlds; ``step(targets)`` advances each by ``decimation`` physics steps."""
+
+    backend = "mujoco_warp"
+
+    def __init__(self, model: mujoco.MjModel, num_envs: int, decimation: int, device: str = "cpu",
+                 nconmax: int = 96, njmax: int = 384) -> None:
+        import torch
+
+        self.wp, self.mjw = import_warp()
+        import array_api_compat.torch as xp_torch
+
+        self.xp = xp_torch
+        if nconmax < 1 or njmax < 1:
+            raise ConfigError(f"env.nconmax / env.njmax: must be >= 1, got {nconmax} / {njmax}")
+        self.device = warp_device(device)
+        self.torch_device = torch.device(self.device)
+        self.model = model
+        self.num_envs = num_envs
+        self.decimation = decimation
+        self.nconmax, self.njmax = int(nconmax), int(njmax)
+        m = _warp_compatible(model)
+        self._mjm = m
+        wp, mjw = self.wp, self.mjw
+        with wp.ScopedDevice(self.device):
+            self.m = mjw.put_model(m)
+            self.m.opt.warn_overflow = 0  # kfa raises its own error (``_check_overflow``)
+            d0 = mujoco.MjData(m)
+            mujoco.mj_forward(m, d0)
+            self.d = mjw.put_data(m, d0, nworld=num_envs, nconmax=self.nconmax, njmax=self.njmax)
+        self.qpos = wp.to_torch(self.d.qpos)  # (N, nq) float32 views of the warp arrays
+        self.qvel = wp.to_torch(self.d.qvel)
+        self.ctrl = wp.to_torch(self.d.ctrl)
+        self.sensordata = wp.to_torch(self.d.sensordata)
+        self._overflow = wp.to_torch(self.d.overflow)
+        self._reset_mask = torch.zeros(num_envs, dtype=torch.bool, device=self.torch_device)
+        self._reset_wp = wp.from_torch(self._reset_mask)
+        free = np.flatnonzero(model.jnt_type == mujoco.mjtJoint.mjJNT_FREE)
+        self.root_qpos_adr = int(model.jnt_qposadr[free[0]]) if len(free) else None
+        self.root_dof_adr = int(model.jnt_dofadr[free[0]]) if len(free) else None
+        self._graph = None
+        self._overflow_bits = int(mjw.OverflowType.NEFC | mjw.OverflowType.NJMAX_NNZ | mjw.OverflowType.BROADPHASE
+                                  | mjw.OverflowType.NARROWPHASE | mjw.OverflowType.CCD)
+
+    # -- arrays --------------------------------------------------------------------------------
+    def to_device(self, a):
+        """A host array as a torch tensor on this backend's device (floats as float32)."""
+        import torch
+
+        t = torch.as_tensor(np.ascontiguousarray(a) if isinstance(a, np.ndarray) else a, device=self.torch_device)
+        return t.to(torch.float32) if t.is_floating_point() else t
+
+    @property
+    def models(self) -> list[mujoco.MjModel]:
+        return [self.model] * self.num_envs
+
+    def set_models(self, env_ids, models) -> None:
+        raise ConfigError("domain_rand: model-side events are not implemented on env.backend=mujoco_warp; "
+                          "use env.backend=mujoco or domain_rand=none")
+
+    def close(self) -> None:
+        self._graph = None
+
+    # -- stepping ------------------------------------------------------------------------------
+    def _substeps(self) -> None:
+        for _ in range(self.decimation):
+            self.mjw.step(self.m, self.d)
+
+    def step(self, targets) -> None:
+        """Hold PD targets (N, nu) for ``decimation`` physics steps in every world. On CUDA the
+        substeps run as one captured CUDA graph after the first (compiling) call."""
+        self.ctrl.copy_(self.to_device(targets))
+        wp = self.wp
+        with wp.ScopedDevice(self.device):
+            if self.device.startswith("cuda"):
+                if self._graph is None:
+                    self._substeps()  # compiles the kernels outside the capture
+                    with wp.ScopedCapture() as cap:
+                        self._substeps()
+                    self._graph = cap.graph
+                else:
+                    wp.capture_launch(self._graph)
+            else:
+                self._substeps()
+        self._check_overflow()
+
+    def _check_overflow(self) -> None:
+        bad = (self._overflow & self._overflow_bits) != 0
+        if bool(bad.any()):
+            mjw = self.mjw
+            bits = int(self._overflow[bad][0])
+            what = []
+            if bits & int(mjw.OverflowType.NEFC | mjw.OverflowType.NJMAX_NNZ):
+                what.append(f"constraint rows per world exceeded env.njmax={self.njmax}")
+            if bits & int(mjw.OverflowType.BROADPHASE | mjw.OverflowType.NARROWPHASE | mjw.OverflowType.CCD):
+                what.append(f"contacts exceeded the pool of env.nconmax={self.nconmax} per world")
+            raise SimOverflowError(f"MuJoCo Warp buffer overflow in {int(bad.sum())} of {self.num_envs} envs: "
+                                   f"{'; '.join(what)}; raise that setting (contacts would be dropped otherwise)")
+
+    def diverged(self, qvel_limit: float):
+        """(N,) bool tensor: a non-finite state or |qvel| above ``qvel_limit``."""
+        import torch
+
+        finite = torch.isfinite(self.qpos).all(dim=1) & torch.isfinite(self.qvel).all(dim=1)
+        return ~finite | (self.qvel.abs() > qvel_limit).any(dim=1)
+
+    def sanitize(self, mask) -> None:
+        """Replace non-finite values of the worlds in ``mask`` by 0 (state and sensors)."""
+        import torch
+
+        for a in (self.qpos, self.qvel, self.sensordata):
+            a[mask] = torch.nan_to_num(a[mask], nan=0.0, posinf=0.0, neginf=0.0)
+
+    def add_root_velocity(self, env_ids, lin_vel_w, ang_vel_w=None) -> None:
+        """As :meth:`kfa.env.sim.BatchedSim.add_root_velocity` (world-frame velocities)."""
+        from kfa.geometry import quat_apply_inv, quat_normalize
+
+        if self.root_dof_adr is None:
+            raise ValueError("the model has no free joint: no root velocity to push")
+        v = self.root_dof_adr
+        ids = self.to_device(np.asarray(env_ids))
+        self.qvel[ids, v:v + 3] += self.to_device(lin_vel_w)
+        if ang_vel_w is not None:
+            a = self.root_qpos_adr + 3
+            quat = quat_normalize(self.qpos[ids, a:a + 4])
+            self.qvel[ids, v + 3:v + 6] += quat_apply_inv(quat, self.to_device(ang_vel_w))
+
+    def set_state(self, env_ids, qpos, qvel) -> None:
+        """Reset the worlds ``env_ids`` (``mujoco_warp.reset_data``: time, warm start, actuator state),
+        write their qpos (n, nq) and qvel (n, nv), and recompute their sensors; the other worlds'
+        sensors are kept (a forward pass there would move them to the post-step instant)."""
+        ids = self.to_device(np.asarray(env_ids, dtype=np.int64))
+        if ids.numel() == 0:
+            return
+        wp, mjw = self.wp, self.mjw
+        self._reset_mask.zero_()
+        self._reset_mask[ids] = True
+        keep = self.sensordata.clone()
+        with wp.ScopedDevice(self.device):
+            mjw.reset_data(self.m, self.d, reset=self._reset_wp)
+            self.qpos[ids] = self.to_device(qpos)
+            self.qvel[ids] = self.to_device(qvel)
+            mjw.forward(self.m, self.d)
+        self.sensordata[~self._reset_mask] = keep[~self._reset_mask]
+
+
+def _warp_compatible(model: mujoco.MjModel) -> mujoco.MjModel:
+    """A copy of ``model`` without the flags MuJoCo Warp rejects. ``mjDSBL_AUTORESET`` only matters to
+    CPU MuJoCo: warp never resets a diverged world itself, so NaNs surface to the env either way."""
+    import copy
+
+    m = copy.copy(model)
+    m.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+    return m

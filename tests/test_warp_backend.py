@@ -1,0 +1,128 @@
+"""The MuJoCo Warp backend (``env.backend=mujoco_warp``) against CPU MuJoCo, on CPU warp.
+
+Parity: 4 worlds, 100 control steps (2 s) from the same initial states and PD targets. The
+tolerances are about 10× what was measured on this machine (mujoco-warp 4.0.0, mujoco 4.0.1;
+docs/config.md "Simulation backends"): a stiff-PD G1 standing (kp ×10, so it stands open loop)
+differed by at most 2.2e-4 rad / 1.4e-4 m; open-loop replays of four reference frames by 1.8e-6 rad
+over the first 50 steps and 0.035 rad / 6 mm at step 100, after one world fell and contacts
+diverged. The first warp step compiles the kernels (about 35 s here, then cached on disk).
+"""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco_warp", reason="the gpu extra (pip install -e '.[gpu]') is not installed")
+
+from kfa.env.reference import Reference  # noqa: E402
+from kfa.env.sim import BatchedSim, build_sim_model  # noqa: E402
+from kfa.env.sim_warp import SimOverflowError, WarpSim  # noqa: E402
+from kfa.errors import ConfigError  # noqa: E402
+from kfa.robot import set_pd_gains  # noqa: E402
+
+N, T = 4, 100
+
+
+@pytest.fixture(scope="module")
+def stiff(robot):
+    model, layout = build_sim_model(robot, 0.005)
+    set_pd_gains(model, robot.kp * 10, robot.kd * np.sqrt(10), robot.effort)
+    return model, layout
+
+
+@pytest.fixture(scope="module")
+def sims(stiff):
+    model, _ = stiff
+    cpu, warp = BatchedSim(model, N, 4, 1), WarpSim(model, N, 4, "cpu")
+    yield cpu, warp
+    cpu.close()
+    warp.close()
+
+
+def _rollout(sim, layout, q0, v0, targets):
+    sim.set_state(np.arange(N), q0, v0)
+    joints, pos, quat = [], [], []
+    for k in range(T):
+        sim.step(targets(k))
+        sd = sim.sensordata if isinstance(sim.sensordata, np.ndarray) else sim.sensordata.cpu().numpy().astype(float)
+        joints.append(sd[:, layout.joint_pos])
+        pos.append(sd[:, layout.pos])
+        quat.append(sd[:, layout.quat])
+    return np.array(joints), np.array(pos), np.array(quat)
+
+
+def _errors(a, b):
+    dj = np.abs(a[0] - b[0]).max(axis=(1, 2))
+    dp = np.linalg.norm(a[1] - b[1], axis=-1).max(axis=(1, 2))
+    dq = np.abs(1.0 - np.abs(np.sum(a[2] * b[2], axis=-1))).max(axis=(1, 2))
+    return dj, dp, dq
+
+
+def test_a_standing_robot_stands_alike_on_both(robot, stiff, sims):
+    rng = np.random.default_rng(0)
+    q0 = np.tile(robot.default_qpos(), (N, 1))
+    q0[:, 7:] += rng.normal(0.0, 0.05, (N, robot.num_joints))
+    hold = lambda k: np.tile(robot.default_joint_pos, (N, 1))  # noqa: E731
+    a, b = (_rollout(s, stiff[1], q0, np.zeros((N, stiff[0].nv)), hold) for s in sims)
+    dj, dp, dq = _errors(a, b)
+    assert dj.max() < 2e-3 and dp.max() < 1e-3 and dq.max() < 1e-5, (dj.max(), dp.max(), dq.max())
+    assert (a[1][-1, :, 0, 2] > 0.7).all() and (b[1][-1, :, 0, 2] > 0.7).all()  # the pelvis is still up
+
+
+def test_reference_replays_agree_until_contacts_diverge(robot, default_motion, stiff, sims):
+    ref = Reference.build(robot, default_motion, 0.02)
+    t0 = np.array([0, 150, 300, 450])
+    v0 = np.zeros((N, stiff[0].nv))
+    v0[:, :3], v0[:, 3:6], v0[:, 6:] = ref.root_lin_vel[t0], ref.root_ang_vel_b[t0], ref.joint_vel[t0]
+    follow = lambda k: ref.joint_pos[np.minimum(t0 + k, ref.num_frames - 1)]  # noqa: E731
+    a, b = (_rollout(s, stiff[1], ref.qpos(robot)[t0], v0, follow) for s in sims)
+    dj, dp, dq = _errors(a, b)
+    assert dj[:50].max() < 1e-3 and dp[:50].max() < 1e-3, (dj[:50].max(), dp[:50].max())
+    assert dj.max() < 0.1 and dp.max() < 0.02 and dq.max() < 1e-3, (dj.max(), dp.max(), dq.max())
+
+
+def test_the_env_gives_the_same_rewards_and_observations(make_env):
+    envs = [make_env(["+experiment=ablation_beyondmimic", f"env.backend={b}"], num_envs=N, training=False) for b in ("mujoco", "mujoco_warp")]
+    import torch
+
+    assert envs[0].xp is np and isinstance(envs[1].state.body_pos_w, torch.Tensor)
+    rng = np.random.default_rng(1)
+    for _ in range(10):
+        actions = rng.normal(0.0, 0.3, (N, envs[0].num_actions))
+        r_cpu, r_warp = (e.step(actions) for e in envs)
+        assert isinstance(r_warp.reward, torch.Tensor) and r_warp.obs["policy"].dtype == torch.float32
+        np.testing.assert_allclose(r_warp.reward.numpy(), r_cpu.reward, atol=5e-3)
+        np.testing.assert_allclose(r_warp.obs["policy"].numpy(), r_cpu.obs["policy"], atol=2e-2)
+        np.testing.assert_array_equal(r_warp.terminated.numpy(), r_cpu.terminated)
+
+
+def test_contact_overflow_is_reported_with_the_setting_to_raise(robot):
+    model, _ = build_sim_model(robot, 0.005)
+    sim = WarpSim(model, 2, 4, "cpu", nconmax=1, njmax=384)
+    q = np.tile(robot.default_qpos(), (2, 1))
+    q[:, 2] = 0.1  # lying in the floor: many contacts
+    sim.set_state(np.arange(2), q, np.zeros((2, model.nv)))
+    with pytest.raises(SimOverflowError, match=r"in \d of 2 envs: .*env\.nconmax=1"):
+        sim.step(np.tile(robot.default_joint_pos, (2, 1)))
+
+
+def test_bad_backend_settings_are_one_line(make_env):
+    with pytest.raises(ConfigError, match=r"env\.backend: expected one of \['mujoco', 'mujoco_warp', 'auto'\], got 'physx'"):
+        make_env(["env.backend=physx"], num_envs=1)
+    with pytest.raises(ConfigError, match=r"env\.device: expected cpu, cuda or cuda:<n>, got 'tpu'"):
+        make_env(["env.backend=mujoco_warp", "env.device=tpu"], num_envs=1)
+    with pytest.raises(ConfigError, match=r"domain_rand: events are not implemented on env\.backend=mujoco_warp"):
+        from conftest import compose
+        from kfa.schema import validate_config
+
+        validate_config(compose(["compute=smoke", "env.backend=mujoco_warp", "domain_rand=kfa_authors"]))
+
+
+def test_without_the_extra_the_error_says_what_to_install(tmp_path):
+    code = ("import sys; sys.modules['mujoco_warp'] = None\n"
+            "from kfa.env.sim_warp import import_warp\n"
+            "try:\n    import_warp()\nexcept Exception as e:\n    print(type(e).__name__, e)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120).stdout
+    assert out.startswith("ConfigError env.backend=mujoco_warp: mujoco_warp is not installed; pip install -e '.[gpu]'"), out
