@@ -13,6 +13,14 @@ Both sides step the same states with the same thread pool; the ratio is what kfa
 with ``domain_rand=NAME`` (events, model variants, pushes); the raw baseline always steps the
 nominal model (one MjModel for every environment), so the ratio includes what stepping the
 variants costs. Target with ``kfa_authors``: ratio ≥ 0.55 at 256 envs.
+
+``--backend mujoco_warp [--device cuda]`` measures the MuJoCo Warp backend: kfa's env against raw
+``mujoco_warp`` stepping of the same worlds (the same captured CUDA graph of ``decimation``
+substeps) in the same run, plus the device memory per 1k envs (CUDA only). Target ratio ≥ 0.7;
+on a GPU ≥ 200k env steps/s at 4096 envs with the BeyondMimic terms. Without CUDA it runs on CPU
+warp, says so, and takes few steps (CPU warp is a correctness path: ~100 env steps/s on 2 cores).
+
+    python benchmarks/env_throughput.py --backend mujoco_warp --envs 1024 4096 8192
 """
 
 from __future__ import annotations
@@ -23,7 +31,8 @@ import time
 import numpy as np
 
 
-def build(num_envs: int, threads: int, experiment: str, domain_rand: str = "none"):
+def build(num_envs: int, threads: int, experiment: str, domain_rand: str = "none", backend: str = "mujoco",
+          device: str = "cpu"):
     from hydra import compose, initialize_config_module
 
     from kfa.context import RunContext
@@ -35,7 +44,8 @@ def build(num_envs: int, threads: int, experiment: str, domain_rand: str = "none
     register_schema()
     with initialize_config_module(version_base="1.3", config_module="kfa.conf"):
         cfg = compose("config", overrides=[f"+experiment={experiment}", f"compute.num_envs={num_envs}",
-                                           f"compute.sim_threads={threads}", f"domain_rand={domain_rand}"])
+                                           f"compute.sim_threads={threads}", f"domain_rand={domain_rand}",
+                                           f"env.backend={backend}", f"env.device={device}"])
     robot = robot_from_config(cfg.robot)
     ctx = RunContext(cfg=cfg, robot=robot, motion=load_motion(SHIPPED, robot), run_dir=None, seed=0)
     return ctx.make_env(training=True)
@@ -69,6 +79,59 @@ def measure(num_envs: int, steps: int, threads: int, repeats: int, experiment: s
     return steps * num_envs / best_env, steps * num_envs / best_raw, resets
 
 
+def measure_warp(num_envs: int, steps: int, repeats: int, experiment: str, device: str) -> tuple[float, float, int, float]:
+    """(kfa env steps/s, raw warp steps/s, resets, device MiB per 1k envs or NaN) on MuJoCo Warp."""
+    import torch
+
+    cuda = device.startswith("cuda")
+    free0 = torch.cuda.mem_get_info()[0] if cuda else 0
+    env = build(num_envs, 1, experiment, "none", "mujoco_warp", device)
+    mib = (free0 - torch.cuda.mem_get_info()[0]) / 2**20 / (num_envs / 1000) if cuda else float("nan")
+    gen = torch.Generator(device=env.sim.torch_device).manual_seed(0)
+    actions = (torch.rand((steps, num_envs, env.num_actions), generator=gen, device=env.sim.torch_device) - 0.5) * 0.4
+    for k in range(min(steps, 3)):  # compiles kernels and captures the graph
+        env.step(actions[k])
+    sync = torch.cuda.synchronize if cuda else (lambda: None)
+    best_env, best_raw, resets = float("inf"), float("inf"), 0
+    for _ in range(repeats):
+        qpos, qvel = env.sim.qpos.clone(), env.sim.qvel.clone()
+        sync()
+        t = time.perf_counter()
+        for k in range(steps):
+            res = env.step(actions[k])
+            resets += int((res.terminated | res.truncated).sum())
+        sync()
+        best_env = min(best_env, time.perf_counter() - t)
+        env.sim.qpos.copy_(qpos)
+        env.sim.qvel.copy_(qvel)
+        targets = env._default_pos + env._scale * actions
+        sync()
+        t = time.perf_counter()
+        for k in range(steps):
+            env.sim.step(targets[k])
+        sync()
+        best_raw = min(best_raw, time.perf_counter() - t)
+    env.close()
+    return steps * num_envs / best_env, steps * num_envs / best_raw, resets, mib
+
+
+def main_warp(args) -> None:
+    import torch
+
+    device = args.device or ("cuda" if torch.cuda.is_available() else "cpu")
+    steps, repeats = args.steps, args.repeats
+    if not device.startswith("cuda"):
+        steps, repeats = min(steps, 3), 1
+        print(f"no CUDA device: MuJoCo Warp on the CPU ({steps} steps per size, 1 repeat); these are not GPU numbers")
+    else:
+        print(f"MuJoCo Warp on {torch.cuda.get_device_name(0)}")
+    print(f"experiment={args.experiment} backend=mujoco_warp device={device}")
+    print(f"{'envs':>6} {'kfa env steps/s':>16} {'raw warp steps/s':>17} {'ratio':>7} {'MiB/1k envs':>12} {'resets':>7}")
+    for n in args.envs:
+        env_sps, raw_sps, resets, mib = measure_warp(n, steps, repeats, args.experiment, device)
+        print(f"{n:>6} {env_sps:>16.0f} {raw_sps:>17.0f} {env_sps / raw_sps:>7.2f} {mib:>12.1f} {resets:>7}", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--experiment", default="ablation_beyondmimic")
@@ -78,7 +141,11 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--domain-rand", default=None, metavar="NAME",
                     help="also measure with domain_rand=NAME (conf/domain_rand/NAME.yaml), beside domain_rand=none")
+    ap.add_argument("--backend", choices=["mujoco", "mujoco_warp"], default="mujoco")
+    ap.add_argument("--device", default=None, help="mujoco_warp: cpu | cuda (default: cuda when available)")
     args = ap.parse_args()
+    if args.backend == "mujoco_warp":
+        return main_warp(args)
     sets = ["none"] if args.domain_rand in (None, "none") else ["none", args.domain_rand]
     print(f"experiment={args.experiment}")
     print(f"{'envs':>6} {'domain_rand':>12} {'kfa env steps/s':>16} {'raw rollout steps/s':>20} {'ratio':>7} {'resets':>7}")

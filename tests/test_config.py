@@ -93,3 +93,22 @@ def test_a_device_this_torch_lacks_is_one_line(override, expected):
     with pytest.raises(ConfigError) as exc:
         validate_config(compose(["+experiment=ablation_beyondmimic", override]))
     assert expected in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_backend_auto_without_cuda_is_cpu_mujoco_and_says_so(caplog):
+    import logging
+
+    import torch
+
+    from kfa.env.tracking_env import _LOGGED, EnvConfig, resolve_backend
+
+    _LOGGED.clear()
+    with caplog.at_level(logging.INFO, logger="kfa"):
+        assert resolve_backend(EnvConfig(backend="auto", device="cpu")) == "mujoco"
+        assert resolve_backend(EnvConfig(backend="auto", device="cpu")) == "mujoco"
+    assert [r.getMessage() for r in caplog.records] == ["env.backend=auto: env.device=cpu, so CPU MuJoCo"]
+    assert resolve_backend(EnvConfig(backend="mujoco_warp")) == "mujoco_warp"
+    if not torch.cuda.is_available():
+        assert resolve_backend(EnvConfig(backend="auto", device="cuda")) == "mujoco"
+    gpu = compose(["compute=gpu"])
+    assert gpu.env.backend == "auto" and gpu.env.device == "cuda" and compose([]).env.backend == "mujoco"

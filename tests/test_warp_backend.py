@@ -6,8 +6,10 @@ docs/config.md "Simulation backends"): a stiff-PD G1 standing (kp ×10, so it st
 differed by at most 2.2e-4 rad / 1.4e-4 m; open-loop replays of four reference frames by 1.8e-6 rad
 over the first 50 steps and 0.035 rad / 6 mm at step 100, after one world fell and contacts
 diverged. The first warp step compiles the kernels (about 35 s here, then cached on disk).
+``KFA_WARP_DEVICE=cuda`` runs the warp side on a GPU (benchmarks/gpu_check.sh).
 """
 
+import os
 import subprocess
 import sys
 
@@ -23,6 +25,7 @@ from kfa.errors import ConfigError  # noqa: E402
 from kfa.robot import set_pd_gains  # noqa: E402
 
 N, T = 4, 100
+DEVICE = os.environ.get("KFA_WARP_DEVICE", "cpu")
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +38,7 @@ def stiff(robot):
 @pytest.fixture(scope="module")
 def sims(stiff):
     model, _ = stiff
-    cpu, warp = BatchedSim(model, N, 4, 1), WarpSim(model, N, 4, "cpu")
+    cpu, warp = BatchedSim(model, N, 4, 1), WarpSim(model, N, 4, DEVICE)
     yield cpu, warp
     cpu.close()
     warp.close()
@@ -84,7 +87,8 @@ def test_reference_replays_agree_until_contacts_diverge(robot, default_motion, s
 
 
 def test_the_env_gives_the_same_rewards_and_observations(make_env):
-    envs = [make_env(["+experiment=ablation_beyondmimic", f"env.backend={b}"], num_envs=N, training=False) for b in ("mujoco", "mujoco_warp")]
+    envs = [make_env(["+experiment=ablation_beyondmimic", f"env.backend={b}", f"env.device={DEVICE}"], num_envs=N,
+                     training=False) for b in ("mujoco", "mujoco_warp")]
     import torch
 
     assert envs[0].xp is np and isinstance(envs[1].state.body_pos_w, torch.Tensor)
@@ -93,14 +97,14 @@ def test_the_env_gives_the_same_rewards_and_observations(make_env):
         actions = rng.normal(0.0, 0.3, (N, envs[0].num_actions))
         r_cpu, r_warp = (e.step(actions) for e in envs)
         assert isinstance(r_warp.reward, torch.Tensor) and r_warp.obs["policy"].dtype == torch.float32
-        np.testing.assert_allclose(r_warp.reward.numpy(), r_cpu.reward, atol=5e-3)
-        np.testing.assert_allclose(r_warp.obs["policy"].numpy(), r_cpu.obs["policy"], atol=2e-2)
-        np.testing.assert_array_equal(r_warp.terminated.numpy(), r_cpu.terminated)
+        np.testing.assert_allclose(r_warp.reward.cpu().numpy(), r_cpu.reward, atol=5e-3)
+        np.testing.assert_allclose(r_warp.obs["policy"].cpu().numpy(), r_cpu.obs["policy"], atol=2e-2)
+        np.testing.assert_array_equal(r_warp.terminated.cpu().numpy(), r_cpu.terminated)
 
 
 def test_contact_overflow_is_reported_with_the_setting_to_raise(robot):
     model, _ = build_sim_model(robot, 0.005)
-    sim = WarpSim(model, 2, 4, "cpu", nconmax=1, njmax=384)
+    sim = WarpSim(model, 2, 4, DEVICE, nconmax=1, njmax=384)
     q = np.tile(robot.default_qpos(), (2, 1))
     q[:, 2] = 0.1  # lying in the floor: many contacts
     sim.set_state(np.arange(2), q, np.zeros((2, model.nv)))
@@ -126,3 +130,24 @@ def test_without_the_extra_the_error_says_what_to_install(tmp_path):
             "try:\n    import_warp()\nexcept Exception as e:\n    print(type(e).__name__, e)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120).stdout
     assert out.startswith("ConfigError env.backend=mujoco_warp: mujoco_warp is not installed; pip install -e '.[gpu]'"), out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("experiment,algo", [("kfa", "rsl_ppo"), ("ablation_beyondmimic", "fast_sac")])
+def test_training_runs_on_warp_and_evaluates_on_cpu_mujoco(tmp_path, experiment, algo):
+    """A smoke training on CPU warp (the recovery task's host-side fallen starts with rsl-rl PPO;
+    FastSAC's time-out bootstrapping from final_obs tensors), evaluated on CPU MuJoCo."""
+    import json
+
+    from conftest import run_kfa
+    from omegaconf import OmegaConf
+
+    out = tmp_path / "run"
+    res = run_kfa([f"+experiment={experiment}", "compute=smoke", f"algo={algo}", "env.backend=mujoco_warp",
+                   "eval.video=false", "eval.plot=false", f"hydra.run.dir={out}"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert OmegaConf.load(out / "resolved_config.yaml").env.backend == "mujoco_warp"
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["num_trials"] == 2 and len(m["trials"]) == 2
+    rows = [json.loads(x) for x in (out / "train" / "metrics.jsonl").read_text().splitlines()]
+    assert rows and all(np.isfinite(v) for r in rows for v in r.values() if isinstance(v, float))

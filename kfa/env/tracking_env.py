@@ -61,23 +61,26 @@ def resolve_backend(env: EnvConfig) -> str:
         raise ConfigError(f"env.backend: expected one of {list(BACKENDS)}, got {env.backend!r}")
     if env.backend != "auto":
         return env.backend
-    log = logging.getLogger("kfa")
-    if not str(env.device).startswith("cuda"):
-        log.info("env.backend=auto: env.device=%s, so the CPU MuJoCo backend", env.device)
-        return "mujoco"
     import importlib.util
 
     import torch
 
-    if not torch.cuda.is_available():
-        log.info("env.backend=auto: no CUDA device, so the CPU MuJoCo backend")
-        return "mujoco"
-    if importlib.util.find_spec("mujoco_warp") is None:
-        log.warning("env.backend=auto: CUDA is present but mujoco-warp is not installed (pip install -e '.[gpu]'); "
-                    "simulating on CPU MuJoCo")
-        return "mujoco"
-    log.info("env.backend=auto: MuJoCo Warp on %s", env.device)
-    return "mujoco_warp"
+    if not str(env.device).startswith("cuda"):
+        backend, level, why = "mujoco", logging.INFO, f"env.device={env.device}, so CPU MuJoCo"
+    elif not torch.cuda.is_available():
+        backend, level, why = "mujoco", logging.INFO, "no CUDA device, so CPU MuJoCo"
+    elif importlib.util.find_spec("mujoco_warp") is None:
+        backend, level, why = "mujoco", logging.WARNING, ("CUDA is present but mujoco-warp is not installed "
+                                                          "(pip install -e '.[gpu]'); simulating on CPU MuJoCo")
+    else:
+        backend, level, why = "mujoco_warp", logging.INFO, f"MuJoCo Warp on {env.device}"
+    if why not in _LOGGED:  # once per process, not once per env
+        _LOGGED.add(why)
+        logging.getLogger("kfa").log(level, "env.backend=auto: %s", why)
+    return backend
+
+
+_LOGGED: set[str] = set()
 
 
 def make_sim(env: EnvConfig, model, backend: str):
