@@ -79,13 +79,14 @@ def measure(num_envs: int, steps: int, threads: int, repeats: int, experiment: s
     return steps * num_envs / best_env, steps * num_envs / best_raw, resets
 
 
-def measure_warp(num_envs: int, steps: int, repeats: int, experiment: str, device: str) -> tuple[float, float, int, float]:
+def measure_warp(num_envs: int, steps: int, repeats: int, experiment: str, device: str,
+                 domain_rand: str = "none") -> tuple[float, float, int, float]:
     """(kfa env steps/s, raw warp steps/s, resets, device MiB per 1k envs or NaN) on MuJoCo Warp."""
     import torch
 
     cuda = device.startswith("cuda")
     free0 = torch.cuda.mem_get_info()[0] if cuda else 0
-    env = build(num_envs, 1, experiment, "none", "mujoco_warp", device)
+    env = build(num_envs, 1, experiment, domain_rand, "mujoco_warp", device)
     mib = (free0 - torch.cuda.mem_get_info()[0]) / 2**20 / (num_envs / 1000) if cuda else float("nan")
     gen = torch.Generator(device=env.sim.torch_device).manual_seed(0)
     actions = (torch.rand((steps, num_envs, env.num_actions), generator=gen, device=env.sim.torch_device) - 0.5) * 0.4
@@ -126,10 +127,14 @@ def main_warp(args) -> None:
     else:
         print(f"MuJoCo Warp on {torch.cuda.get_device_name(0)}")
     print(f"experiment={args.experiment} backend=mujoco_warp device={device}")
-    print(f"{'envs':>6} {'kfa env steps/s':>16} {'raw warp steps/s':>17} {'ratio':>7} {'MiB/1k envs':>12} {'resets':>7}")
+    sets = ["none"] if args.domain_rand in (None, "none") else ["none", args.domain_rand]
+    print(f"{'envs':>6} {'domain_rand':>12} {'kfa env steps/s':>16} {'raw warp steps/s':>17} {'ratio':>7} "
+          f"{'MiB/1k envs':>12} {'resets':>7}")
     for n in args.envs:
-        env_sps, raw_sps, resets, mib = measure_warp(n, steps, repeats, args.experiment, device)
-        print(f"{n:>6} {env_sps:>16.0f} {raw_sps:>17.0f} {env_sps / raw_sps:>7.2f} {mib:>12.1f} {resets:>7}", flush=True)
+        for dr in sets:
+            env_sps, raw_sps, resets, mib = measure_warp(n, steps, repeats, args.experiment, device, dr)
+            print(f"{n:>6} {dr:>12} {env_sps:>16.0f} {raw_sps:>17.0f} {env_sps / raw_sps:>7.2f} {mib:>12.1f} {resets:>7}",
+                  flush=True)
 
 
 def main() -> None:

@@ -20,7 +20,7 @@ PY
 echo "== 1/3 parity on CUDA" | tee "$out/parity.txt"
 KFA_WARP_DEVICE=cuda timeout 150 python -m pytest -q -p no:cacheprovider tests/test_warp_backend.py 2>&1 | tee -a "$out/parity.txt"
 echo "== 2/3 throughput" | tee "$out/throughput.txt"
-timeout 150 python benchmarks/env_throughput.py --backend mujoco_warp --device cuda --envs 1024 4096 8192 \
+timeout 180 python benchmarks/env_throughput.py --backend mujoco_warp --device cuda --envs 1024 4096 8192 \
     --steps 100 --repeats 2 2>&1 | tee -a "$out/throughput.txt"
 echo "== 3/3 5-minute compute=gpu training + evaluation"
 rm -rf "$out/train"

@@ -114,8 +114,7 @@ def validate_config(cfg: DictConfig) -> None:
 
 
 def check_backend(env: Any, cfg: DictConfig) -> None:
-    """``env.backend`` resolvable, and for MuJoCo Warp: installed, on an existing device, without
-    domain-randomisation events (not implemented there yet)."""
+    """``env.backend`` resolvable, and for MuJoCo Warp: installed and on an existing device."""
     from kfa.env.tracking_env import resolve_backend
 
     if resolve_backend(env) != "mujoco_warp":
@@ -123,9 +122,6 @@ def check_backend(env: Any, cfg: DictConfig) -> None:
     from kfa.env.sim_warp import warp_device
 
     warp_device(env.device)
-    if domain_rand_config(cfg.get("domain_rand"))[1]:
-        raise ConfigError("domain_rand: events are not implemented on env.backend=mujoco_warp yet; "
-                          "use env.backend=mujoco or domain_rand=none")
 
 
 def _device_keys(node: Any, prefix: str = "") -> list[tuple[str, str]]:

@@ -102,6 +102,45 @@ def test_the_env_gives_the_same_rewards_and_observations(make_env):
         np.testing.assert_array_equal(r_warp.terminated.cpu().numpy(), r_cpu.terminated)
 
 
+def test_domain_randomisation_is_the_same_on_both(robot, default_motion):
+    """domain_rand=kfa_authors: the same variant draws, the warp worlds carry their variant's model
+    fields, the PD-target offsets and delays are mirrored on the device, and the env agrees."""
+    import torch
+
+    from conftest import compose
+    from kfa.env.tracking_env import TrackingEnv, env_config
+
+    envs = []
+    for backend in ("mujoco", "mujoco_warp"):
+        cfg = compose(["compute=smoke", "+experiment=ablation_beyondmimic", "domain_rand=kfa_authors",
+                       f"env.backend={backend}", f"env.device={DEVICE}"])
+        envs.append(TrackingEnv(robot, default_motion, env_config(cfg.env, num_envs=N, num_threads=1), cfg.reward,
+                                cfg.termination, cfg.observation, cfg.sampler, cfg.init_state, seed=4,
+                                training=True, recovery=cfg.recovery, domain_rand=cfg.domain_rand))
+    cpu, warp = envs
+    try:
+        ev = warp.events
+        assert set(warp.sim._fields) == set(ev.pool.fields) - {"geom_priority"}  # one priority for all worlds
+        assert {"geom_friction", "geom_solref", "body_ipos", "actuator_gainprm"} <= set(warp.sim._fields)
+        rng = np.random.default_rng(2)
+        for _ in range(15):
+            np.testing.assert_array_equal(warp.events.variant, cpu.events.variant)
+            for k, view in warp.sim._fields.items():
+                want = ev.pool.fields[k][ev.variant].reshape(tuple(view.shape))
+                np.testing.assert_allclose(view.cpu().numpy(), want, rtol=1e-6, err_msg=k)
+            np.testing.assert_allclose(ev._dev["offset"].cpu().numpy(), ev.target_offset, atol=1e-7)
+            np.testing.assert_array_equal(ev._dev["delay"].cpu().numpy(), ev.action_delay)
+            actions = rng.normal(0.0, 0.3, (N, cpu.num_actions))
+            r_cpu, r_warp = cpu.step(actions), warp.step(actions)
+            assert isinstance(r_warp.reward, torch.Tensor)
+            np.testing.assert_allclose(r_warp.reward.cpu().numpy(), r_cpu.reward, atol=5e-3)
+            np.testing.assert_array_equal(r_warp.terminated.cpu().numpy() | r_warp.truncated.cpu().numpy(),
+                                          r_cpu.terminated | r_cpu.truncated)
+    finally:
+        for e in envs:
+            e.close()
+
+
 def test_contact_overflow_is_reported_with_the_setting_to_raise(robot):
     model, _ = build_sim_model(robot, 0.005)
     sim = WarpSim(model, 2, 4, DEVICE, nconmax=1, njmax=384)
@@ -117,11 +156,6 @@ def test_bad_backend_settings_are_one_line(make_env):
         make_env(["env.backend=physx"], num_envs=1)
     with pytest.raises(ConfigError, match=r"env\.device: expected cpu, cuda or cuda:<n>, got 'tpu'"):
         make_env(["env.backend=mujoco_warp", "env.device=tpu"], num_envs=1)
-    with pytest.raises(ConfigError, match=r"domain_rand: events are not implemented on env\.backend=mujoco_warp"):
-        from conftest import compose
-        from kfa.schema import validate_config
-
-        validate_config(compose(["compute=smoke", "env.backend=mujoco_warp", "domain_rand=kfa_authors"]))
 
 
 def test_without_the_extra_the_error_says_what_to_install(tmp_path):
@@ -132,22 +166,37 @@ def test_without_the_extra_the_error_says_what_to_install(tmp_path):
     assert out.startswith("ConfigError env.backend=mujoco_warp: mujoco_warp is not installed; pip install -e '.[gpu]'"), out
 
 
+def test_the_rsl_rl_adapter_passes_tensors_through(make_env):
+    """rsl-rl's VecEnv on a warp env: actions, observations, rewards and episode lengths stay torch."""
+    import torch
+
+    from kfa.env.rsl_vecenv import RslVecEnv
+
+    env = make_env(["+experiment=ablation_beyondmimic", "env.backend=mujoco_warp", f"env.device={DEVICE}"], num_envs=N)
+    vec = RslVecEnv(env, device=DEVICE)
+    vec.episode_length_buf = torch.tensor([0, 5, 9, 499], device=DEVICE)
+    assert isinstance(env.state.episode_step, torch.Tensor) and env.state.episode_step.tolist() == [0, 5, 9, 499]
+    obs, rew, done, extras = vec.step(torch.zeros((N, env.num_actions), device=DEVICE))
+    assert obs["policy"].dtype == torch.float32 and rew.shape == (N,) and done.dtype == torch.bool
+    assert extras["time_outs"].tolist() == [False, False, False, True]  # 500 steps = 10 s: a time-out
+    assert vec.episode_length_buf.tolist() == [1, 6, 10, 0]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("experiment,algo", [("kfa", "rsl_ppo"), ("ablation_beyondmimic", "fast_sac")])
-def test_training_runs_on_warp_and_evaluates_on_cpu_mujoco(tmp_path, experiment, algo):
-    """A smoke training on CPU warp (the recovery task's host-side fallen starts with rsl-rl PPO;
-    FastSAC's time-out bootstrapping from final_obs tensors), evaluated on CPU MuJoCo."""
+def test_training_runs_on_warp_and_evaluates_on_cpu_mujoco(tmp_path):
+    """A smoke training of the full method on CPU warp with domain randomisation (host-side fallen
+    starts, FastSAC's time-out bootstrapping from final_obs tensors), evaluated on CPU MuJoCo."""
     import json
 
     from conftest import run_kfa
     from omegaconf import OmegaConf
 
     out = tmp_path / "run"
-    res = run_kfa([f"+experiment={experiment}", "compute=smoke", f"algo={algo}", "env.backend=mujoco_warp",
-                   "eval.video=false", "eval.plot=false", f"hydra.run.dir={out}"], cwd=tmp_path)
+    res = run_kfa(["+experiment=kfa", "compute=smoke", "algo=fast_sac", "env.backend=mujoco_warp",
+                   "domain_rand=kfa_authors", "eval.video=false", "eval.plot=false", f"hydra.run.dir={out}"], cwd=tmp_path)
     assert res.returncode == 0, res.stderr[-3000:]
     assert OmegaConf.load(out / "resolved_config.yaml").env.backend == "mujoco_warp"
     m = json.loads((out / "metrics.json").read_text())
-    assert m["num_trials"] == 2 and len(m["trials"]) == 2
+    assert m["num_trials"] == 2 and len(m["trials"]) == 2 and (out / "policy.onnx").is_file()
     rows = [json.loads(x) for x in (out / "train" / "metrics.jsonl").read_text().splitlines()]
     assert rows and all(np.isfinite(v) for r in rows for v in r.values() if isinstance(v, float))

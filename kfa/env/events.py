@@ -19,11 +19,13 @@ equivalents (indexing, ``where``, uniform draws).
 startup on a pool of K = ``domain_rand.num_variants`` model variants (IsaacLab's material
 "buckets"): ``ids`` are variant ids and the function writes batched model fields, (K, ...) arrays
 named like MjModel's fields (:meth:`ModelPool.field`); the pool then realises them as K MjModels.
-Every environment draws a variant (uniformly) at each reset and ``mujoco.rollout`` steps it with that
-variant's model (``BatchedSim.models``). With K = num_envs every environment has its own sample; the
-batched fields are what a MuJoCo Warp backend would take directly. **Data events** (pushes, action
-delay, joint position bias) act on batched (N, ...) arrays: the root velocity in the simulator state,
-:attr:`EventManager.action_delay`, :attr:`EventManager.target_offset`.
+Every environment draws a variant (uniformly) at each reset (``sim.set_variants``): ``mujoco.rollout``
+steps it with that variant's MjModel (``BatchedSim.models``); MuJoCo Warp copies the variant's row of
+each batched field into that world's row of its per-world model fields (``WarpSim.use_pool``). With
+K = num_envs every environment has its own sample. **Data events** (pushes, action delay, joint
+position bias) act on batched (N, ...) host arrays: the root velocity in the simulator state,
+:attr:`EventManager.action_delay`, :attr:`EventManager.target_offset`; on MuJoCo Warp the rows that
+events change are mirrored to the device, and the PD-target history lives there.
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from kfa.errors import ConfigError, PluginError
 from kfa.registry import REGISTRY, validate_params
+from kfa.xp import asarray_like
 
 MODES = ("startup", "reset", "interval")
 MANAGER_KEYS = ("type", "mode", "interval_range_s")
@@ -253,6 +256,13 @@ class EventManager:
                 t(self, np.arange(self.pool.num_variants) if t.model_event else self._rows.copy(), self._rng[t.name])
         if self.pool is not None:
             self.pool.realise()
+            sim.use_pool(self.pool)
+        self._device = sim.xp is not np  # mirror the data-event arrays on the simulator's device
+        if self._device:
+            self._dev = {"offset": sim.to_device(self.target_offset), "delay": sim.to_device(self.action_delay),
+                         "rows": sim.to_device(self._rows), "default": sim.to_device(self.default_targets)}
+            if self._history is not None:
+                self._history = sim.to_device(self._history)
 
     # -- helpers for event plugins --------------------------------------------------------------
     def body_id(self, name: str) -> int:
@@ -278,6 +288,8 @@ class EventManager:
         depth = int(max_steps) + 1
         if self._history is None or self._history.shape[0] < depth:
             self._history = np.broadcast_to(self.default_targets, (depth, self.num_envs, len(self.default_targets))).copy()
+            if getattr(self, "_device", False):
+                self._history = self.sim.to_device(self._history)
 
     def push_root(self, ids: np.ndarray, dv: np.ndarray) -> None:
         """Add (n, 6) world-frame root velocity (linear m/s, angular rad/s) to ``ids``."""
@@ -296,15 +308,23 @@ class EventManager:
         if self.pool is not None:
             v = self._variant_rng.integers(0, self.pool.num_variants, size=len(ids))
             self.variant[ids] = v
-            self.sim.set_models(ids, [self.pool.models[k] for k in v])
+            self.sim.set_variants(ids, v, self.pool)
         for t in self.terms:
             if t.mode == "reset":
                 t(self, ids, self._rng[t.name])
             elif t.mode == "interval":
                 self.time_left[t.name][ids] = self._rng[t.name].uniform(*t.interval_range_s, size=len(ids))
         if self._history is not None:
-            self._history[:, ids] = self.default_targets
+            self._history[:, ids] = self._dev["default"] if self._device else self.default_targets
         self.push_count[ids] = 0
+        self._mirror(ids)
+
+    def _mirror(self, ids: np.ndarray) -> None:
+        """Copy the rows ``ids`` of the data-event arrays to the device (MuJoCo Warp only)."""
+        if self._device and len(ids):
+            rows = self.sim.to_device(np.asarray(ids))
+            self._dev["offset"][rows] = asarray_like(self.target_offset[ids], self._dev["offset"])
+            self._dev["delay"][rows] = asarray_like(self.action_delay[ids], self._dev["delay"])
 
     def interval(self) -> None:
         """Advance the interval clocks by one control step and fire the events that are due
@@ -317,13 +337,16 @@ class EventManager:
                 rng = self._rng[t.name]
                 t(self, due, rng)
                 left[due] = rng.uniform(*t.interval_range_s, size=len(due))
+                self._mirror(due)
 
     def pd_targets(self, targets: np.ndarray) -> np.ndarray:
         """The (N, J) PD targets the actuators receive: ``targets`` of ``action_delay`` control steps
-        ago, plus ``target_offset``."""
+        ago, plus ``target_offset`` (numpy, or tensors on the MuJoCo Warp device)."""
+        offset, delay, rows = ((self._dev["offset"], self._dev["delay"], self._dev["rows"]) if self._device
+                               else (self.target_offset, self.action_delay, self._rows))
         if self._history is not None:
             h = self._history
-            h[1:] = h[:-1]
+            h[1:] = h[:-1].clone() if self._device else h[:-1]
             h[0] = targets
-            targets = h[self.action_delay, self._rows]
-        return targets + self.target_offset
+            targets = h[delay, rows]
+        return targets + offset

@@ -103,7 +103,7 @@ class BatchedSim:
     consistent snapshot; ``state`` is only fed back to the simulator.
 
     ``models`` is the per-environment model list that ``rollout`` (and ``set_state``) use: ``model``
-    for every environment unless domain randomisation assigns model variants (``set_models``; see
+    for every environment unless domain randomisation assigns model variants (``set_variants``; see
     ``kfa.env.events``). All variants share ``model``'s sizes.
     """
 
@@ -157,10 +157,13 @@ class BatchedSim:
     def qvel(self) -> np.ndarray:
         return self.state[:, self.qvel_slice]
 
-    def set_models(self, env_ids: np.ndarray, models: list[mujoco.MjModel]) -> None:
-        """Step ``env_ids`` with ``models`` (one each, same sizes as ``model``) from now on."""
-        for i, m in zip(env_ids, models):  # resets only: a few environments per step
-            self.models[i] = m
+    def use_pool(self, pool) -> None:
+        """Domain randomisation's model variants (``kfa.env.events.ModelPool``, realised as MjModels)."""
+
+    def set_variants(self, env_ids: np.ndarray, variants: np.ndarray, pool) -> None:
+        """Step ``env_ids`` with the pool's model variants ``variants`` (one each) from now on."""
+        for i, k in zip(env_ids, variants):  # resets only: a few environments per step
+            self.models[i] = pool.models[k]
 
     def add_root_velocity(self, env_ids: np.ndarray, lin_vel_w: np.ndarray, ang_vel_w: np.ndarray | None = None) -> None:
         """Add (n, 3) linear and optionally (n, 3) angular velocity, both world frame (m/s, rad/s), to

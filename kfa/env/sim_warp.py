@@ -78,7 +78,7 @@ class WarpSim:
         m = _warp_compatible(model)
         self._mjm = m
         wp, mjw = self.wp, self.mjw
-        with wp.ScopedDevice(self.device):
+        with self._scope():
             self.m = mjw.put_model(m)
             self.m.opt.warn_overflow = 0  # kfa raises its own error (``_check_overflow``)
             d0 = mujoco.MjData(m)
@@ -95,8 +95,22 @@ class WarpSim:
         self.root_qpos_adr = int(model.jnt_qposadr[free[0]]) if len(free) else None
         self.root_dof_adr = int(model.jnt_dofadr[free[0]]) if len(free) else None
         self._graph = None
+        self._fields: dict = {}  # per-world model fields of domain randomisation (use_pool)
         self._overflow_bits = int(mjw.OverflowType.NEFC | mjw.OverflowType.NJMAX_NNZ | mjw.OverflowType.BROADPHASE
                                   | mjw.OverflowType.NARROWPHASE | mjw.OverflowType.CCD)
+
+    def _scope(self):
+        """Warp's device and, on CUDA, torch's current stream: warp kernels and the torch ops that read
+        and write the shared arrays (the env's terms, resets) are ordered on one stream."""
+        import contextlib
+
+        stack = contextlib.ExitStack()
+        stack.enter_context(self.wp.ScopedDevice(self.device))
+        if self.device.startswith("cuda"):
+            import torch
+
+            stack.enter_context(self.wp.ScopedStream(self.wp.stream_from_torch(torch.cuda.current_stream())))
+        return stack
 
     # -- arrays --------------------------------------------------------------------------------
     def to_device(self, a):
@@ -110,9 +124,37 @@ class WarpSim:
     def models(self) -> list[mujoco.MjModel]:
         return [self.model] * self.num_envs
 
-    def set_models(self, env_ids, models) -> None:
-        raise ConfigError("domain_rand: model-side events are not implemented on env.backend=mujoco_warp; "
-                          "use env.backend=mujoco or domain_rand=none")
+    def use_pool(self, pool) -> None:
+        """Take domain randomisation's model variants (``kfa.env.events.ModelPool``): every batched
+        field the events wrote becomes a per-world model field (``put_model(batch_sizes=...)``), filled
+        row by row from the variants at resets (:meth:`set_variants`). A field MuJoCo Warp keeps
+        shared by all worlds (e.g. ``geom_priority``) is set once when every variant agrees on it."""
+        import dataclasses
+
+        host = _warp_compatible(self.model)
+        spec = {f.name: getattr(f.type, "shape", ()) for f in dataclasses.fields(self.mjw.Model)}
+        batched = {}
+        for name, arr in pool.fields.items():
+            if spec.get(name, ())[:1] == ("*",):
+                batched[name] = arr
+            elif (arr == arr[:1]).all():
+                getattr(host, name)[...] = arr[0]
+            else:
+                raise ConfigError(f"domain_rand: MuJoCo Warp has one {name} for all worlds, but the model variants "
+                                  "differ in it; use env.backend=mujoco for this event")
+        with self._scope():
+            self.m = self.mjw.put_model(host, batch_sizes={k: self.num_envs for k in batched})
+            self.m.opt.warn_overflow = 0
+        self._fields = {k: self.wp.to_torch(getattr(self.m, k)) for k in batched}
+        self._variants = {k: self.to_device(v).to(self._fields[k].dtype) for k, v in batched.items()}
+        self._graph = None  # the captured graph holds the old model's arrays
+
+    def set_variants(self, env_ids, variants, pool) -> None:
+        """Worlds ``env_ids`` step with the pool's variants ``variants`` from now on (their rows of
+        every batched model field are overwritten on the device)."""
+        ids, v = self.to_device(np.asarray(env_ids)), self.to_device(np.asarray(variants))
+        for k, view in self._fields.items():
+            view[ids] = self._variants[k][v].reshape(view[ids].shape)
 
     def close(self) -> None:
         self._graph = None
@@ -127,7 +169,7 @@ class WarpSim:
         substeps run as one captured CUDA graph after the first (compiling) call."""
         self.ctrl.copy_(self.to_device(targets))
         wp = self.wp
-        with wp.ScopedDevice(self.device):
+        with self._scope():
             if self.device.startswith("cuda"):
                 if self._graph is None:
                     self._substeps()  # compiles the kernels outside the capture
@@ -188,11 +230,11 @@ class WarpSim:
         ids = self.to_device(np.asarray(env_ids, dtype=np.int64))
         if ids.numel() == 0:
             return
-        wp, mjw = self.wp, self.mjw
+        mjw = self.mjw
         self._reset_mask.zero_()
         self._reset_mask[ids] = True
         keep = self.sensordata.clone()
-        with wp.ScopedDevice(self.device):
+        with self._scope():
             mjw.reset_data(self.m, self.d, reset=self._reset_wp)
             self.qpos[ids] = self.to_device(qpos)
             self.qvel[ids] = self.to_device(qvel)

@@ -125,9 +125,6 @@ class TrackingEnv:
         model, self.layout = build_sim_model(robot, env.physics_dt)
         self.backend = resolve_backend(env)
         dr_cfg, dr_terms = domain_rand_config(domain_rand)
-        if dr_terms and self.backend != "mujoco":
-            raise ConfigError(f"domain_rand: events are not implemented on env.backend={self.backend} yet; "
-                              "use env.backend=mujoco or domain_rand=none")
         self.sim = make_sim(env, model, self.backend)
         self.xp = self.sim.xp
         dev = self.sim.to_device
