@@ -82,7 +82,7 @@ def test_same_seed_same_evaluation_numbers(trained, tmp_path):
 def test_reference_replay_evaluates_without_training(tmp_path, motion):
     extra = [] if motion is None else [f"motion.path={shared_motion(motion)}"]
     res = run_kfa(["+experiment=ablation_beyondmimic", "algo=reference_replay", "eval.num_trials=2", *extra,
-                   f"hydra.run.dir={tmp_path / 'rr'}"], cwd=REPO)
+                   "eval.recovery_trials=0", "eval.video=false", f"hydra.run.dir={tmp_path / 'rr'}"], cwd=REPO)
     assert res.returncode == 0, res.stderr[-3000:]
     m = _metrics(tmp_path / "rr")
     assert m["algorithm"] == "reference_replay" and m["successes"] == 0  # the bare robot falls

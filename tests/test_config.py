@@ -112,3 +112,5 @@ def test_backend_auto_without_cuda_is_cpu_mujoco_and_says_so(caplog):
         assert resolve_backend(EnvConfig(backend="auto", device="cuda")) == "mujoco"
     gpu = compose(["compute=gpu"])
     assert gpu.env.backend == "auto" and gpu.env.device == "cuda" and compose([]).env.backend == "mujoco"
+    with pytest.raises(ConfigError, match=r"^env\.njmax: must be >= 1 \(MuJoCo Warp buffer size per world\), got 0$"):
+        validate_config(compose(["compute=smoke", "env.njmax=0"]))

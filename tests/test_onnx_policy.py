@@ -242,7 +242,8 @@ def test_cli_evaluates_the_released_policy_without_a_motion_file(tmp_path):
     policy = shipped_policy()
     run_dir = tmp_path / "run"
     res = run_kfa(["+experiment=eval_onnx_policy", f"algo.path={policy}", "eval.num_trials=1",
-                   "eval.continue_after_failure=true", f"hydra.run.dir={run_dir}"], cwd=REPO)
+                   "eval.continue_after_failure=true", "eval.recovery_trials=0", "eval.video=false",
+                   f"hydra.run.dir={run_dir}"], cwd=REPO)
     assert res.returncode == 0, res.stderr[-3000:]
     m = json.loads((run_dir / "metrics.json").read_text())
     assert m["algorithm"] == "onnx_policy" and m["successes"] == 1 and m["trials"][0]["bad_frames"] == 0

@@ -2,10 +2,9 @@
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from kfa.errors import ParamError
 from kfa.registry import register
+from kfa.xp import namespace
 
 
 @dataclass
@@ -18,6 +17,9 @@ class UprightParams:
 
 
 @register("reward", "upright_bonus", params=UprightParams)
-def upright_bonus(state, p: UprightParams) -> np.ndarray:
-    """1 while the torso is above ``height`` (world z, m), else 0; use a positive weight."""
-    return (state.body_pos_w[:, state.anchor, 2] > p.height).astype(float)
+def upright_bonus(state, p: UprightParams):
+    """1 while the torso is above ``height`` (world z, m), else 0; use a positive weight. Array-API
+    code: the same function runs on numpy (CPU MuJoCo) and torch (MuJoCo Warp) states."""
+    xp = namespace(state.joint_pos)
+    z = state.body_pos_w[:, state.anchor, 2]
+    return xp.astype(z > p.height, z.dtype)

@@ -2,8 +2,6 @@
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from kfa.registry import register
 
 
@@ -13,6 +11,6 @@ class TorsoBelowParams:
 
 
 @register("termination", "torso_below", params=TorsoBelowParams)
-def torso_below(state, p: TorsoBelowParams) -> np.ndarray:
+def torso_below(state, p: TorsoBelowParams):
     """True while the torso is below ``height`` (world z, m); combine with ``patience_s``."""
     return state.body_pos_w[:, state.anchor, 2] < p.height
