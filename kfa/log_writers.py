@@ -13,7 +13,9 @@ from rsl_rl.utils.log_writer import LogWriter
 
 class JsonlLogWriter(LogWriter):
     """Scalars to ``<log_dir>/metrics.jsonl``, one line per training iteration (or logged env
-    step), with ``wall_time_s``: seconds since the writer was made."""
+    step), with ``wall_time_s``: seconds since the writer was made. A row is written when the
+    training loop says the iteration is logged (:meth:`flush_row`; kfa's loops call it), or at the
+    latest when the next iteration's first scalar arrives, so a killed run keeps its last row."""
 
     def __init__(self, log_dir: str, **_: Any) -> None:
         self.path = Path(log_dir) / "metrics.jsonl"
@@ -28,6 +30,10 @@ class JsonlLogWriter(LogWriter):
             self._flush()
         self._it = global_step
         self._row[tag] = float(scalar_value)
+
+    def flush_row(self) -> None:
+        """Write the current iteration's row now (every scalar of it has been added)."""
+        self._flush()
 
     def _flush(self) -> None:
         if self._row:

@@ -104,7 +104,7 @@ class _StopTraining(Exception):
 def learn_within_budget(runner: Any, num_learning_iterations: int, init_at_random_ep_len: bool,
                         stop_after: Callable[[int], bool]) -> int | None:
     """rsl-rl's own ``runner.learn`` (on- or off-policy) with one hook: after iteration ``it`` is
-    logged, ``stop_after(it)`` is asked; when true (and ``it`` is not the last), ``model_<it>.pt``
+    logged, its metrics.jsonl row is written and ``stop_after(it)`` is asked; when true (and ``it`` is not the last), ``model_<it>.pt``
     is saved and the loop ends as a normal end (the log writer is stopped, not aborted). Returns
     the iteration it stopped after, or None when it ran to the end."""
     logger = runner.logger
@@ -113,6 +113,7 @@ def learn_within_budget(runner: Any, num_learning_iterations: int, init_at_rando
 
     def log_then_maybe_stop(**kwargs: Any) -> None:
         log_fn(**kwargs)
+        getattr(logger.writer, "flush_row", lambda: None)()  # the row is complete: on disk before a kill
         it = kwargs["it"]
         if it + 1 < kwargs["total_it"] and stop_after(it):
             if logger.writer is not None:

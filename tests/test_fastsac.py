@@ -332,13 +332,9 @@ def test_the_same_seed_gives_the_same_evaluation(trained, tmp_path):
 
 
 @pytest.mark.slow
-def test_resume_from_a_ppo_checkpoint_names_the_mismatch(tmp_path):
-    ppo = tmp_path / "ppo"
-    res = run_kfa(["+experiment=ablation_beyondmimic", "compute=smoke", "algo.max_iterations=1", "eval.video=false",
-                   "eval.recovery_trials=0", "eval.num_trials=1", f"hydra.run.dir={ppo}"], cwd=REPO)
-    assert res.returncode == 0, res.stderr[-3000:]
+def test_resume_from_a_ppo_checkpoint_names_the_mismatch(tmp_path, smoke_run):
     out = tmp_path / "sac"
-    res = run_kfa([*SMOKE, f"resume={ppo}", f"hydra.run.dir={out}"], cwd=REPO)
+    res = run_kfa([*SMOKE, f"resume={smoke_run}", f"hydra.run.dir={out}"], cwd=REPO)  # smoke_run: an rsl_ppo run
     assert res.returncode != 0
     assert "is a rsl-rl checkpoint" in res.stderr and "not a fast_sac one" in res.stderr
     assert not out.exists()

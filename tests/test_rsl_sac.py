@@ -73,17 +73,13 @@ def test_resume_with_nothing_left_to_train_says_so_and_keeps_the_checkpoint(trai
 
 
 @pytest.mark.slow
-def test_resume_from_a_ppo_checkpoint_is_refused_before_anything_is_written(tmp_path):
-    ppo = tmp_path / "ppo"
-    res = run_kfa(["+experiment=ablation_beyondmimic", "compute=smoke", "algo.max_iterations=1", "eval.num_trials=1",
-                   *QUICK, f"hydra.run.dir={ppo}"], cwd=REPO)
-    assert res.returncode == 0, res.stderr[-3000:]
+def test_resume_from_a_ppo_checkpoint_is_refused_before_anything_is_written(tmp_path, smoke_run):
     out = tmp_path / "sac_from_ppo"
-    res = run_kfa([*SAC, f"resume={ppo}", f"hydra.run.dir={out}"], cwd=REPO)
+    res = run_kfa([*SAC, f"resume={smoke_run}", f"hydra.run.dir={out}"], cwd=REPO)  # smoke_run: an rsl_ppo run
     err = [line for line in res.stderr.splitlines() if line.strip()]
     assert res.returncode == 2 and len(err) == 1, res.stderr
     assert err[0].startswith("kfa: error: resume:")
-    assert "model_0.pt is not an rsl_sac checkpoint (written by rsl_ppo: no target_critic_state_dict" in err[0]
+    assert "model_1.pt is not an rsl_sac checkpoint (written by rsl_ppo: no target_critic_state_dict" in err[0]
     assert not out.exists()
 
 

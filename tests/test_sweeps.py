@@ -187,7 +187,7 @@ def _newest_readable(train: Path) -> int:
 
 def test_a_killed_sweep_resumes_where_it_stopped(tmp_path):
     sweep = tmp_path / "sweep"
-    iters = 40
+    iters = 20
     args = ["-m", *SMOKE, "seed=0,1,2", f"algo.max_iterations={iters}", f"hydra.sweep.dir={sweep}"]
     proc = subprocess.Popen([sys.executable, "-m", "kfa.run", *args], cwd=tmp_path, stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True, start_new_session=True, env=dict(os.environ))
@@ -221,9 +221,7 @@ def test_a_killed_sweep_resumes_where_it_stopped(tmp_path):
     m1 = json.loads((jobs[1] / "metrics.json").read_text())
     assert m1["budget"]["resumed_from"] == last + 1 and m1["budget"]["iterations"] == iters
     assert _status(jobs[1])["resumed_from"] == f"train/model_{last}.pt"
-    its = _iterations(jobs[1])  # each iteration logged once (the row of the resumed checkpoint's own
-    assert its == sorted(set(its)) and set(range(last + 1, iters)) <= set(its) and len(its) >= iters - 1  # iteration
-    # may be lost: kfa.log_writers.JsonlLogWriter writes a row when the next iteration logs)
+    assert _iterations(jobs[1]) == list(range(iters))  # each iteration logged once, none lost to the kill
     assert (jobs[1] / "train" / f"model_{newest + 1}.pt.corrupt").is_file()
     assert (jobs[1] / "train" / f"model_{iters - 1}.pt").is_file()
     from omegaconf import OmegaConf

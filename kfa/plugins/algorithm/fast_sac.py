@@ -257,6 +257,7 @@ class FastSac:
                     row = self._log_row(stats, losses, learner, step, env.num_envs, clock.elapsed)
                     for k, v in row.items():
                         writer.add_scalar(k, v, step)
+                    writer.flush_row()
                     bar.set_postfix(reward=f"{row.get('Training/mean_reward', float('nan')):.2f}",
                                     ep_len=f"{row.get('Training/mean_episode_length', float('nan')):.0f}")
                 if not ctx.progress and (step % every == 0 or step == p.max_steps):
