@@ -69,3 +69,16 @@ def test_a_name_clash_with_an_in_tree_plugin_names_both_sides():
     with pytest.raises(ConfigError, match=r"reward plugin name 'feet_slip' is registered twice: by "
                                           r"kfa.plugins.reward.feet_slip.feet_slip \(kfa\) and by .*feet_slip"):
         REGISTRY.register("reward", "feet_slip")(feet_slip)
+
+
+@pytest.mark.parametrize("kind,mode", [("reward", "nan"), ("observation", "nan"), ("reward", "shape")])
+def test_misbehaving_plugins_are_named_on_torch_states_too(make_env, kind, mode):
+    """On a torch state (the MuJoCo Warp backend) a numpy plugin's result is converted, and the
+    finiteness check, queued per manager (one device sync), still names the term."""
+    import torch
+
+    s = exact_reset(make_env(num_envs=3), 50).map_arrays(lambda a: torch.as_tensor(a))
+    with pytest.raises(PluginError) as exc:
+        _manager(kind, mode, 3)(s)
+    msg = str(exc.value)
+    assert msg.startswith(f"{KEYS[kind]}: {kind} plugin '_misbehaving' (test_plugin_errors)") and CASES[mode] in msg

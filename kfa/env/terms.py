@@ -39,10 +39,11 @@ class Term:
     key: str = ""
     kind: str = "reward"
 
-    def __call__(self, state) -> np.ndarray:
+    def __call__(self, state, deferred: list | None = None) -> np.ndarray:
         """The term's (N,) values ((N, ...) for observations), checked: a wrong shape, a
         non-finite value or an exception inside the plugin is a one-line error naming the term
-        and the module it comes from."""
+        and the module it comes from. With ``deferred`` (a list) and device arrays, the finiteness
+        check is queued there for :func:`check_finite` (one device sync per manager, not per term)."""
         like = state.joint_pos
         try:
             out = self.fn(state, self.params)
@@ -57,14 +58,35 @@ class Term:
         if (tuple(out.shape[:1]) != (n,)) or (self.kind != "observation" and tuple(out.shape) != (n,)):
             want = f"({n}, ...)" if self.kind == "observation" else f"({n},)"
             raise PluginError(f"{self.key}: {self.where()} returned shape {tuple(out.shape)}; expected {want}, one value per environment")
+        if self.kind != "termination":
+            if deferred is not None and not isinstance(out, np.ndarray):
+                deferred.append((self, out))
+            else:
+                self.check_finite(out)
+        return out
+
+    def check_finite(self, out) -> None:
+        """PluginError naming the term when ``out`` holds NaN or inf."""
         xp = namespace(out)
-        if self.kind != "termination" and not bool(xp.all(xp.isfinite(out))):
+        if not bool(xp.all(xp.isfinite(out))):
+            n = out.shape[0]
             bad = int(xp.sum(xp.any(~xp.isfinite(xp.reshape(out, (n, -1))), axis=1)))
             raise PluginError(f"{self.key}: {self.where()} returned non-finite values (NaN or inf) in {bad} of {n} environments")
-        return out
 
     def where(self) -> str:
         return f"{self.kind} plugin {getattr(self.fn, '__name__', self.name)!r} ({getattr(self.fn, '__module__', '?')})"
+
+
+def check_finite(deferred: list) -> None:
+    """The queued finiteness checks of one manager's terms: one device sync, and on a failure the
+    first bad term's own error."""
+    if not deferred:
+        return
+    xp = namespace(deferred[0][1])
+    if bool(xp.all(xp.stack([xp.all(xp.isfinite(out)) for _, out in deferred]))):
+        return
+    for term, out in deferred:
+        term.check_finite(out)
 
 
 def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Term]:
@@ -119,13 +141,15 @@ class RewardManager:
         if self.terms and namespace(next(iter(self.episode_sums.values()))) is not xp:
             self.episode_sums = {k: xp.zeros_like(like) for k in self.episode_sums}
         total = xp.zeros_like(like)
+        deferred: list = []
         for t in self.terms:
-            r = t.settings["weight"] * xp.astype(t(state), like.dtype) * self.dt
+            r = t.settings["weight"] * xp.astype(t(state, deferred), like.dtype) * self.dt
             gate = t.settings.get("gate", "always")
             if gate != "always":
                 r = r * state.gate(gate)
             total += r
             self.episode_sums[t.name] += r
+        check_finite(deferred)
         return total
 
     def pop_episode_sums(self, env_ids: np.ndarray, episode_len_s: np.ndarray) -> dict[str, float]:
@@ -199,16 +223,18 @@ class ObservationManager:
         like = state.joint_pos
         xp = namespace(like)
         out = {}
+        deferred: list = []
         for g, terms in self.groups.items():
             parts = []
             for t in terms:
-                v = xp.reshape(xp.astype(t(state), like.dtype), (state.num_envs, -1))
+                v = xp.reshape(xp.astype(t(state, deferred), like.dtype), (state.num_envs, -1))
                 n = t.settings.get("noise", 0.0)
                 if noise and n > 0:
                     v = v + self._uniform(n, v)
                 parts.append(v)
             self.sizes[g] = [(t.name, int(p.shape[1])) for t, p in zip(terms, parts)]
             out[g] = xp.astype(xp.concat(parts, axis=1), xp.float32)
+        check_finite(deferred)
         return out
 
     def _uniform(self, n: float, like):
