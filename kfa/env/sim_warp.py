@@ -76,7 +76,6 @@ class WarpSim:
         self.decimation = decimation
         self.nconmax, self.njmax = int(nconmax), int(njmax)
         m = _warp_compatible(model)
-        self._mjm = m
         wp, mjw = self.wp, self.mjw
         with self._scope():
             self.m = mjw.put_model(m)
