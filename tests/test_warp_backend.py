@@ -1,8 +1,8 @@
 """The MuJoCo Warp backend (``env.backend=mujoco_warp``) against CPU MuJoCo, on CPU warp.
 
 Parity: 4 worlds, 100 control steps (2 s) from the same initial states and PD targets. The
-tolerances are about 10× what was measured on this machine (mujoco-warp 4.0.0, mujoco 4.0.1;
-docs/config.md "Simulation backends"): a stiff-PD G1 standing (kp ×10, so it stands open loop)
+tolerances are about 10× (3× at the diverging step 100) what was measured on this machine
+(mujoco-warp 4.0.0, mujoco 4.0.1; docs/config.md "Simulation backends"): a stiff-PD G1 standing (kp ×10, so it stands open loop)
 differed by at most 2.2e-4 rad / 1.4e-4 m; open-loop replays of four reference frames by 1.8e-6 rad
 over the first 50 steps and 0.035 rad / 6 mm at step 100, after one world fell and contacts
 diverged. The first warp step compiles the kernels (about 35 s here, then cached on disk).
