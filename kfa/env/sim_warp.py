@@ -119,10 +119,6 @@ class WarpSim:
         t = torch.as_tensor(np.ascontiguousarray(a) if isinstance(a, np.ndarray) else a, device=self.torch_device)
         return t.to(torch.float32) if t.is_floating_point() else t
 
-    @property
-    def models(self) -> list[mujoco.MjModel]:
-        return [self.model] * self.num_envs
-
     def use_pool(self, pool) -> None:
         """Take domain randomisation's model variants (``kfa.env.events.ModelPool``): every batched
         field the events wrote becomes a per-world model field (``put_model(batch_sizes=...)``), filled
@@ -153,7 +149,7 @@ class WarpSim:
         every batched model field are overwritten on the device)."""
         ids, v = self.to_device(np.asarray(env_ids)), self.to_device(np.asarray(variants))
         for k, view in self._fields.items():
-            view[ids] = self._variants[k][v].reshape(view[ids].shape)
+            view[ids] = self._variants[k][v].reshape((len(ids), *view.shape[1:]))
 
     def close(self) -> None:
         self._graph = None

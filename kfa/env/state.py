@@ -91,6 +91,12 @@ class TrackingState:
                 setattr(out, f.name, fn(v))
         return out
 
+    def cached(self, key: tuple, make):
+        """``make()``, computed once per state for ``key`` (constants a term derives from names)."""
+        if key not in self._index_cache:
+            self._index_cache[key] = make()
+        return self._index_cache[key]
+
     def _lookup(self, kind: str, names: tuple[str, ...]) -> np.ndarray:
         key = (kind, names)
         if key not in self._index_cache:

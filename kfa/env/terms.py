@@ -210,6 +210,7 @@ class ObservationManager:
         if not self.groups:
             raise ConfigError("observation.groups: at least one group expected")
         self.rng = rng
+        self._torch_gen = None  # noise on torch states: a generator on their device, seeded from rng
         self.sizes: dict[str, list[tuple[str, int]]] = {}  # per group: (term name, width), after compute
 
     def layout(self, group: str) -> list[tuple[str, int]]:
@@ -244,6 +245,6 @@ class ObservationManager:
             return self.rng.uniform(-n, n, size=like.shape)
         import torch
 
-        if getattr(self, "_torch_gen", None) is None or self._torch_gen.device != like.device:
+        if self._torch_gen is None or self._torch_gen.device != like.device:
             self._torch_gen = torch.Generator(device=like.device).manual_seed(int(self.rng.integers(2**62)))
         return (torch.rand(like.shape, generator=self._torch_gen, device=like.device, dtype=like.dtype) * 2 - 1) * n

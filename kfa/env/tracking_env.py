@@ -355,19 +355,12 @@ class TrackingEnv:
 
     def _actions(self, actions):
         """(N, J) policy actions (numpy or torch) in the backend's namespace, NaN/inf replaced by 0."""
-        if self.xp is np:
-            actions = np.asarray(to_numpy(actions), dtype=float)
-        else:
-            import torch
-
-            actions = self.sim.to_device(torch.as_tensor(actions))
+        host = self.xp is np
+        actions = np.asarray(to_numpy(actions), dtype=float) if host else self.sim.to_device(actions)
         if tuple(actions.shape) != (self.num_envs, self.num_actions):
             raise ValueError(f"actions: expected shape {(self.num_envs, self.num_actions)}, got {tuple(actions.shape)}")
-        if self.xp is np:
-            return np.nan_to_num(actions, nan=0.0, posinf=0.0, neginf=0.0)
-        import torch
-
-        return torch.nan_to_num(actions, nan=0.0, posinf=0.0, neginf=0.0)
+        bad = ~self.xp.isfinite(actions)
+        return self.xp.where(bad, 0.0, actions)
 
     def observe(self) -> dict[str, np.ndarray]:
         """Recompute the observation groups from the current state."""

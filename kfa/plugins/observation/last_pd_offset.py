@@ -37,4 +37,6 @@ def _scale(state, scale: Any) -> np.ndarray:
 
 @register("observation", "last_pd_offset", params=Params)
 def last_pd_offset(state, p: Params) -> np.ndarray:
-    return state.action * asarray_like(_scale(state, p.action_scale), state.action)
+    scale = state.cached(("last_pd_offset", repr(p.action_scale)),
+                         lambda: asarray_like(_scale(state, p.action_scale), state.action))
+    return state.action * scale
