@@ -27,7 +27,11 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=50)
     args = ap.parse_args()
     ckpts = sorted((args.run / "train").glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+    if not (args.run / "resolved_config.yaml").is_file() or not ckpts:
+        ap.error(f"{args.run}: not a run folder with train/model_<N>.pt checkpoints")
     ckpt = args.run / "train" / args.checkpoint if args.checkpoint else ckpts[-1]
+    if not ckpt.is_file():
+        ap.error(f"{ckpt}: no such checkpoint; there are {[p.name for p in ckpts]}")
     ctx, algo = setup(OmegaConf.load(args.run / "resolved_config.yaml"), args.run, progress=False)
     algo.load_checkpoint(ckpt)
     learner = algo.learner
