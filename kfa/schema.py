@@ -38,6 +38,8 @@ class FastSacCompute:
     batch_size: int = 1024
     num_updates: int = 1
     num_atoms: int = 101
+    gamma: float = 0.99  # the authors' tracking values; compute=cpu: 0.97 / 0.125
+    tau: float = 0.05
     actor_hidden_dims: list[int] = field(default_factory=lambda: [512, 256, 128])
     critic_hidden_dims: list[int] = field(default_factory=lambda: [768, 384, 192])
     amp: bool = False

@@ -16,6 +16,7 @@ from kfa.fastsac.c51 import project
 from kfa.fastsac.networks import SquashedGaussianActor
 from kfa.fastsac.normalizer import EmpiricalNormalizer
 from kfa.fastsac.replay import ReplayBuffer
+from kfa.fastsac.sanity import constant_backup, reach_distance, train_reach
 
 REPO = Path(__file__).resolve().parents[1]
 SMOKE = ["+experiment=ablation_beyondmimic", "algo=fast_sac", "compute=smoke"]
@@ -255,6 +256,25 @@ def test_the_export_module_is_the_deterministic_policy_on_raw_observations():
     torch.testing.assert_close(PolicyModule(lr)(obs), lr.act(obs, deterministic=True))
 
 
+# -- the learner solves small problems (kfa.fastsac.sanity) -------------------------------------
+def test_the_learner_solves_a_one_step_point_reach():
+    """With γ = 0 the greedy action is optimal: actor, critics and the C51 expectation must work
+    together (a sign error in the actor loss or a wrong atom weight would walk away from the goal)."""
+    cfg = LearnerConfig(actor_hidden_dims=[128, 128], critic_hidden_dims=[128, 128], num_atoms=51, gamma=0.0)
+    start, final = reach_distance(train_reach(cfg, env_steps=300))  # 600 critic updates; seeds 0-2 end at 0.07-0.10 m
+    assert start > 0.9, start
+    assert final < 0.25 * start, (start, final)
+
+
+def test_the_critics_back_up_a_constant_reward_to_r_over_one_minus_gamma():
+    cfg = LearnerConfig(critic_hidden_dims=[64, 64], actor_hidden_dims=[16], num_atoms=51, gamma=0.5,
+                        obs_normalization=False, autotune_alpha=False)
+    (n, mean, std), = constant_backup(cfg, updates=500, reward=1.0, every=500)
+    assert n == 500
+    assert abs(mean - 2.0) < 0.1, mean
+    assert std < 0.6, std  # the initial spread on [-20, 20] is about 11.5
+
+
 # -- the plugin end to end ----------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def trained(tmp_path_factory):
@@ -399,7 +419,9 @@ def test_compute_gpu_gives_the_authors_sizes_and_cpu_sizes_that_fit_two_cores():
     assert 1024 <= compose(["compute=gpu"]).env.num_envs <= 8192
     cpu = compose(["+experiment=kfa_fastsac"]).algo
     assert cpu.device == "cpu" and cpu.batch_size <= 1024 and cpu.num_atoms <= 101
+    assert (gpu.gamma, gpu.tau) == (0.99, 0.05)  # the authors' tracking values
+    assert (cpu.gamma, cpu.tau) == (0.97, 0.125)  # holosoma's base values: the C51 spread collapses 7.5x faster
+    assert (compose(["algo=fast_sac", "compute=cpu", "algo.gamma=0.99"]).algo.gamma) == 0.99
     for a in (gpu, cpu):
-        assert (a.gamma, a.tau, a.alpha_init, a.target_entropy_ratio, a.policy_frequency, a.buffer_size_per_env) == \
-            (0.99, 0.05, 0.001, 0.5, 2, 1024)
+        assert (a.alpha_init, a.target_entropy_ratio, a.policy_frequency, a.buffer_size_per_env) == (0.001, 0.5, 2, 1024)
         assert (a.v_min, a.v_max, a.log_std_min, a.log_std_max, a.num_critics) == (-20.0, 20.0, -5.0, 0.0, 2)

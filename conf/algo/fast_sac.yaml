@@ -18,8 +18,8 @@ v_max: 20.0
 log_std_min: -5.0
 log_std_max: 0.0
 layer_norm: true
-gamma: 0.99
-tau: 0.05  # Polyak rate of the target critics
+gamma: ${compute.fast_sac.gamma}  # gpu: 0.99 (the authors' tracking value); cpu: 0.97 (docs/config.md#fastsac)
+tau: ${compute.fast_sac.tau}  # Polyak rate of the target critics; gpu 0.05, cpu 0.125
 alpha_init: 0.001
 autotune_alpha: true
 target_entropy_ratio: 0.5  # target entropy = -0.5 * num_actions

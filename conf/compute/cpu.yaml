@@ -14,11 +14,15 @@ init_std: 0.5
 eval_trials: 6
 eval_recovery_trials: 16
 eval_recovery_time_s: 10.0
-fast_sac:  # algo=fast_sac on 2 cores: about 8 min; runs every path, does not learn tracking in that time (experiments/learning)
+fast_sac:  # algo=fast_sac on 2 cores: about 8 min (experiments/learning: learns to stay up, not yet to track)
   max_steps: 3000
   batch_size: 1024
   num_updates: 1
   num_atoms: 101
+  # holosoma's base FastSAC values: a C51 critic's initial spread over [v_min, v_max] decays about as
+  # gamma^(tau * updates), 7.5x faster than with the authors' 0.99 / 0.05 (python -m kfa.fastsac.sanity)
+  gamma: 0.97
+  tau: 0.125
   actor_hidden_dims: [512, 256, 128]
   critic_hidden_dims: [512, 256, 128]
   amp: false

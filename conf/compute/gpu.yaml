@@ -19,6 +19,8 @@ fast_sac:  # algo=fast_sac: the authors' sizes (method.md §7)
   batch_size: 8192
   num_updates: 4
   num_atoms: 501
+  gamma: 0.99
+  tau: 0.05
   actor_hidden_dims: [512, 256, 128]
   critic_hidden_dims: [768, 384, 192]
   amp: true

@@ -18,6 +18,8 @@ fast_sac:
   batch_size: 64
   num_updates: 2
   num_atoms: 11
+  gamma: 0.99
+  tau: 0.05
   actor_hidden_dims: [32, 32]
   critic_hidden_dims: [32, 32]
   amp: false
