@@ -4,12 +4,15 @@ the same task, each through ``python -m kfa.run`` (training, then kfa's MuJoCo e
     python benchmarks/learning.py [--budget-s 600] [--algos rsl_ppo fast_sac rsl_sac]
                                   [--experiment ablation_beyondmimic] [--motion FILE] [--seed 0]
                                   [--out outputs/learning/<motion tag>] [--set KEY=VALUE ...]
+                                  [--reuse ALGO ...]
 
 Per algorithm it prints env steps, gradient updates, mean episode length and return over
 wall-clock time, and the final evaluation (success k/n, E_mpboe, mean tracked seconds); it writes
 ``learning_curves.png`` (return against wall-clock, all algorithms), ``summary.json`` and
 ``summary.md`` into ``--out``, and each run's folder below it. There is no pass threshold: which
-algorithm learns fastest under a CPU budget is a measurement, not a test.
+algorithm learns fastest under a CPU budget is a measurement, not a test. ``--reuse ALGO`` reads that
+algorithm's finished run folder in ``--out`` instead of training it again (to rerun one algorithm
+and re-draw the comparison); the summary then says which rows were reused.
 """
 
 from __future__ import annotations
@@ -100,9 +103,17 @@ def main() -> None:
     ap.add_argument("--out", default=None, help="output folder (default outputs/learning/<motion tag>)")
     ap.add_argument("--set", nargs="*", default=[], help="extra overrides for every run, e.g. env.num_envs=128 "
                     "(defaults: eval.recovery_trials=0 eval.video=false)")
+    ap.add_argument("--reuse", nargs="*", default=[], metavar="ALGO",
+                    help="summarise ALGO's existing run folder in --out instead of training it again")
     args = ap.parse_args()
+    unknown = sorted(set(args.reuse) - set(args.algos))
+    if unknown:
+        ap.error(f"--reuse {' '.join(unknown)}: not among --algos {' '.join(args.algos)}")
     tag = Path(args.motion).stem if args.motion else "default"
     out = Path(args.out or REPO / "outputs" / "learning" / tag).resolve()
+    for algo in args.reuse:
+        if not (out / algo / "metrics.json").is_file():
+            sys.exit(f"--reuse {algo}: {out / algo} holds no finished run (no metrics.json)")
     out.mkdir(parents=True, exist_ok=True)
     motion = [f"motion.path={Path(args.motion).resolve()}"] if args.motion else []
     given = {o.split("=", 1)[0] for o in args.set}
@@ -110,6 +121,14 @@ def main() -> None:
     results = {}
     for algo in args.algos:
         run = out / algo
+        if algo in args.reuse:
+            import yaml
+
+            cfg = yaml.safe_load((run / "resolved_config.yaml").read_text())
+            results[algo] = {"rows": read_rows(run), "metrics": json.loads((run / "metrics.json").read_text()),
+                             "cfg": cfg, "total_s": None, "reused": True}
+            print(f"== {algo}: reusing {run}", flush=True)
+            continue
         cmd = [sys.executable, "-m", "kfa.run", f"+experiment={args.experiment}", f"algo={algo}",
                f"compute={args.compute}", f"seed={args.seed}", f"algo.max_time_s={args.budget_s}", UNBOUNDED[algo],
                *motion, *extra, f"hydra.run.dir={run}"]
@@ -149,11 +168,15 @@ def main() -> None:
                      f"{fmt(row['train_time_s'], '.0f')} | {row['success'] or '–'} | {fmt(row['e_mpboe'])} | "
                      f"{fmt(row['tracked_s'])} | {' / '.join(fmt(x) for x in rets)} | "
                      f"{' / '.join(fmt(x, '.0f') for x in lens)} |")
+    reused = [a for a, r in results.items() if r.get("reused")]
+    if reused:
+        lines += ["", f"Reused from an earlier run of this script (not retrained now): {', '.join(reused)}."]
     table = "\n".join(lines) + "\n"
     print(table)
     (out / "summary.md").write_text(table)
     (out / "summary.json").write_text(json.dumps({"budget_s": args.budget_s, "experiment": args.experiment,
-                                                  "motion": tag, "seed": args.seed, "results": summary}, indent=2) + "\n")
+                                                  "motion": tag, "seed": args.seed, "reused": reused,
+                                                  "results": summary}, indent=2) + "\n")
     plot(results, out / "learning_curves.png",
          f"{args.experiment}, motion {tag}: {args.budget_s / 60:.0f} min per algorithm (compute={args.compute})")
     print(f"wrote {out / 'summary.md'}, {out / 'learning_curves.png'}")

@@ -130,26 +130,30 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--backup-updates", type=int, default=3000, help="critic updates of the constant-reward backup")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
+    for key in ("env_steps", "backup_updates"):
+        if getattr(args, key) < 1:
+            ap.error(f"--{key.replace('_', '-')}: must be >= 1, got {getattr(args, key)}")
     torch.set_num_threads(max(1, min(2, torch.get_num_threads())))
     small = dict(actor_hidden_dims=[128, 128, 128], critic_hidden_dims=[128, 128, 128], num_atoms=51)
     print(f"point reach, {args.env_steps} env steps x 32 envs, 2 critic updates per step, nets 128-128-128; "
           "deterministic policy's goal distance (m) after one episode")
-    print("| gamma | atoms | support | start | final | s |\n| --- | --- | --- | --- | --- | --- |")
-    for gamma, atoms in ((0.0, 51), (0.99, 51), (0.99, 501)):
-        cfg = LearnerConfig(**{**small, "num_atoms": atoms, "gamma": gamma})
+    print("| gamma | tau | atoms | support | start | final | s |\n| --- | --- | --- | --- | --- | --- | --- |")
+    for gamma, tau, atoms in ((0.0, 0.05, 51), (0.99, 0.05, 51), (0.99, 0.05, 501), (0.97, 0.125, 51)):
+        cfg = LearnerConfig(**{**small, "num_atoms": atoms, "gamma": gamma, "tau": tau})
         t0 = time.monotonic()
         learner = train_reach(cfg, args.env_steps, seed=args.seed)
         start, final = reach_distance(learner)
-        print(f"| {gamma} | {atoms} | [{cfg.v_min:g}, {cfg.v_max:g}] | {start:.3f} | {final:.3f} | "
+        print(f"| {gamma} | {tau} | {atoms} | [{cfg.v_min:g}, {cfg.v_max:g}] | {start:.3f} | {final:.3f} | "
               f"{time.monotonic() - t0:.0f} |", flush=True)
-    cfg = LearnerConfig(**{**small, "num_atoms": 101, "obs_normalization": False, "autotune_alpha": False})
-    target = 0.1 / (1 - cfg.gamma)
-    print(f"\nconstant reward 0.1, gamma {cfg.gamma}, tau {cfg.tau}, 101 atoms on [{cfg.v_min:g}, {cfg.v_max:g}]: "
-          f"E[Z] should reach {target:g}; predicted spread {(cfg.v_max - cfg.v_min) / math.sqrt(12):.1f}·γ^(n·τ)")
-    print("| updates | E[Z] | std of Z | predicted std |\n| --- | --- | --- | --- |")
-    for n, mean, std in constant_backup(cfg, args.backup_updates, seed=args.seed):
-        pred = (cfg.v_max - cfg.v_min) / math.sqrt(12) * cfg.gamma ** (n * cfg.tau)
-        print(f"| {n} | {mean:.3f} | {std:.3f} | {pred:.3f} |", flush=True)
+    for gamma, tau in ((0.99, 0.05), (0.97, 0.125)):
+        cfg = LearnerConfig(**{**small, "num_atoms": 101, "gamma": gamma, "tau": tau, "obs_normalization": False,
+                               "autotune_alpha": False})
+        spread = (cfg.v_max - cfg.v_min) / math.sqrt(12)
+        print(f"\nconstant reward 0.1, gamma {gamma}, tau {tau}, 101 atoms on [{cfg.v_min:g}, {cfg.v_max:g}]: "
+              f"E[Z] should reach {0.1 / (1 - gamma):.3g}; predicted spread {spread:.1f}·γ^(τ·updates)")
+        print("| updates | E[Z] | std of Z | predicted std |\n| --- | --- | --- | --- |")
+        for n, mean, std in constant_backup(cfg, args.backup_updates, seed=args.seed):
+            print(f"| {n} | {mean:.3f} | {std:.3f} | {spread * gamma ** (n * tau):.3f} |", flush=True)
 
 
 if __name__ == "__main__":
