@@ -14,7 +14,7 @@ init_std: 0.5
 eval_trials: 6
 eval_recovery_trials: 16
 eval_recovery_time_s: 10.0
-fast_sac:  # algo=fast_sac on 2 cores: about 8 min (experiments/learning: learns to stay up, not yet to track)
+fast_sac:  # algo=fast_sac on 2 cores: about 8-10 min (experiments/learning: holds a standing clip, not yet a moving one)
   max_steps: 3000
   batch_size: 1024
   num_updates: 1

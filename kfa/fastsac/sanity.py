@@ -11,12 +11,14 @@ on two problems and prints what they measure:
   and the C51 expectation together without any bootstrapping.
 * **constant-reward backup**: the critics alone, trained on random states and actions with a
   constant reward r and no terminations, must reach E[Z] = r / (1 − γ); the spread of Z shows
-  how slowly a wide C51 support collapses (the initial spread is about (v_max − v_min)/√12).
+  how slowly a wide C51 support collapses (the initial spread is about (v_max − v_min)/√12). A
+  plain MSE critic with the same trunk and target updates runs beside it as the rate to match.
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 import math
 import time
 
@@ -124,6 +126,37 @@ def constant_backup(cfg: LearnerConfig, updates: int, reward: float = 0.1, batch
     return rows
 
 
+def mse_backup(cfg: LearnerConfig, updates: int, reward: float = 0.1, batch: int = 1024, every: int = 500,
+               seed: int = 0) -> list[tuple[int, float]]:
+    """The same backup with a plain scalar critic (same trunk, AdamW and Polyak target, MSE to
+    r + γ·Q_target): the rate E[Z] should match. (update, mean Q) every ``every`` updates."""
+    from kfa.fastsac.networks import mlp
+
+    torch.manual_seed(seed)
+    trunk, width = mlp(4 + 2, cfg.critic_hidden_dims, cfg.layer_norm)
+    critic = torch.nn.Sequential(trunk, torch.nn.Linear(width, 1))
+    target = copy.deepcopy(critic).requires_grad_(False)
+    opt = torch.optim.AdamW(critic.parameters(), lr=cfg.critic_lr, betas=tuple(cfg.betas), weight_decay=cfg.weight_decay)
+    gen = torch.Generator().manual_seed(seed)
+    rows = []
+    for i in range(1, updates + 1):
+        x = torch.cat([torch.rand(batch, 4, generator=gen) * 2 - 1, torch.rand(batch, 2, generator=gen) * 2 - 1], 1)
+        nxt = torch.cat([torch.rand(batch, 4, generator=gen) * 2 - 1, torch.rand(batch, 2, generator=gen) * 2 - 1], 1)
+        with torch.no_grad():
+            y = reward + cfg.gamma * target(nxt).squeeze(-1)
+        q = critic(x).squeeze(-1)
+        loss = (q - y).pow(2).mean()
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+        with torch.no_grad():
+            for p, t in zip(critic.parameters(), target.parameters()):
+                t.mul_(1 - cfg.tau).add_(p, alpha=cfg.tau)
+        if i % every == 0 or i == updates:
+            rows.append((i, float(q.detach().mean())))
+    return rows
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m kfa.fastsac.sanity", description=__doc__.split("\n\n")[0])
     ap.add_argument("--env-steps", type=int, default=500, help="point-reach env steps per row (32 envs, 2 updates each)")
@@ -151,13 +184,14 @@ def main(argv: list[str] | None = None) -> None:
         spread = (cfg.v_max - cfg.v_min) / math.sqrt(12)
         print(f"\nconstant reward 0.1, gamma {gamma}, tau {tau}, 101 atoms on [{cfg.v_min:g}, {cfg.v_max:g}]: "
               f"E[Z] should reach {0.1 / (1 - gamma):.3g}; predicted spread {spread:.1f}·γ^(τ·updates)")
-        print("| updates | E[Z] | std of Z | predicted std |\n| --- | --- | --- | --- |")
+        print("| updates | E[Z] | std of Z | predicted std | MSE critic's Q |\n| --- | --- | --- | --- | --- |")
+        mse = dict(mse_backup(cfg, args.backup_updates, seed=args.seed))
         for n, mean, std in constant_backup(cfg, args.backup_updates, seed=args.seed):
-            print(f"| {n} | {mean:.3f} | {std:.3f} | {spread * gamma ** (n * tau):.3f} |", flush=True)
+            print(f"| {n} | {mean:.3f} | {std:.3f} | {spread * gamma ** (n * tau):.3f} | {mse[n]:.3f} |", flush=True)
 
 
 if __name__ == "__main__":
     main()
 
 
-__all__ = ["PointReach", "train_reach", "reach_distance", "constant_backup", "main"]
+__all__ = ["PointReach", "train_reach", "reach_distance", "constant_backup", "mse_backup", "main"]
