@@ -1,4 +1,4 @@
-"""Sanity checks of FastSAC's learner on problems small enough to solve in seconds on a CPU.
+"""Sanity checks of FastSAC's learner on small problems (minutes on a 2-core CPU, seconds per test).
 
 Run ``python -m kfa.fastsac.sanity`` after changing the learner. It trains kfa's own
 :class:`~kfa.fastsac.agent.FastSacLearner` and :class:`~kfa.fastsac.replay.ReplayBuffer` (no copies)
