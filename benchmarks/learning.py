@@ -50,6 +50,14 @@ def read_rows(run: Path) -> list[dict]:
     return [json.loads(x) for x in path.read_text().splitlines()] if path.is_file() else []
 
 
+def load_run(run: Path) -> dict:
+    """A finished run folder's metrics rows, final metrics and resolved config."""
+    import yaml
+
+    return {"rows": read_rows(run), "metrics": json.loads((run / "metrics.json").read_text()),
+            "cfg": yaml.safe_load((run / "resolved_config.yaml").read_text())}
+
+
 def curve(rows: list[dict], key: str) -> tuple[list[float], list[float]]:
     pts = [(r["wall_time_s"], r[key]) for r in rows if key in r and "wall_time_s" in r]
     return [p[0] for p in pts], [p[1] for p in pts]
@@ -122,11 +130,7 @@ def main() -> None:
     for algo in args.algos:
         run = out / algo
         if algo in args.reuse:
-            import yaml
-
-            cfg = yaml.safe_load((run / "resolved_config.yaml").read_text())
-            results[algo] = {"rows": read_rows(run), "metrics": json.loads((run / "metrics.json").read_text()),
-                             "cfg": cfg, "total_s": None, "reused": True}
+            results[algo] = {**load_run(run), "total_s": None, "reused": True}
             print(f"== {algo}: reusing {run}", flush=True)
             continue
         cmd = [sys.executable, "-m", "kfa.run", f"+experiment={args.experiment}", f"algo={algo}",
@@ -138,11 +142,7 @@ def main() -> None:
         if proc.returncode != 0:
             print(f"{algo} failed (exit {proc.returncode}):\n{proc.stderr[-2000:]}")
             continue
-        metrics = json.loads((run / "metrics.json").read_text())
-        import yaml
-
-        cfg = yaml.safe_load((run / "resolved_config.yaml").read_text())
-        results[algo] = {"rows": read_rows(run), "metrics": metrics, "cfg": cfg, "total_s": time.monotonic() - t0}
+        results[algo] = {**load_run(run), "total_s": time.monotonic() - t0}
     if not results:
         sys.exit("no algorithm finished")
     checkpoints = [args.budget_s * f for f in (0.25, 0.5, 0.75, 1.0)]

@@ -159,6 +159,20 @@ class FastSacLearner:
         self.actor_updates += 1
         return {"actor_loss": loss.detach(), "entropy": -log_prob.detach().mean()}
 
+    def update_batches(self, drawn: dict[str, torch.Tensor], policy_frequency: int, critic_step=None,
+                       actor_step=None) -> list[dict[str, torch.Tensor]]:
+        """One critic update per leading index of the normalised batches ``drawn`` (each field
+        (U, B, ...)), and an actor update after every ``policy_frequency``-th critic update overall;
+        ``critic_step``/``actor_step`` replace the methods (e.g. compiled). Returns their stats."""
+        critic_step, actor_step = critic_step or self.update_critics, actor_step or self.update_actor
+        stats = []
+        for i in range(next(iter(drawn.values())).shape[0]):
+            batch = {k: v[i] for k, v in drawn.items()}
+            stats.append(critic_step(batch))
+            if self.critic_updates % policy_frequency == 0:
+                stats.append(actor_step(batch))
+        return stats
+
     @torch.no_grad()
     def soft_update(self) -> None:
         src = [p.data for p in self.critics.parameters()]

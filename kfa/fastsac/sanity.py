@@ -82,11 +82,7 @@ def train_reach(cfg: LearnerConfig, env_steps: int, num_envs: int = 32, batch_si
                    next_critic_obs=res["next_obs"], terminated=res["terminated"], truncated=res["truncated"])
         if replay.added > 10:
             drawn = learner.normalize_batch(replay.sample(max(1, batch_size // num_envs), sampler, batches=num_updates))
-            for i in range(num_updates):
-                batch = {k: v[i] for k, v in drawn.items()}
-                learner.update_critics(batch)
-                if learner.critic_updates % policy_frequency == 0:
-                    learner.update_actor(batch)
+            learner.update_batches(drawn, policy_frequency)
     return learner
 
 

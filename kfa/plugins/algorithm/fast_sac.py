@@ -245,13 +245,9 @@ class FastSac:
                 step += 1
                 if replay.added > p.learning_starts:  # also after a resume that refilled the replay
                     drawn = learner.normalize_batch(replay.sample(per_env, sampler, batches=p.num_updates))
-                    for i in range(p.num_updates):
-                        batch = {k: v[i] for k, v in drawn.items()}
-                        for k, v in critic_step(batch).items():
+                    for update in learner.update_batches(drawn, p.policy_frequency, critic_step, actor_step):
+                        for k, v in update.items():
                             losses[k].append(v)
-                        if learner.critic_updates % p.policy_frequency == 0:
-                            for k, v in actor_step(batch).items():
-                                losses[k].append(v)
                 bar.update(1)
                 if step % p.log_interval == 0 or step == p.max_steps or clock.spent:
                     row = self._log_row(stats, losses, learner, step, env.num_envs, clock.elapsed)
