@@ -121,11 +121,17 @@ class Registry:
                 print(f"kfa: warning: {self._entry_point_errors[-1]}", file=sys.stderr)
 
 
+_distributions: dict[str, list[str]] = {}  # top-level module → distributions, read once per process
+
+
 def source_package(obj: Any) -> str:
     """The installed distribution that ships ``obj`` (``kfa`` for in-tree plugins), else its
-    top-level module."""
+    top-level module. The module → distribution map scans every installed distribution, so it is
+    read on the first call only."""
     top = (getattr(obj, "__module__", "") or "?").split(".")[0]
-    dists = importlib.metadata.packages_distributions().get(top)
+    if not _distributions:
+        _distributions.update(importlib.metadata.packages_distributions())
+    dists = _distributions.get(top)
     return dists[0] if dists else top
 
 

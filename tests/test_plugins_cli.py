@@ -15,6 +15,28 @@ def test_list_names_every_registered_plugin_of_every_kind(capsys):
     assert "low_kinetic_energy    [kfa]" in out
 
 
+def test_list_reads_the_installed_distributions_once(capsys, monkeypatch):
+    """``packages_distributions()`` scans every installed distribution (about 0.4 s); read once
+    per process, not once per plugin (``benchmarks/plugins_list.py`` times the command)."""
+    import importlib.metadata
+
+    import kfa.registry
+
+    calls = []
+    real = importlib.metadata.packages_distributions
+
+    def counted():
+        calls.append(1)
+        return real()
+
+    monkeypatch.setattr(importlib.metadata, "packages_distributions", counted)
+    monkeypatch.setattr(kfa.registry, "_distributions", {}, raising=False)  # a fresh cache
+    assert main(["list"]) == 0 and main(["show", "reward", "action_rate"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("[kfa]") > 50 and "reward action_rate  [kfa: " in out
+    assert len(calls) == 1
+
+
 def test_show_gives_parameters_types_defaults_and_the_docstring(capsys):
     assert main(["show", "sampler", "low_kinetic_energy"]) == 0
     out = capsys.readouterr().out
