@@ -17,6 +17,7 @@ from tensordict import TensorDict
 from tqdm import tqdm
 
 from kfa.errors import ConfigError
+from kfa.plugins.algorithm.rsl_progress import after_each_logged_iteration
 from kfa.registry import register
 from kfa.training_support import learn_within_budget, WallClock, find_checkpoint, log_writer_cfg, keep_checkpoint, runner_from_checkpoint
 
@@ -93,10 +94,9 @@ class RslPpo:
         clock = WallClock(self.p.max_time_s)
         ran = {"last": start - 1}
 
-        def on_iteration(r, it, loss, stats) -> None:
-            latest = getattr(r.logger.writer, "latest", {}) or {}
-            reward = latest.get("Training/mean_reward", float("nan"))
-            ep_len = latest.get("Training/mean_episode_length", float("nan"))
+        def on_logged(it: int, row: dict[str, float], loss: dict[str, float]) -> None:
+            reward = row.get("Training/mean_reward", float("nan"))
+            ep_len = row.get("Training/mean_episode_length", float("nan"))
             bar.set_postfix(reward=f"{reward:.2f}", ep_len=f"{ep_len:.0f}")
             bar.update(1)
             if not self.ctx.progress and ((it + 1) % every == 0 or it + 1 == self.p.max_iterations):
@@ -105,7 +105,7 @@ class RslPpo:
                                               time.monotonic() - t_start)
             ran["last"] = it
 
-        runner.iteration_callbacks.append(on_iteration)
+        unhook = after_each_logged_iteration(runner, on_logged)
         try:
             with contextlib.redirect_stdout(log):
                 stopped = (learn_within_budget(runner, todo, start == 0, lambda it: clock.spent)
@@ -115,6 +115,7 @@ class RslPpo:
                                               "stopped there (checkpoint model_%d.pt)", self.p.max_time_s,
                                               stopped + 1, self.p.max_iterations, stopped)
         finally:
+            unhook()
             bar.close()
             log.close()
             env.close()

@@ -26,6 +26,7 @@ from tensordict import TensorDict
 from tqdm import tqdm
 
 from kfa.errors import ConfigError, ParamError
+from kfa.plugins.algorithm.rsl_progress import after_each_logged_iteration
 from kfa.registry import register
 from kfa.training_support import WallClock, find_checkpoint, log_writer_cfg, learn_within_budget, keep_checkpoint, runner_from_checkpoint
 
@@ -167,10 +168,9 @@ class RslSac:
         t_start = time.monotonic()
         ran = {"last": start - 1}
 
-        def on_iteration(r, it, loss, stats) -> None:
-            latest = getattr(r.logger.writer, "latest", {}) or {}  # the previous iteration's logged scalars
-            reward = latest.get("Training/mean_reward", float("nan"))
-            ep_len = latest.get("Training/mean_episode_length", float("nan"))
+        def on_logged(it: int, row: dict[str, float], loss: dict[str, float]) -> None:
+            reward = row.get("Training/mean_reward", float("nan"))
+            ep_len = row.get("Training/mean_episode_length", float("nan"))
             bar.set_postfix(reward=f"{reward:.2f}", ep_len=f"{ep_len:.0f}", updating="yes" if loss else "warm-up")
             bar.update(1)
             if not self.ctx.progress and ((it + 1) % every == 0 or it + 1 == self.p.max_iterations):
@@ -178,13 +178,14 @@ class RslSac:
                          it + 1, self.p.max_iterations, reward, ep_len, time.monotonic() - t_start)
             ran["last"] = it
 
-        runner.iteration_callbacks.append(on_iteration)
+        unhook = after_each_logged_iteration(runner, on_logged)
         stopped = None
         try:
             with contextlib.redirect_stdout(console_log):
                 if todo > 0:
                     stopped = learn_within_budget(runner, todo, start == 0, lambda it: clock.spent)
         finally:
+            unhook()
             bar.close()
             console_log.close()
             env.close()
