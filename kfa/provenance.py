@@ -8,7 +8,7 @@ import subprocess
 from pathlib import Path
 from typing import Any
 
-PACKAGES = ("kfa", "mujoco", "torch", "rsl-rl-lib", "hydra-core", "omegaconf", "numpy", "scipy", "tensordict",
+PACKAGES = ("kfa-humanoid", "mujoco", "torch", "rsl-rl-lib", "hydra-core", "omegaconf", "numpy", "scipy", "tensordict",
             "wandb", "onnxruntime")
 
 

@@ -13,12 +13,14 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig
 
+from kfa.config_files import register_config_sources, warn_search_path_problems
 from kfa.errors import KfaError
 from kfa.run_dirs import record_for_job, register_resolvers, remove_created
 from kfa.schema import register_schema
 
 register_schema()
 register_resolvers()
+register_config_sources()
 
 
 @hydra.main(version_base="1.3", config_path="pkg://kfa.conf", config_name="config")
@@ -47,27 +49,6 @@ def main(cfg: DictConfig) -> None:
         sys.exit(2)
 
 
-def unloadable_search_path_plugins() -> list[str]:
-    """Folders under the ``hydra_plugins`` namespace that hold Python files but no ``__init__.py``:
-    Hydra silently skips the search-path plugins in them, so their YAML never shows up."""
-    try:
-        import hydra_plugins
-    except ImportError:
-        return []
-    out = []
-    for root in map(Path, getattr(hydra_plugins, "__path__", [])):
-        for sub in sorted(p for p in root.iterdir() if p.is_dir() and not p.name.startswith(("_", "."))):
-            if any(sub.glob("*.py")) and not (sub / "__init__.py").is_file():
-                out.append(str(sub))
-    return out
-
-
-def warn_search_path_plugins() -> None:
-    for folder in unloadable_search_path_plugins():
-        print(f"kfa: warning: {folder} has no __init__.py, so Hydra ignores the search-path plugin in it and "
-              "its configs are not found; add an empty __init__.py", file=sys.stderr)
-
-
 def check_experiments(argv: list[str]) -> None:
     """Unknown ``experiment=`` names end with one line listing the known ones (Hydra's own
     message spans several lines). Sweep functions (``choice(...)``, ``glob(...)``) are left to Hydra."""
@@ -93,7 +74,7 @@ def check_experiments(argv: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    warn_search_path_plugins()
+    warn_search_path_problems()
     check_experiments(sys.argv[1:])
     from kfa import sweep
 

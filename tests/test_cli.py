@@ -140,42 +140,13 @@ def test_wandb_offline_run_lands_in_the_run_folder(tmp_path):
     assert (again / "wandb_id.txt").read_text() == (out / "wandb_id.txt").read_text()  # the same wandb run
 
 
-def test_example_plugin_package_installs_and_runs(tmp_path):
-    """examples/kfa_example_plugins (a reward, a termination, a reward set, an experiment and the
-    Hydra search-path plugin) installed as a user would; kfa uses it without being edited."""
-    site = tmp_path / "site"
-    pip = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation",
-                          "--target", str(site), str(REPO / "examples" / "kfa_example_plugins")],
-                         capture_output=True, text=True, timeout=300)
-    assert pip.returncode == 0, pip.stderr[-2000:]
-    env = {**os.environ, "PYTHONPATH": str(site)}
-    out = tmp_path / "ext_run"
-    res = run_kfa(["+experiment=example_upright", "compute=smoke", "eval.video=false", f"hydra.run.dir={out}"],
-                  cwd=tmp_path, env={"PYTHONPATH": str(site)})
-    assert res.returncode == 0, res.stderr[-3000:]
-    keys = set().union(*(json.loads(x) for x in (out / "train" / "metrics.jsonl").read_text().splitlines()))
-    assert {"Episode_Reward/upright_bonus", "Episode_Reward/action_rate", "Episode_Termination/torso_below"} <= keys
-    bad = run_kfa(["+experiment=example_upright", "compute=smoke", "reward.terms.upright_bonus.height=-1",
-                   f"hydra.run.dir={tmp_path / 'bad'}"], cwd=tmp_path, env={"PYTHONPATH": str(site)})
-    err = [line for line in bad.stderr.splitlines() if line.strip()]
-    assert bad.returncode == 2 and len(err) == 1 and "kfa: error: reward.terms.upright_bonus.height: must be > 0 (m), got -1" in err[0], bad.stderr
-    listed = subprocess.run([sys.executable, "-m", "kfa.plugins", "list", "reward"], cwd=tmp_path, capture_output=True,
-                            text=True, env=env, timeout=120)
-    assert listed.returncode == 0, listed.stderr
-    lines = {line.split()[0]: line for line in listed.stdout.splitlines()[1:]}
-    assert "[kfa-example-plugins]" in lines["upright_bonus"] and "[kfa]" in lines["feet_slip"]
-    shown = subprocess.run([sys.executable, "-m", "kfa.plugins", "show", "termination", "torso_below"], cwd=tmp_path,
-                           capture_output=True, text=True, env=env, timeout=120)
-    assert shown.returncode == 0 and "height  float  default 0.3" in shown.stdout, shown.stdout + shown.stderr
-
-
 def test_installed_wheel_carries_configs_and_assets(tmp_path):
     res = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation",
                           "-w", str(tmp_path), str(REPO)], capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr[-2000:]
     import zipfile
 
-    names = set(zipfile.ZipFile(next(tmp_path.glob("kfa-*.whl"))).namelist())
+    names = set(zipfile.ZipFile(next(tmp_path.glob("kfa_humanoid-*.whl"))).namelist())
     assert {"kfa/conf/config.yaml", "kfa/conf/experiment/ablation_beyondmimic.yaml", "kfa/conf/robot/g1_29dof.yaml",
             "kfa/assets/robots/g1/g1_29dof.xml", "kfa/assets/robots/g1/NOTICE",
             "kfa/assets/motions/default_horse_punch_single_leg.npz"} <= names

@@ -12,7 +12,7 @@ def test_list_names_every_registered_plugin_of_every_kind(capsys):
     out = capsys.readouterr().out
     for kind in KINDS:
         assert f"{kind} ({len(REGISTRY.names(kind))}):" in out
-    assert "low_kinetic_energy    [kfa]" in out
+    assert "low_kinetic_energy    [kfa-humanoid]" in out
 
 
 def test_list_reads_the_installed_distributions_once(capsys, monkeypatch):
