@@ -179,11 +179,28 @@ def current_invocation(sweep_dir: Path) -> int | None:
     return int(inv[-1]["n"]) if inv else None
 
 
+def job_prefix(num: int, sweep_dir: Path) -> str:
+    """``[job 3] ``: what starts each console line of job ``num``, its number right-aligned to
+    the sweep's largest (from ``sweep.json``)."""
+    jobs = read_json(Path(sweep_dir) / SWEEP).get("jobs") or []
+    width = len(str(max(len(jobs) - 1, num)))
+    return f"[job {num:>{width}}] "
+
+
 def run_job(cfg: DictConfig, job_dir: Path, sweep_dir: Path, num: int, overrides: list[str],
             run: Callable[[DictConfig], Any]) -> dict[str, Any]:
     """Run one sweep job with ``run(cfg)`` (train and evaluate into ``job_dir``), isolated:
     returns the job's status and never raises, except on Ctrl-C (KeyboardInterrupt), which stops
-    the sweep (the job is marked ``interrupted`` and continues on the next run)."""
+    the sweep (the job is marked ``interrupted`` and continues on the next run). Each line the
+    job prints starts with :func:`job_prefix` (jobs of a parallel launcher share the console)."""
+    from kfa.sweep_output import prefixed_output
+
+    with prefixed_output(job_prefix(num, sweep_dir)):
+        return _run_job(cfg, job_dir, sweep_dir, num, overrides, run)
+
+
+def _run_job(cfg: DictConfig, job_dir: Path, sweep_dir: Path, num: int, overrides: list[str],
+             run: Callable[[DictConfig], Any]) -> dict[str, Any]:
     job_dir = Path(os.path.abspath(job_dir))
     job_dir.mkdir(parents=True, exist_ok=True)
     prev = read_json(job_dir / STATUS)

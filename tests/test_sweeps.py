@@ -155,12 +155,21 @@ def test_failures_are_isolated_recorded_and_run_again(tmp_path, plugin_path):
 
 
 def test_joblib_failure_does_not_stop_the_sweep_and_another_sweep_is_refused(tmp_path, plugin_path):
+    """Two jobs in parallel: each line a job prints (log records and their continuation lines,
+    its failure) starts with its number; its run.log does not."""
     sweep = tmp_path / "sweep"
     args = ["-m", *SMOKE, f"+reward.terms.fault={_fault()},{_fault(raise_after=30)}", "hydra/launcher=joblib",
             "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={sweep}"]
     res = run_kfa(args, cwd=tmp_path, env=plugin_path)
     assert res.returncode == 1, res.stderr[-3000:]
     jobs = _jobs(sweep)
+    printed = [line for line in _lines(res.stdout) if "][HYDRA] " not in line]  # Hydra's own: the parent's
+    assert printed and all(line.startswith(("[job 0] ", "[job 1] ")) for line in printed), res.stdout[-3000:]
+    assert any(line.startswith("[job 0] [") and f"run folder: {jobs[0]}" in line for line in printed)
+    assert any(line.startswith("[job 0] | rsl_ppo | ") for line in printed)  # inside the evaluation record
+    assert any(line.startswith("[job 1] [") for line in printed)
+    assert any(line.startswith("[job 1] kfa: job 1 failed: reward.terms.fault: ") for line in _lines(res.stderr))
+    assert "[job " not in (jobs[0] / "run.log").read_text()
     assert [_status(j)["status"] for j in jobs] == ["done", "failed"]
     assert (jobs[0] / "metrics.json").is_file() and (jobs[0] / "train" / "model_1.pt").is_file()
     assert (jobs[1] / "error.txt").read_text().splitlines()[0].startswith("reward.terms.fault: reward plugin ")
@@ -237,3 +246,30 @@ def test_a_killed_sweep_resumes_where_it_stopped(tmp_path):
     again = json.loads((jobs[2] / "metrics.json").read_text())
     assert again["trials"] == m2["trials"] and again["budget"]["resumed_from"] == iters
     assert not (jobs[2] / f"model_{iters - 1}.pt").exists() and _iterations(jobs[2]) == list(range(iters))
+
+
+def test_job_output_prefixes_lines_and_restores_the_console_after_each_job(monkeypatch):
+    """As under the basic launcher: jobs one after another in one process, a console log handler
+    made before them; each job's lines carry its own prefix alone."""
+    import io
+    import logging
+
+    from kfa.sweep_output import prefixed_output
+
+    out = io.StringIO()
+    monkeypatch.setattr(sys, "stdout", out)
+    handler = logging.StreamHandler(sys.stdout)
+    logger = logging.getLogger("kfa.test_sweep_output")
+    logger.addHandler(handler)
+    try:
+        for num in (0, 1):
+            with prefixed_output(f"[job {num}] "):
+                logger.warning("a record\nover two lines")
+                print("partial", end="")
+                print(" line")
+                print("no line end", end="")
+    finally:
+        logger.removeHandler(handler)
+    assert handler.stream is out and sys.stdout is out
+    assert out.getvalue().splitlines() == [f"[job {n}] {text}" for n in (0, 1) for text in
+                                           ("a record", "over two lines", "partial line", "no line end")]
