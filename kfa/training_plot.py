@@ -1,11 +1,15 @@
 """Training curves from ``train/metrics.jsonl`` (``train_curves.png`` in the run folder): mean
 return and episode length, every reward term (per second of episode) and the share of ended
-episodes each termination ended, against the training iteration."""
+episodes each termination ended, against the training iteration (integer ticks). The term panels
+span the figure's width with their legends beside them; no two terms share a colour."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
+
+LEGEND_FONTSIZE = 8
 
 
 def read_metrics(path: Path) -> list[dict]:
@@ -24,36 +28,64 @@ def _series(rows: list[dict], key: str) -> tuple[list[int], list[float]]:
     return [p[0] for p in pts], [p[1] for p in pts]
 
 
+def term_styles(n: int) -> list[tuple[Any, str, float]]:
+    """``n`` (colour, line style, width) triples, no colour twice: tab20's ten dark colours
+    solid, then its ten light ones dashed and wider; beyond 20, evenly spaced hues of ``turbo``,
+    dashed every other."""
+    import matplotlib
+
+    if n <= 20:
+        tab = matplotlib.colormaps["tab20"].colors
+        order = [*range(0, 20, 2), *range(1, 20, 2)]
+        return [(tab[order[i]], "-", 1.4) if i < 10 else (tab[order[i]], "--", 2.0) for i in range(n)]
+    cmap = matplotlib.colormaps["turbo"]
+    return [(cmap(i / (n - 1)), "-" if i % 2 == 0 else "--", 1.6) for i in range(n)]
+
+
+def _term_panel(ax, legend_ax, rows: list[dict], keys: list[str], ylabel: str) -> None:
+    """One line per key in ``ax``, their legend in ``legend_ax`` (an empty axes beside it)."""
+    for k, (colour, style, width) in zip(keys, term_styles(len(keys))):
+        ax.plot(*_series(rows, k), lw=width, color=colour, linestyle=style, label=k.split("/", 1)[1])
+    ax.set_ylabel(ylabel)
+    legend_ax.set_axis_off()
+    if keys:
+        legend_ax.legend(*ax.get_legend_handles_labels(), loc="center left", fontsize=LEGEND_FONTSIZE,
+                         ncol=1 if len(keys) <= 24 else 2, frameon=False, borderaxespad=0.0, handlelength=3.0)
+
+
+def training_figure(rows: list[dict], title: str):
+    """The curves of ``rows`` (:func:`read_metrics`) as a matplotlib Figure (Agg, no pyplot):
+    mean return and episode length on top, then the reward terms and the terminations across
+    the width, each with its legend in the column to its right."""
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
+
+    keys = sorted({k for r in rows for k in r})
+    rewards = [k for k in keys if k.startswith("Episode_Reward/")]
+    terms = [k for k in keys if k.startswith("Episode_Termination/") and k.count("/") == 1]
+    fig = Figure(figsize=(14, 11), layout="constrained")
+    grid = fig.add_gridspec(3, 3, height_ratios=(1.0, 1.4, 1.0), width_ratios=(1.0, 1.0, 0.55))
+    reward_ax = fig.add_subplot(grid[1, :2])
+    top = [fig.add_subplot(grid[0, 0], sharex=reward_ax), fig.add_subplot(grid[0, 1], sharex=reward_ax)]
+    term_ax = fig.add_subplot(grid[2, :2], sharex=reward_ax)
+    for ax, key, label in ((top[0], "Training/mean_reward", "mean return"),
+                           (top[1], "Training/mean_episode_length", "mean episode length (steps)")):
+        ax.plot(*_series(rows, key), lw=1.4)
+        ax.set_ylabel(label)
+    _term_panel(reward_ax, fig.add_subplot(grid[1, 2]), rows, rewards, "reward term (per second of episode)")
+    _term_panel(term_ax, fig.add_subplot(grid[2, 2]), rows, terms, "share of ended episodes")
+    for ax in (*top, reward_ax, term_ax):
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.set_xlabel("iteration")
+        ax.grid(alpha=0.25)
+    fig.suptitle(title)
+    return fig
+
+
 def plot_training(metrics_jsonl: Path, path: Path, title: str) -> bool:
     """Write the curves to ``path``; False (nothing written) when nothing was logged."""
     rows = read_metrics(metrics_jsonl)
     if not rows:
         return False
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    keys = sorted({k for r in rows for k in r})
-    rewards = [k for k in keys if k.startswith("Episode_Reward/")]
-    terms = [k for k in keys if k.startswith("Episode_Termination/") and k.count("/") == 1]
-    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
-    for ax, key, label in ((axes[0, 0], "Training/mean_reward", "mean return"),
-                           (axes[0, 1], "Training/mean_episode_length", "mean episode length (steps)")):
-        ax.plot(*_series(rows, key), lw=1.2)
-        ax.set_ylabel(label)
-    for k in rewards:
-        axes[1, 0].plot(*_series(rows, k), lw=1, label=k.split("/", 1)[1])
-    axes[1, 0].set_ylabel("reward term (per second of episode)")
-    for k in terms:
-        axes[1, 1].plot(*_series(rows, k), lw=1, label=k.split("/", 1)[1])
-    axes[1, 1].set_ylabel("share of ended episodes")
-    for ax in axes[1]:
-        ax.set_xlabel("iteration")
-        if ax.lines:
-            ax.legend(fontsize=6, ncol=2)
-    fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    training_figure(rows, title).savefig(path, format="png", dpi=100)
     return True

@@ -33,3 +33,41 @@ def test_a_logged_iteration_is_on_disk_before_the_next_one_starts(tmp_path):
     w.add_scalar("a", 3.0, 1)
     w.stop()
     assert [json.loads(x)["iteration"] for x in (tmp_path / "metrics.jsonl").read_text().splitlines()] == [0, 1]
+
+
+def test_training_curves_have_integer_ticks_a_legend_beside_them_and_a_colour_per_term(tmp_path):
+    """train/metrics.jsonl of a real run (+experiment=kfa compute=smoke algo.max_iterations=5: 18 reward terms)."""
+    from pathlib import Path
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.colors import to_hex
+
+    from kfa.training_plot import LEGEND_FONTSIZE, plot_training, read_metrics, training_figure
+
+    data = Path(__file__).parent / "data" / "kfa_smoke_train_metrics.jsonl"
+    rows = read_metrics(data)
+    rewards = sorted({k for r in rows for k in r if k.startswith("Episode_Reward/")})
+    assert len(rows) == 5 and len(rewards) >= 14
+    fig = training_figure(rows, "kfa: rsl_ppo training")
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()  # lays the figure out
+    plotted = [ax for ax in fig.axes if ax.lines]
+    assert len(plotted) == 4
+    for ax in plotted:
+        lo, hi = ax.get_xlim()
+        ticks = [t for t in ax.get_xticks() if lo <= t <= hi]
+        assert ticks == [0, 1, 2, 3, 4], ax.get_ylabel()
+    reward_ax = next(ax for ax in plotted if ax.get_ylabel().startswith("reward term"))
+    colours = [to_hex(line.get_color()) for line in reward_ax.lines]
+    assert len(colours) == len(rewards) and len(set(colours)) == len(colours)
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+    labels = [t.get_text() for lg in legends for t in lg.get_texts()]
+    assert set(labels) >= {k.split("/", 1)[1] for k in rewards}
+    renderer = canvas.get_renderer()
+    for lg in legends:
+        box = lg.get_window_extent(renderer)
+        assert all(t.get_fontsize() >= LEGEND_FONTSIZE >= 8 for t in lg.get_texts())
+        assert fig.bbox.contains(box.x0, box.y0) and fig.bbox.contains(box.x1, box.y1)  # inside the figure
+        assert not any(box.overlaps(ax.get_window_extent(renderer)) for ax in plotted)  # over no curve
+    assert plot_training(data, tmp_path / "train_curves.png", "kfa")
+    assert (tmp_path / "train_curves.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
