@@ -302,3 +302,21 @@ def test_a_failing_output_leaves_no_partial_outputs(study, tmp_path):
     nested = tmp_path / "new" / "deeper"
     assert main([str(study), "--out", str(nested)]) == 0  # --out is created when absent
     assert sorted(p.name for p in nested.iterdir()) == sorted(OUTPUTS)
+
+
+def test_a_panel_of_zeros_writes_its_values_out(study, tmp_path):
+    """The real ablation rows: no group recovers (0/48 each) and only the baseline succeeds
+    (13/18); a zero bar is invisible, so its value is written on the axis."""
+    from kfa.compare.collect import collect
+    from kfa.compare.report import figure
+    from kfa.compare.summary import summarize
+
+    s = summarize(collect([study]).groups, None)
+    fig = figure(s)
+    panels = {ax.get_title(): ax for ax in fig.axes}
+    recovery = [t.get_text() for t in panels["recovery share"].texts]
+    assert recovery == [f"0/{r.recovery_trials}" for r in s.rows] and recovery[0] == "0/48"
+    success = [t.get_text() for t in panels["success share"].texts]
+    assert success == ["0/18"] * 4  # the four groups without a success; the baseline's 13/18 is a bar
+    assert [t.get_text() for t in panels["E_mpboe (1e-2 rad)"].texts] == []  # every bar visible
+    assert main([str(study), "--out", str(tmp_path)]) == 0 and (tmp_path / "compare.png").stat().st_size > 1000

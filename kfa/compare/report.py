@@ -145,22 +145,33 @@ def to_csv(s: Summary) -> str:
 
 
 # -- png ---------------------------------------------------------------------------------------
-def _panels(s: Summary) -> list[tuple[str, Callable[[Row], tuple[float | None, float | None]]]]:
-    def stat(col: str) -> Callable[[Row], tuple[float | None, float | None]]:
+Value = Callable[[Row], tuple[float | None, float | None]]
+
+
+def _panels(s: Summary) -> list[tuple[str, Value, Callable[[Row], str]]]:
+    """(title, (mean, std) of a row, the row's value as text) per panel; shares read as counts."""
+    def stat(col: str) -> Value:
         return lambda r: (r.stats[col].mean, r.stats[col].std) if r.stats.get(col) else (None, None)
 
-    panels = [("E_mpboe (1e-2 rad)", stat("e_mpboe")), ("success share", lambda r: (r.success_share, r.success_std)),
-              ("Smooth", stat("smoothness")), ("tracked (s)", stat("tracked_s"))]
+    def text(col: str) -> Callable[[Row], str]:
+        return lambda r: f"{r.stats[col].mean:.3g}" if r.stats.get(col) else DASH
+
+    panels = [("E_mpboe (1e-2 rad)", stat("e_mpboe"), text("e_mpboe")),
+              ("success share", lambda r: (r.success_share, r.success_std), lambda r: _ratio(r.successes, r.trials)),
+              ("Smooth", stat("smoothness"), text("smoothness")), ("tracked (s)", stat("tracked_s"), text("tracked_s"))]
     if s.has_recovery:
-        panels.append(("recovery share", lambda r: (r.recovery_share, r.recovery_std)))
+        panels.append(("recovery share", lambda r: (r.recovery_share, r.recovery_std),
+                       lambda r: _ratio(r.recovered, r.recovery_trials)))
     if s.has_contact:
-        panels.append(("contact phase", stat("contact_phase")))
+        panels.append(("contact phase", stat("contact_phase"), text("contact_phase")))
     return panels
 
 
-def plot(s: Summary, path: Path) -> None:
+def figure(s: Summary):
     """Bars per group with std error bars, one panel per metric (baseline orange, flagged hatched);
-    group names under the lowest panel of each column. Rendered by Agg, without pyplot's state."""
+    group names under the lowest panel of each column. A bar of height zero, or a group without
+    the value, is written out on the axis ("0/18", "0", "—"), so a panel of zeros is not blank.
+    A matplotlib Figure, without pyplot's state."""
     from matplotlib.figure import Figure
 
     rows = [r for r in s.rows if r.complete]
@@ -171,7 +182,7 @@ def plot(s: Summary, path: Path) -> None:
     fig = Figure(figsize=(width * ncols, 3.0 * nrows + 1.2))
     axes = list(fig.subplots(nrows, ncols, squeeze=False).flat)
     names = [r.label if len(r.label) <= 32 else r.label[:29] + "..." for r in rows]
-    for k, (ax, (title, fn)) in enumerate(zip(axes, panels)):
+    for k, (ax, (title, fn, text)) in enumerate(zip(axes, panels)):
         vals = [fn(r) for r in rows]
         x = [i for i, (m, _) in enumerate(vals) if m is not None]
         bars = ax.bar(x, [vals[i][0] for i in x], yerr=[vals[i][1] or 0.0 for i in x], capsize=3,
@@ -179,6 +190,11 @@ def plot(s: Summary, path: Path) -> None:
         for i, bar in zip(x, bars):
             if any(f in ("budget", "motion", "commit") or f.startswith("mixed") for f in rows[i].flags):
                 bar.set_hatch("//")
+        for i, (mean, _) in enumerate(vals):
+            if mean is None or mean == 0:  # nothing to see: say what it is
+                ax.annotate(text(rows[i]) if mean is not None else DASH, (i, 0), xytext=(0, 3),
+                            textcoords="offset points", ha="center", va="bottom", fontsize=8,
+                            rotation=90 if len(rows) > 12 else 0, color="0.15" if mean is not None else "0.5")
         ax.set_title(title, fontsize=10)
         ax.set_ylim(0, max(1.0, ax.get_ylim()[1]) if "share" in title else None)  # every metric is >= 0
         ax.set_xlim(-0.6, max(len(rows), 1) - 0.4)
@@ -194,7 +210,12 @@ def plot(s: Summary, path: Path) -> None:
     fig.suptitle("kfa.compare: mean ± std over seeds (success, recovery: pooled share, std of per-seed shares; "
                  "orange: baseline, hatched: flagged)", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, format="png", dpi=100)
+    return fig
+
+
+def plot(s: Summary, path: Path) -> None:
+    """:func:`figure` as a PNG at ``path`` (rendered by Agg)."""
+    figure(s).savefig(path, format="png", dpi=100)
 
 
 # -- writing -----------------------------------------------------------------------------------
