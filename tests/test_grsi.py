@@ -290,3 +290,32 @@ def test_cli_generate_info_plot_from_another_directory(robot, tmp_path):
     with Image.open(work / "sheet.png") as img:
         assert img.size == (4 * 240, 3 * 180)  # 10 states: a 4 × 3 grid of 240 × 180 tiles
         assert np.asarray(img).std() > 5
+
+
+def test_contact_sheet_paints_each_robot_in_its_postures_colour(robot, generated, tmp_path):
+    """Supine (chest up) robots are blue, prone (chest down) ones orange: checked on the pixels
+    of each tile of the written PNG, below its label."""
+    from PIL import Image
+
+    from kfa.grsi.plot import POSTURE_COLOURS
+
+    states = load_states(generated[0], robot)
+    anchor = robot.body_id(robot.cfg.anchor_body)
+    pose = [POSTURES[k] for k in posture(inspect_poses(robot, states.qpos).body_quat[:, anchor])]
+    assert {"supine", "prone"} <= set(pose)
+    n = states.num_states  # every state: the tiles are in file order
+    r = _cli(["plot", str(generated[0]), "--out", "sheet.png", "--num", str(n)], tmp_path)
+    assert r.returncode == 0, r.stderr
+    if "no OpenGL rendering available" in r.stderr:
+        pytest.skip(f"offscreen rendering unavailable: {r.stderr.strip()}")
+    sheet = np.asarray(Image.open(tmp_path / "sheet.png").convert("RGB")).astype(int)
+    cols, (w, h) = int(np.ceil(np.sqrt(n))), (240, 180)
+    for k, name in enumerate(pose):
+        tile = sheet[(k // cols) * h + 16:(k // cols + 1) * h, (k % cols) * w:(k % cols + 1) * w].reshape(-1, 3)
+        robot_px = tile[tile.max(axis=1) - tile.min(axis=1) > 80]  # saturated: the robot, not the grey-blue floor
+        assert len(robot_px) > 100, (k, name)
+        r, g, b = robot_px.mean(axis=0)
+        if name == "supine":
+            assert b > r + 60 and POSTURE_COLOURS[name][2] > POSTURE_COLOURS[name][0], (k, name, (r, g, b))
+        elif name == "prone":
+            assert r > b + 60 and POSTURE_COLOURS[name][0] > POSTURE_COLOURS[name][2], (k, name, (r, g, b))

@@ -1,4 +1,6 @@
-"""``plot``: a contact sheet (PNG grid) of GRSI poses rendered offscreen by MuJoCo."""
+"""``plot``: a contact sheet (PNG grid) of GRSI poses rendered offscreen by MuJoCo, the robot of
+each tile in the colour of its posture (:data:`POSTURE_COLOURS`: supine blue, prone orange), so
+chest up and chest down are told apart at a glance."""
 
 from __future__ import annotations
 
@@ -12,6 +14,11 @@ from kfa.grsi.info import POSTURES, posture
 from kfa.grsi.poses import inspect_poses
 from kfa.grsi.store import SOURCE_NAMES, GrsiStates
 from kfa.motion.io import atomic_write
+
+
+# RGB in 0..1 per posture (kfa.grsi.info.POSTURES): blue and orange stay apart for colour-blind readers
+POSTURE_COLOURS = {"supine": (0.20, 0.45, 0.95), "prone": (0.95, 0.45, 0.10), "side": (0.30, 0.75, 0.30),
+                   "sitting": (0.80, 0.80, 0.80), "inverted": (0.80, 0.30, 0.85)}
 
 
 class RenderUnavailable(RuntimeError):
@@ -33,11 +40,23 @@ def pick(num_states: int, num: int, seed: int) -> np.ndarray:
     return np.sort(rng.choice(num_states, size=min(num, num_states), replace=False))
 
 
+def tint_robot(scene: mujoco.MjvScene, model: mujoco.MjModel, rgb: tuple[float, float, float]) -> int:
+    """Paint every robot geom of ``scene`` (those not on the world body: the floor stays) in
+    ``rgb``; returns how many."""
+    n = 0
+    for g in scene.geoms[: scene.ngeom]:
+        if g.objtype == mujoco.mjtObj.mjOBJ_GEOM and model.geom_bodyid[g.objid] > 0:
+            g.rgba[:3] = rgb
+            n += 1
+    return n
+
+
 def contact_sheet(states: GrsiStates, robot, out: str | Path, num: int = 36, seed: int = 0,
                   tile: tuple[int, int] = (240, 180)) -> int:
     """Render ``num`` states (a near-square grid), each framed on its pelvis from a fixed
-    azimuth, labelled with row, source and posture; write ``out`` atomically. Returns the tiles
-    drawn. Raises :class:`RenderUnavailable` when no OpenGL context can be made."""
+    azimuth, the robot in its posture's colour, labelled with row, source and posture (the
+    label in that colour too); write ``out`` atomically. Returns the tiles drawn. Raises
+    :class:`RenderUnavailable` when no OpenGL context can be made."""
     from PIL import Image, ImageDraw
 
     idx = pick(states.num_states, num, seed)
@@ -60,9 +79,11 @@ def contact_sheet(states: GrsiStates, robot, out: str | Path, num: int = 36, see
             cam.lookat[:] = [qpos[0], qpos[1], 0.2]
             renderer.update_scene(d, camera=cam)
             renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
+            rgb = POSTURE_COLOURS[POSTURES[pose[k]]]
+            tint_robot(renderer.scene, m, rgb)
             img = Image.fromarray(renderer.render())
             label = f"#{row} {SOURCE_NAMES[states.source[row]]} {POSTURES[pose[k]]}"
-            ImageDraw.Draw(img).text((6, 4), label, fill=(255, 255, 255))
+            ImageDraw.Draw(img).text((6, 4), label, fill=tuple(int(255 * min(1.0, c + 0.25)) for c in rgb))
             sheet.paste(img, ((k % cols) * w, (k // cols) * h))
     atomic_write(Path(out), lambda tmp: sheet.save(tmp, format="PNG"))
     return len(idx)
