@@ -33,6 +33,7 @@ from tqdm import tqdm
 from kfa.evaluation_contact import DEFINITIONS as CONTACT_DEFINITIONS
 from kfa.evaluation_contact import ContactBodyMeter
 from kfa.errors import ParamError
+from kfa.ranges import ranged
 from kfa.geometry import quat_angle, quat_conj, quat_mul
 
 
@@ -55,10 +56,10 @@ class PushEvalConfig:
     nor within ``window_s`` after any push."""
 
     # lists of numbers, checked in __post_init__ (so that a bad element is reported with its key)
-    magnitudes: Any = field(default_factory=list)  # m/s; empty: no push trials
-    times_s: Any = field(default_factory=lambda: [2.0])  # s after the trial start
-    directions_deg: Any = field(default_factory=lambda: [0.0, 90.0, 180.0, 270.0])  # from the heading, 90 = left
-    window_s: float = 2.0  # s after each push without a failure: recovered
+    magnitudes: Any = ranged(factory=list, ge=0, unit="m/s")  # empty: no push trials
+    times_s: Any = ranged(factory=lambda: [2.0], ge=0, unit="s")  # s after the trial start
+    directions_deg: Any = ranged(factory=lambda: [0.0, 90.0, 180.0, 270.0], unit="deg")  # from the heading, 90 = left
+    window_s: float = ranged(2.0, gt=0, unit="s")  # s after each push without a failure: recovered
 
     def __post_init__(self) -> None:
         self.magnitudes = _numbers("magnitudes", self.magnitudes)
@@ -72,21 +73,21 @@ class PushEvalConfig:
 
 @dataclass
 class EvalConfig:
-    num_trials: int = 6
-    init_noise_scale: float = 0.5
-    body_pos_threshold: float = 0.5
-    ori_threshold: float = 0.8
-    start_frame: int = 0
-    max_frames: int | None = None
+    num_trials: int = ranged(6, ge=1)
+    init_noise_scale: float = ranged(0.5, ge=0)
+    body_pos_threshold: float = ranged(0.5, gt=0, unit="m")
+    ori_threshold: float = ranged(0.8, gt=0, unit="rad")
+    start_frame: int = ranged(0, ge=0)  # and <= the clip's frames - 2, checked with the clip
+    max_frames: int | None = ranged(None, ge=1)
     continue_after_failure: bool = False
     plot: bool = True
     video: bool = True  # GIF of trial 0 beside its reference (MuJoCo offscreen rendering)
-    recovery_trials: int = 8  # held-out fallen (GRSI) starts; 0: no recovery trials
-    recovery_seed: int = 1_000_003  # GRSI seed of the held-out states; training never uses it
-    recovery_time_s: float = 10.0  # a trial must be back to tracking within this time
-    recovery_hold_s: float = 0.5  # ... and stay there this long without a break
-    contact_force_threshold: float = 8.0  # N: a robot foot with more vertical contact force is in contact
-    contact_height_threshold: float = 0.03  # m: a reference foot this close to the floor is in contact
+    recovery_trials: int = ranged(8, ge=0)  # held-out fallen (GRSI) starts; 0: no recovery trials
+    recovery_seed: int = ranged(1_000_003, ge=0, lt=2**32)  # GRSI seed of the held-out states; training never uses it
+    recovery_time_s: float = ranged(10.0, gt=0, unit="s")  # a trial must be back to tracking within this time
+    recovery_hold_s: float = ranged(0.5, ge=0, unit="s")  # ... and stay there this long without a break
+    contact_force_threshold: float = ranged(8.0, ge=0, unit="N")  # a robot foot with more vertical contact force is in contact
+    contact_height_threshold: float = ranged(0.03, ge=0, unit="m")  # a reference foot this close to the floor is in contact
     domain_rand: bool = False  # true: evaluation environments get the run's domain_rand events too
     push: Any = field(default_factory=lambda: asdict(PushEvalConfig()))  # push trials (PushEvalConfig; off: no magnitudes)
 

@@ -24,6 +24,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from kfa.errors import ConfigError, ParamError
+from kfa.ranges import check_fields
 
 KINDS = ("reward", "termination", "observation", "sampler", "init_state", "algorithm", "motion_format", "event")
 ENTRY_POINT_GROUP = "kfa.plugins"
@@ -170,6 +171,7 @@ def validate_params(schema: type | None, values: dict | DictConfig | None, key: 
     missing = sorted(OmegaConf.missing_keys(merged))
     if missing:
         raise ConfigError(f"{key}: missing required parameter(s) {missing}")
+    check_fields(schema, OmegaConf.to_container(merged, resolve=True), key)  # declared ranges (kfa.ranges), no NaN
     try:
         return OmegaConf.to_object(merged)
     except ParamError as exc:

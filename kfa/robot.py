@@ -6,6 +6,7 @@ everything outside kfa is mapped by joint name.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -16,6 +17,7 @@ import mujoco
 import numpy as np
 
 from kfa.errors import ConfigError
+from kfa.ranges import check_ranges, ranged
 
 ASSETS = Path(__file__).resolve().parent / "assets"
 
@@ -25,10 +27,10 @@ class ActuatorGroup:
     """PD gains for joints whose names match any of ``joints`` (regular expressions)."""
 
     joints: list[str]
-    kp: float
-    kd: float
-    armature: float
-    effort: float
+    kp: float = ranged(ge=0, unit="N·m/rad")
+    kd: float = ranged(ge=0, unit="N·m·s/rad")
+    armature: float = ranged(ge=0, unit="kg·m²")
+    effort: float = ranged(gt=0, unit="N·m")
 
 
 @dataclass
@@ -37,8 +39,8 @@ class RobotConfig:
     mjcf: str | None = None  # None: the MJCF shipped in kfa/assets/robots/g1/
     root_body: str = "pelvis"
     anchor_body: str = "torso_link"
-    default_root_height: float = 0.76
-    default_joint_pos: dict[str, float] = field(default_factory=dict)  # regex → angle (rad)
+    default_root_height: float = ranged(0.76, gt=0, unit="m")
+    default_joint_pos: dict[str, float] = ranged(factory=dict, ge=-math.pi, le=math.pi, unit="rad")  # regex → angle
     actuators: dict[str, ActuatorGroup] = field(default_factory=dict)
     tracked_bodies: list[str] = field(default_factory=list)
     feet_bodies: list[str] = field(default_factory=list)
@@ -176,17 +178,23 @@ def set_pd_gains(m: mujoco.MjModel, kp: np.ndarray, kd: np.ndarray, effort: np.n
     m.actuator_ctrllimited[:] = 0
 
 
-def robot_from_config(cfg: Any) -> Robot:
-    """Build a Robot from a Hydra/OmegaConf node or a plain dict."""
+def robot_config(cfg: Any) -> RobotConfig:
+    """A checked RobotConfig (declared ranges of gains and poses) from a config node or a dict."""
     from omegaconf import OmegaConf
 
     d = OmegaConf.to_container(cfg, resolve=True) if not isinstance(cfg, dict) else dict(cfg)
-    d["actuators"] = {k: ActuatorGroup(**v) for k, v in (d.get("actuators") or {}).items()}
     try:
+        d["actuators"] = {k: ActuatorGroup(**v) for k, v in (d.get("actuators") or {}).items()}
         rc = RobotConfig(**d)
     except TypeError as exc:
         raise ConfigError(f"robot: {exc}") from None
-    return Robot(rc)
+    check_ranges(rc, "robot")
+    return rc
+
+
+def robot_from_config(cfg: Any) -> Robot:
+    """Build a Robot from a Hydra/OmegaConf node or a plain dict."""
+    return Robot(robot_config(cfg))
 
 
 def default_robot(name: str = "g1_29dof") -> Robot:

@@ -77,6 +77,9 @@ if __name__ == "__main__":
     warn_search_path_problems()
     check_experiments(sys.argv[1:])
     from kfa import sweep
+    from kfa.compose_errors import check_composition
+
+    check_composition(sweep.take_dry_run(sys.argv[1:])[0])  # bad overrides: one line, exit 2, no run folder
 
     # -m: every job is checked before the first one runs (bad input: one line per bad job, exit 2);
     # +dry_run=true stops after the checks; hydra.sweep.dir is pinned so that a re-run continues the sweep

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from kfa.env.events import DomainRandConfig, domain_rand_config
 from kfa.env.recovery import RecoveryConfig, recovery_config
@@ -20,8 +20,9 @@ from kfa.env.terms import build_terms
 from kfa.env.tracking_env import EnvConfig, env_config
 from kfa.errors import ConfigError
 from kfa.evaluation import EvalConfig
+from kfa.ranges import Range, check_value, ranged
 from kfa.registry import REGISTRY, validate_params
-from kfa.robot import RobotConfig
+from kfa.robot import RobotConfig, robot_config
 
 
 @dataclass
@@ -34,42 +35,42 @@ class MotionConfig:
 class FastSacCompute:
     """Budget and sizes for ``algo=fast_sac`` (conf/algo/fast_sac.yaml reads them)."""
 
-    max_steps: int = 1000
-    batch_size: int = 1024
-    num_updates: int = 1
-    num_atoms: int = 101
-    gamma: float = 0.99  # the authors' tracking values; compute=cpu: 0.97 / 0.125
-    tau: float = 0.05
-    actor_hidden_dims: list[int] = field(default_factory=lambda: [512, 256, 128])
-    critic_hidden_dims: list[int] = field(default_factory=lambda: [768, 384, 192])
+    max_steps: int = ranged(1000, ge=1)
+    batch_size: int = ranged(1024, ge=1)
+    num_updates: int = ranged(1, ge=1)
+    num_atoms: int = ranged(101, ge=2)
+    gamma: float = ranged(0.99, ge=0, lt=1)  # the authors' tracking values; compute=cpu: 0.97 / 0.125
+    tau: float = ranged(0.05, gt=0, le=1)
+    actor_hidden_dims: list[int] = ranged(factory=lambda: [512, 256, 128], ge=1)
+    critic_hidden_dims: list[int] = ranged(factory=lambda: [768, 384, 192], ge=1)
     amp: bool = False
     compile: bool = False
-    log_interval: int = 25
-    save_interval: int = 1000
+    log_interval: int = ranged(25, ge=1)
+    save_interval: int = ranged(1000, ge=1)
 
 
 @dataclass
 class ComputeConfig:
     device: str = "cpu"
     backend: str = "mujoco"  # env.backend: mujoco | mujoco_warp | auto
-    num_envs: int = 64
-    sim_threads: int = 2
-    torch_threads: int = 2
-    iterations: int = 100
-    num_steps_per_env: int = 24
-    save_interval: int = 50
-    actor_hidden_dims: list[int] = field(default_factory=lambda: [256, 128, 64])
-    critic_hidden_dims: list[int] = field(default_factory=lambda: [256, 128, 64])
-    init_std: float = 0.5
-    eval_trials: int = 6
-    eval_recovery_trials: int = 8
-    eval_recovery_time_s: float = 10.0
+    num_envs: int = ranged(64, ge=1)
+    sim_threads: int = ranged(2, ge=1)
+    torch_threads: int = ranged(2, ge=1)
+    iterations: int = ranged(100, ge=1)
+    num_steps_per_env: int = ranged(24, ge=1)
+    save_interval: int = ranged(50, ge=1)
+    actor_hidden_dims: list[int] = ranged(factory=lambda: [256, 128, 64], ge=1)
+    critic_hidden_dims: list[int] = ranged(factory=lambda: [256, 128, 64], ge=1)
+    init_std: float = ranged(0.5, gt=0)
+    eval_trials: int = ranged(6, ge=1)
+    eval_recovery_trials: int = ranged(8, ge=0)
+    eval_recovery_time_s: float = ranged(10.0, gt=0, unit="s")
     fast_sac: FastSacCompute = field(default_factory=FastSacCompute)
 
 
 @dataclass
 class KfaConfig:
-    seed: int = 0
+    seed: int = ranged(0, ge=0, lt=2**32)
     run_name: str = "kfa"
     resume: Optional[str] = None
     robot: RobotConfig = field(default_factory=RobotConfig)
@@ -93,10 +94,15 @@ def register_schema() -> None:
 
 
 LOGGERS = ("none", "tensorboard", "wandb")
+SEED_RANGE = Range(ge=0, lt=2**32)  # numpy and torch seeds
 
 
 def validate_config(cfg: DictConfig) -> None:
-    """Check every plugin name and parameter of a composed config; raises ConfigError."""
+    """Check every plugin name and parameter of a composed config, and the range of every
+    numeric value (kfa.ranges); raises ConfigError."""
+    check_value(OmegaConf.select(cfg, "seed"), SEED_RANGE, "seed")
+    validate_params(ComputeConfig, cfg.compute, "compute")  # first: env.num_envs etc. interpolate compute.*
+    robot_config(cfg.robot)
     build_terms("reward", cfg.reward.get("terms"), "reward.terms")
     build_terms("termination", cfg.termination.get("terms"), "termination.terms")
     for g, body in (cfg.observation.get("groups") or {}).items():

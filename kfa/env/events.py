@@ -40,6 +40,7 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from kfa.errors import ConfigError, PluginError
+from kfa.ranges import Range, check_value, ranged
 from kfa.registry import REGISTRY, validate_params
 from kfa.xp import asarray_like
 
@@ -51,7 +52,7 @@ MANAGER_KEYS = ("type", "mode", "interval_range_s")
 class DomainRandConfig:
     """The ``domain_rand`` config node (``conf/domain_rand/<set>.yaml``)."""
 
-    num_variants: int = 16  # K model variants that realise the model events (K ≪ num_envs)
+    num_variants: int = ranged(16, ge=1)  # K model variants that realise the model events (K ≪ num_envs)
     events: Any = None  # {key: {type?, mode?, interval_range_s?, <plugin params>}}
 
 
@@ -104,6 +105,7 @@ def _interval_range(value: Any, key: str) -> tuple[float, float]:
         isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
     if not numbers:
         raise ConfigError(f"{key}: expected two numbers [min, max] (s), got {value!r}")
+    check_value(list(value), Range(gt=0, unit="s"), key)
     lo, hi = float(value[0]), float(value[1])
     if not 0.0 < lo <= hi:
         raise ConfigError(f"{key}: expected 0 < min <= max (s), got {list(value)}")

@@ -9,25 +9,21 @@ from dataclasses import dataclass
 from typing import Any
 
 from kfa.errors import ConfigError
+from kfa.ranges import ranged
 from kfa.registry import REGISTRY, validate_params
 
 
 @dataclass
 class RecoveryConfig:
-    p_reference: float = 1.0  # probability of a reference start; 1.0: tracking only, no recovery episodes
+    p_reference: float = ranged(1.0, ge=0, le=1)  # probability of a reference start; 1.0: tracking only, no recovery episodes
     fallen: Any = None  # init_state plugin node of the fallen starts, e.g. {name: grsi}
-    shoulder_threshold: float = 0.5  # τ_h (m): 1_rc = |h_ref − h_robot| > τ_h, h = mean shoulder height (paper: 1.0)
-    stand_epsilon: float = 0.1  # ε (m): the below_reference gate fires while h_ref − h_robot > ε
+    shoulder_threshold: float = ranged(0.5, ge=0, unit="m")  # τ_h (m): 1_rc = |h_ref − h_robot| > τ_h, h = mean shoulder height (paper: 1.0)
+    stand_epsilon: float = ranged(0.1, ge=0, unit="m")  # ε (m): the below_reference gate fires while h_ref − h_robot > ε
 
 
 def recovery_config(node: Any) -> RecoveryConfig:
     """Validated :class:`RecoveryConfig` from the ``recovery`` config node (None: tracking only)."""
     cfg = validate_params(RecoveryConfig, node, "recovery")
-    if not 0.0 <= cfg.p_reference <= 1.0:
-        raise ConfigError(f"recovery.p_reference: must be in [0, 1], got {cfg.p_reference}")
-    for key in ("shoulder_threshold", "stand_epsilon"):
-        if getattr(cfg, key) < 0:
-            raise ConfigError(f"recovery.{key}: must be >= 0 (m), got {getattr(cfg, key)}")
     if cfg.p_reference < 1.0:
         if not cfg.fallen:
             raise ConfigError("recovery.fallen: an init_state source for fallen starts (e.g. {name: grsi}) is "

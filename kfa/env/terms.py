@@ -20,6 +20,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from kfa.env.state import GATES
 from kfa.errors import ConfigError, PluginError
+from kfa.ranges import FINITE, Range, check_value
 from kfa.registry import REGISTRY
 from kfa.xp import asarray_like, namespace
 
@@ -28,6 +29,7 @@ MANAGER_KEYS = {"reward": {"weight": float, "gate": str},
                 "termination": {"patience_s": float, "patience_episodes": str},
                 "observation": {"noise": float}}
 CHOICES = {"gate": GATES, "patience_episodes": PATIENCE_EPISODES}
+MANAGER_RANGES = {"weight": FINITE, "patience_s": Range(ge=0, unit="s"), "noise": Range(ge=0)}
 
 
 @dataclass
@@ -116,11 +118,10 @@ def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Te
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ConfigError(f"{tkey}.{mk}: expected a number, got {value!r}")
+            check_value(value, MANAGER_RANGES[mk], f"{tkey}.{mk}")
             settings[mk] = typ(value)
         if kind == "reward" and "weight" not in settings:
             raise ConfigError(f"{tkey}: missing 'weight'")
-        if settings.get("patience_s", 0.0) < 0:
-            raise ConfigError(f"{tkey}.patience_s: must be >= 0 (s), got {settings['patience_s']}")
         known = ("type", *MANAGER_KEYS[kind])
         out.append(Term(name, plugin.obj, plugin.make_params(body, tkey, known), settings, tkey, kind))
     return out

@@ -28,25 +28,26 @@ from kfa.env.sim import BatchedSim, build_sim_model
 from kfa.env.state import TrackingState
 from kfa.env.terms import ObservationManager, RewardManager, TerminationManager
 from kfa.errors import ConfigError
+from kfa.ranges import ranged
 from kfa.registry import REGISTRY
 from kfa.xp import to_numpy
 
 
 @dataclass
 class EnvConfig:
-    num_envs: int = 64
-    physics_dt: float = 0.005  # s (200 Hz)
-    decimation: int = 4  # physics steps per control step (50 Hz)
-    episode_length_s: float = 10.0
-    action_scale: Any = 1.0  # float, or {joint regex: scale}
-    num_threads: int = 2  # MuJoCo rollout threads
+    num_envs: int = ranged(64, ge=1)
+    physics_dt: float = ranged(0.005, gt=0, le=0.05, unit="s")  # 200 Hz
+    decimation: int = ranged(4, ge=1)  # physics steps per control step (50 Hz)
+    episode_length_s: float = ranged(10.0, gt=0, unit="s")
+    action_scale: Any = ranged(1.0, gt=0)  # float, or {joint regex: scale}
+    num_threads: int = ranged(2, ge=1)  # MuJoCo rollout threads
     observation_noise: bool = True  # training only; evaluation never adds noise
-    nonfinite_qvel: float = 1.0e3  # |qvel| above this counts as a diverged simulation
+    nonfinite_qvel: float = ranged(1.0e3, gt=0)  # |qvel| above this counts as a diverged simulation
     end_of_motion: str = "timeout"  # timeout: end the episode (bootstrapped); restart: BeyondMimic's re-initialisation at a new frame, episode goes on
     backend: str = "mujoco"  # mujoco (CPU) | mujoco_warp | auto (mujoco_warp when CUDA and mujoco-warp are there)
     device: str = "cpu"  # mujoco_warp only: cpu | cuda | cuda:<n>
-    nconmax: int = 96  # mujoco_warp only: contacts per world (one pool of nconmax × num_envs)
-    njmax: int = 384  # mujoco_warp only: constraint rows per world
+    nconmax: int = ranged(96, ge=1)  # mujoco_warp only: contacts per world (one pool of nconmax × num_envs)
+    njmax: int = ranged(384, ge=1)  # mujoco_warp only: constraint rows per world
 
 END_OF_MOTION = ("timeout", "restart")
 BACKENDS = ("mujoco", "mujoco_warp", "auto")

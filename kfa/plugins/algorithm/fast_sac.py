@@ -27,6 +27,7 @@ from tqdm import tqdm
 from kfa.errors import ConfigError, ParamError
 from kfa.fastsac.agent import FastSacLearner, LearnerConfig, PolicyModule
 from kfa.fastsac.replay import ReplayBuffer
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.xp import to_numpy
 from kfa.training_support import WallClock, find_checkpoint, make_log_writer, keep_checkpoint
@@ -38,36 +39,23 @@ ALGORITHM = "fast_sac"
 @dataclass
 class Params(LearnerConfig):
     device: str = "cpu"
-    max_steps: int = 1000  # vectorised env steps (each adds num_envs transitions)
-    max_time_s: Optional[float] = None  # wall-clock budget in s (null: none)
-    learning_starts: int = 10  # env steps collected into the replay before the first update
-    batch_size: int = 8192  # transitions per update over all environments (batch_size // num_envs from each)
-    num_updates: int = 4  # critic updates per env step
-    policy_frequency: int = 2  # an actor update after every policy_frequency-th critic update
-    buffer_size_per_env: int = 1024  # replay capacity per environment (transitions)
+    max_steps: int = ranged(1000, ge=1)  # vectorised env steps (each adds num_envs transitions)
+    max_time_s: Optional[float] = ranged(None, gt=0, unit="s")  # wall-clock budget in s (null: none)
+    learning_starts: int = ranged(10, ge=0)  # env steps collected into the replay before the first update
+    batch_size: int = ranged(8192, ge=1)  # transitions per update over all environments (batch_size // num_envs from each)
+    num_updates: int = ranged(4, ge=1)  # critic updates per env step
+    policy_frequency: int = ranged(2, ge=1)  # an actor update after every policy_frequency-th critic update
+    buffer_size_per_env: int = ranged(1024, ge=1)  # replay capacity per environment (transitions)
     compile: bool = False  # torch.compile the update functions
-    log_interval: int = 50  # env steps between train/metrics.jsonl rows
-    save_interval: int = 1000  # env steps between checkpoints (and one at the end)
+    log_interval: int = ranged(50, ge=1)  # env steps between train/metrics.jsonl rows
+    save_interval: int = ranged(1000, ge=1)  # env steps between checkpoints (and one at the end)
     save_replay: bool = False  # also write the replay buffer with each checkpoint (large; exact resume)
 
-    def __post_init__(self) -> None:
-        positive = ("max_steps", "batch_size", "num_updates", "policy_frequency", "buffer_size_per_env",
-                    "log_interval", "save_interval", "num_critics", "alpha_init")
-        for key in positive:
-            if getattr(self, key) <= 0:
-                raise ParamError(key, f"must be > 0, got {getattr(self, key)}")
-        if self.num_atoms < 2:
-            raise ParamError("num_atoms", f"must be >= 2 (a C51 support needs two atoms), got {self.num_atoms}")
+    def __post_init__(self) -> None:  # single-field ranges are declared (kfa.ranges); these relate fields
         if self.v_min >= self.v_max:
             raise ParamError("v_min", f"must be < v_max ({self.v_max}), got {self.v_min}")
         if self.log_std_min >= self.log_std_max:
             raise ParamError("log_std_min", f"must be < log_std_max ({self.log_std_max}), got {self.log_std_min}")
-        if not 0.0 < self.tau <= 1.0:
-            raise ParamError("tau", f"must be in (0, 1], got {self.tau}")
-        if not 0.0 <= self.gamma < 1.0:
-            raise ParamError("gamma", f"must be in [0, 1), got {self.gamma}")
-        if self.learning_starts < 0:
-            raise ParamError("learning_starts", f"must be >= 0, got {self.learning_starts}")
         if len(self.betas) != 2:
             raise ParamError("betas", f"expected two values [beta1, beta2], got {list(self.betas)}")
 

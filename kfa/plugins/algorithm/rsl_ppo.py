@@ -7,7 +7,7 @@ import contextlib
 import copy
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional
 
@@ -18,16 +18,18 @@ from tqdm import tqdm
 
 from kfa.errors import ConfigError
 from kfa.plugins.algorithm.rsl_progress import after_each_logged_iteration
+from kfa.plugins.algorithm.rsl_ranges import RUNNER_RANGES
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.training_support import learn_within_budget, WallClock, find_checkpoint, log_writer_cfg, keep_checkpoint, runner_from_checkpoint
 
 
 @dataclass
 class Params:
-    max_iterations: int = 100
+    max_iterations: int = ranged(100, ge=1)  # total iterations (a resumed run continues to this number)
     device: str = "cpu"
-    max_time_s: Optional[float] = None  # wall-clock budget: stop after the iteration that crosses it (null: none)
-    runner: dict[str, Any] = field(default_factory=dict)
+    max_time_s: Optional[float] = ranged(None, gt=0, unit="s")  # wall-clock budget: stop after the iteration that crosses it (null: none)
+    runner: dict[str, Any] = ranged(factory=dict, paths=RUNNER_RANGES)
 
 
 @register("algorithm", "rsl_ppo", params=Params)

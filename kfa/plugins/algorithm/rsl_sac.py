@@ -16,7 +16,7 @@ import contextlib
 import copy
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional
 
@@ -27,6 +27,8 @@ from tqdm import tqdm
 
 from kfa.errors import ConfigError, ParamError
 from kfa.plugins.algorithm.rsl_progress import after_each_logged_iteration
+from kfa.plugins.algorithm.rsl_ranges import RUNNER_RANGES
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.training_support import WallClock, find_checkpoint, log_writer_cfg, learn_within_budget, keep_checkpoint, runner_from_checkpoint
 
@@ -40,15 +42,15 @@ _SAC_KEYS = ("actor_state_dict", "critic_state_dict", "target_critic_state_dict"
 
 @dataclass
 class Params:
-    max_iterations: int = 100
+    max_iterations: int = ranged(100, ge=1)  # total iterations (a resumed run continues to this number)
     device: str = "cpu"
-    max_time_s: Optional[float] = None  # wall-clock budget: stop after the iteration that crosses it (null: none)
-    replay_steps_per_env: int = 1000  # replay capacity = this × num_envs transitions
-    warmup_steps_per_env: int = 0  # uniform random actions for this many steps per env before the first update
+    max_time_s: Optional[float] = ranged(None, gt=0, unit="s")  # wall-clock budget: stop after the iteration that crosses it (null: none)
+    replay_steps_per_env: int = ranged(1000, ge=1)  # replay capacity = this × num_envs transitions
+    warmup_steps_per_env: int = ranged(0, ge=0)  # uniform random actions for this many steps per env before the first update
     # squashed action bounds (env action units): null = per joint ±(largest distance from the default
     # pose to a joint limit) / env.action_scale; a number b: ±b for every joint
-    action_bound: Optional[float] = None
-    runner: dict[str, Any] = field(default_factory=dict)
+    action_bound: Optional[float] = ranged(None, gt=0)
+    runner: dict[str, Any] = ranged(factory=dict, paths=RUNNER_RANGES)
 
     def __post_init__(self) -> None:
         if self.max_time_s is not None and self.max_time_s <= 0:

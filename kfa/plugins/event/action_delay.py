@@ -4,18 +4,19 @@ episode's start the earlier targets are the default pose, action 0)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from kfa.env.events import event_spec
 from kfa.errors import ParamError
+from kfa.ranges import ranged
 from kfa.registry import register
 
 
 @dataclass
 class Params:
-    steps: list[int] = field(default_factory=lambda: [0, 1])  # [min, max] control steps, inclusive
+    steps: list[int] = ranged(factory=lambda: [0, 1], ge=0)  # [min, max] control steps, inclusive
 
     def __post_init__(self) -> None:
         s = self.steps

@@ -13,13 +13,14 @@ directions); torsional and rolling friction and robot self-contacts are untouche
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from kfa.env.events import event_spec
 from kfa.errors import ParamError
 from kfa.plugins.event._ranges import interval
+from kfa.ranges import ranged
 from kfa.registry import register
 
 COEFFICIENTS = ("static", "dynamic", "mean")
@@ -27,8 +28,8 @@ COEFFICIENTS = ("static", "dynamic", "mean")
 
 @dataclass
 class Params:
-    static_range: list[float] = field(default_factory=lambda: [0.3, 1.6])
-    dynamic_range: list[float] = field(default_factory=lambda: [0.3, 1.2])
+    static_range: list[float] = ranged(factory=lambda: [0.3, 1.6], ge=0)
+    dynamic_range: list[float] = ranged(factory=lambda: [0.3, 1.2], ge=0)
     coefficient: str = "static"  # static | dynamic | mean: which MuJoCo's single µ is
 
     def __post_init__(self) -> None:

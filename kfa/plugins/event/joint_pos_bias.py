@@ -10,12 +10,13 @@ import numpy as np
 
 from kfa.env.events import event_spec
 from kfa.errors import ParamError
+from kfa.ranges import ranged
 from kfa.registry import register
 
 
 @dataclass
 class Params:
-    bias: float = 0.025  # rad, half-width
+    bias: float = ranged(0.025, ge=0, unit="rad")  # rad, half-width
     joints: list[str] = field(default_factory=lambda: [".*"])
 
     def __post_init__(self) -> None:

@@ -10,13 +10,14 @@ import numpy as np
 
 from kfa.env.events import event_spec
 from kfa.plugins.event._ranges import interval
+from kfa.ranges import ranged
 from kfa.registry import register
 
 
 @dataclass
 class Params:
-    kp_range: list[float] = field(default_factory=lambda: [0.9, 1.1])  # scale factors
-    kd_range: list[float] = field(default_factory=lambda: [0.9, 1.1])
+    kp_range: list[float] = ranged(factory=lambda: [0.9, 1.1], ge=0)  # scale factors
+    kd_range: list[float] = ranged(factory=lambda: [0.9, 1.1], ge=0)
     joints: list[str] = field(default_factory=lambda: [".*"])
     per_joint: bool = True  # false: one kp and one kd factor per variant for all of `joints`
 

@@ -4,19 +4,20 @@ Default mode ``interval`` (every U[interval_range_s] s per environment, e.g. [1,
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from kfa.env.events import event_spec
 from kfa.plugins.event._ranges import numbers
+from kfa.ranges import ranged
 from kfa.registry import register
 
 
 @dataclass
 class Params:
-    lin_vel: list[float] = field(default_factory=lambda: [0.5, 0.5, 0.2])  # m/s, half-widths x y z (world)
-    ang_vel: list[float] = field(default_factory=lambda: [0.52, 0.52, 0.78])  # rad/s, half-widths x y z (world)
+    lin_vel: list[float] = ranged(factory=lambda: [0.5, 0.5, 0.2], ge=0, unit="m/s")  # m/s, half-widths x y z (world)
+    ang_vel: list[float] = ranged(factory=lambda: [0.52, 0.52, 0.78], ge=0, unit="rad/s")  # rad/s, half-widths x y z (world)
 
     def __post_init__(self) -> None:
         self.lin_vel = numbers("lin_vel", self.lin_vel, 3, "m/s, half-widths x y z")

@@ -19,13 +19,14 @@ variant: ``restitution`` (sampled e), ``restitution_floor`` and ``restitution_fe
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
 from kfa.env.events import event_spec
 from kfa.plugins.event._ranges import interval
+from kfa.ranges import ranged
 from kfa.registry import register
 
 IMPACT_SPEED = 1.0  # m/s, the calibration drop
@@ -39,7 +40,7 @@ _DROP = """<mujoco><worldbody>
 
 @dataclass
 class Params:
-    range: list[float] = field(default_factory=lambda: [0.0, 0.5])  # restitution coefficient e
+    range: list[float] = ranged(factory=lambda: [0.0, 0.5], ge=0, le=1)  # restitution coefficient e
 
     def __post_init__(self) -> None:
         self.range = interval("range", self.range, "restitution coefficient", 0.0, 0.9)

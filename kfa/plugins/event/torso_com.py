@@ -3,19 +3,20 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from kfa.env.events import event_spec
 from kfa.plugins.event._ranges import numbers
+from kfa.ranges import ranged
 from kfa.registry import register
 
 
 @dataclass
 class Params:
     body: str = "torso_link"
-    offset: list[float] = field(default_factory=lambda: [0.025, 0.05, 0.05])  # m, half-widths x y z
+    offset: list[float] = ranged(factory=lambda: [0.025, 0.05, 0.05], ge=0, unit="m")  # m, half-widths x y z
 
     def __post_init__(self) -> None:
         self.offset = numbers("offset", self.offset, 3, "m, half-widths x y z")

@@ -14,14 +14,15 @@ from typing import Any, Dict, Optional
 
 import numpy as np
 
+from kfa.ranges import ranged
 from kfa.registry import register
 
 
 @dataclass
 class Params:
     path: Optional[str] = None  # a GRSI .npz; None: the cached set for num_states/seed/generate
-    num_states: int = 1024  # states of the cached set (the authors' sizes: 1024, 8192)
-    seed: int = 0  # generation seed of the cached set
+    num_states: int = ranged(1024, ge=1)  # states of the cached set (the authors' sizes: 1024, 8192)
+    seed: int = ranged(0, ge=0, lt=2**32)  # generation seed of the cached set
     generate: Dict[str, Any] = field(default_factory=dict)  # GrsiParams overrides for the cached set
 
 

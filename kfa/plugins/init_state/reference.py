@@ -2,22 +2,23 @@
 (clipped to the joint range), root position ±(0.05, 0.05, 0.01) m, root roll/pitch/yaw
 ±(0.1, 0.1, 0.2) rad, root linear velocity ±(0.1, 0.1, 0.05) m/s and angular ±0.1 rad/s (world frame)."""
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from kfa.geometry import quat_apply, quat_apply_inv, quat_from_euler_xyz, quat_mul
+from kfa.ranges import ranged
 from kfa.registry import register
 
 
 @dataclass
 class Params:
-    joint_pos: float = 0.1
-    root_pos: list[float] = field(default_factory=lambda: [0.05, 0.05, 0.01])
-    root_rpy: list[float] = field(default_factory=lambda: [0.1, 0.1, 0.2])
-    root_lin_vel: list[float] = field(default_factory=lambda: [0.1, 0.1, 0.05])
-    root_ang_vel: float = 0.1
-    scale: float = 1.0  # multiplies every range (0: the exact reference state)
+    joint_pos: float = ranged(0.1, ge=0, unit="rad")
+    root_pos: list[float] = ranged(factory=lambda: [0.05, 0.05, 0.01], ge=0, unit="m")
+    root_rpy: list[float] = ranged(factory=lambda: [0.1, 0.1, 0.2], ge=0, unit="rad")
+    root_lin_vel: list[float] = ranged(factory=lambda: [0.1, 0.1, 0.05], ge=0, unit="m/s")
+    root_ang_vel: float = ranged(0.1, ge=0, unit="rad/s")
+    scale: float = ranged(1.0, ge=0)  # multiplies every range (0: the exact reference state)
 
 
 @register("init_state", "reference", params=Params)

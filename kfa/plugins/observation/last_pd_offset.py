@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from kfa.errors import ParamError
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.robot import match_joints
 from kfa.xp import asarray_like
@@ -14,7 +15,7 @@ from kfa.xp import asarray_like
 
 @dataclass
 class Params:
-    action_scale: Any = 1.0  # env.action_scale: a number or {joint regex: scale} (conf: ${env.action_scale})
+    action_scale: Any = ranged(1.0, gt=0)  # env.action_scale: a number or {joint regex: scale} (conf: ${env.action_scale})
 
     def __post_init__(self) -> None:
         if isinstance(self.action_scale, bool) or not isinstance(self.action_scale, (int, float, dict)):

@@ -5,13 +5,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.xp import namespace
 
 
 @dataclass
 class Params:
-    soft_ratio: float = 0.9
+    soft_ratio: float = ranged(0.9, gt=0, le=1)
     joints: list[str] = field(default_factory=lambda: [".*"])
 
 

@@ -5,13 +5,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.xp import namespace
 
 
 @dataclass
 class Params:
-    threshold: float = 8.0  # N, vertical contact force
+    threshold: float = ranged(8.0, ge=0, unit="N")  # N, vertical contact force
     feet: list[str] = field(default_factory=list)  # empty: robot.feet_bodies
 
 

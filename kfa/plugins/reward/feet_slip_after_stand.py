@@ -9,14 +9,15 @@ import numpy as np
 from kfa.plugins.reward._stand import after_stand
 from kfa.plugins.reward.feet_slip import Params as FeetSlipParams
 from kfa.plugins.reward.feet_slip import feet_slip
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.xp import namespace
 
 
 @dataclass
 class Params:
-    threshold: float = 8.0  # N, vertical contact force that counts a foot as loaded
-    stand_epsilon: float | None = None  # ε (m); None: the state's (recovery.stand_epsilon)
+    threshold: float = ranged(8.0, ge=0, unit="N")  # N, vertical contact force that counts a foot as loaded
+    stand_epsilon: float | None = ranged(None, ge=0, unit="m")  # ε (m); None: the state's (recovery.stand_epsilon)
     feet: list[str] = field(default_factory=list)  # empty: robot.feet_bodies
 
 

@@ -15,6 +15,7 @@ import numpy as np
 
 from kfa.errors import ConfigError
 from kfa.plugins.reward._common import exp_kernel
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.xp import namespace
 
@@ -23,10 +24,10 @@ RULES = ("contact", "height")
 
 @dataclass
 class Params:
-    std: float = 0.4  # σ_COM (the authors' value)
+    std: float = ranged(0.4, gt=0, unit="m")  # σ_COM (the authors' value)
     unbalanced: str = "contact"  # 1_unbalanced rule: contact | height
-    threshold: float = 8.0  # N, vertical contact force of a loaded foot ("contact")
-    height_gap: float = 0.05  # m, foot height difference of single support ("height")
+    threshold: float = ranged(8.0, ge=0, unit="N")  # N, vertical contact force of a loaded foot ("contact")
+    height_gap: float = ranged(0.05, ge=0, unit="m")  # m, foot height difference of single support ("height")
     squared: bool = False  # False: the paper's ‖c − f‖; True: the authors' ‖c − f‖²
     feet: list[str] = field(default_factory=list)  # [left, right]; empty: robot.feet_bodies
 

@@ -8,13 +8,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kfa.errors import ConfigError
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.xp import namespace
 
 
 @dataclass
 class Params:
-    min_distance: float = 0.16  # m
+    min_distance: float = ranged(0.16, ge=0, unit="m")  # m
     feet: list[str] = field(default_factory=list)  # [left, right]; empty: robot.feet_bodies
 
 

@@ -6,12 +6,13 @@ import numpy as np
 
 from kfa.geometry import quat_angle
 from kfa.plugins.reward._common import exp_kernel
+from kfa.ranges import ranged
 from kfa.registry import register
 
 
 @dataclass
 class Params:
-    std: float = 0.4  # σ (rad)
+    std: float = ranged(0.4, gt=0, unit="rad")  # σ (rad)
 
 
 @register("reward", "motion_global_anchor_orientation", params=Params)

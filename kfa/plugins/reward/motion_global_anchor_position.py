@@ -5,13 +5,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from kfa.plugins.reward._common import exp_kernel
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.xp import namespace
 
 
 @dataclass
 class Params:
-    std: float = 0.3  # σ (m)
+    std: float = ranged(0.3, gt=0, unit="m")  # σ (m)
 
 
 @register("reward", "motion_global_anchor_position", params=Params)

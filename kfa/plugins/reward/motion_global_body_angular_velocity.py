@@ -5,12 +5,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kfa.plugins.reward._common import bodies_or_all, exp_kernel, mean_squared_distance
+from kfa.ranges import ranged
 from kfa.registry import register
 
 
 @dataclass
 class Params:
-    std: float = 3.14  # σ (rad/s)
+    std: float = ranged(3.14, gt=0, unit="rad/s")  # σ (rad/s)
     bodies: list[str] = field(default_factory=list)
 
 

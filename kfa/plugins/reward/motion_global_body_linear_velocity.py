@@ -5,12 +5,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kfa.plugins.reward._common import bodies_or_all, exp_kernel, mean_squared_distance
+from kfa.ranges import ranged
 from kfa.registry import register
 
 
 @dataclass
 class Params:
-    std: float = 1.0  # σ (m/s)
+    std: float = ranged(1.0, gt=0, unit="m/s")  # σ (m/s)
     bodies: list[str] = field(default_factory=list)
 
 

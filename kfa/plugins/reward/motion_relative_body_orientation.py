@@ -6,13 +6,14 @@ import numpy as np
 
 from kfa.geometry import quat_angle
 from kfa.plugins.reward._common import bodies_or_all, exp_kernel
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.xp import namespace
 
 
 @dataclass
 class Params:
-    std: float = 0.4  # σ (rad)
+    std: float = ranged(0.4, gt=0, unit="rad")  # σ (rad)
     bodies: list[str] = field(default_factory=list)
 
 

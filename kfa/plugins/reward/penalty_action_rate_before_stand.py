@@ -9,13 +9,14 @@ import numpy as np
 from kfa.plugins.reward._stand import before_stand
 from kfa.plugins.reward.action_rate import Params as ActionRateParams
 from kfa.plugins.reward.action_rate import action_rate
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.xp import namespace
 
 
 @dataclass
 class Params:
-    stand_epsilon: float | None = None  # ε (m); None: the state's (recovery.stand_epsilon)
+    stand_epsilon: float | None = ranged(None, ge=0, unit="m")  # ε (m); None: the state's (recovery.stand_epsilon)
     joints: list[str] = field(default_factory=lambda: [".*"])  # regular expressions
 
 

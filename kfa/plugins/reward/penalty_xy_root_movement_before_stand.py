@@ -9,13 +9,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from kfa.plugins.reward._stand import before_stand, xy_step
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.xp import namespace
 
 
 @dataclass
 class Params:
-    stand_epsilon: float | None = None  # ε (m); None: the state's (recovery.stand_epsilon)
+    stand_epsilon: float | None = ranged(None, ge=0, unit="m")  # ε (m); None: the state's (recovery.stand_epsilon)
     body: str | None = None  # None: the root body (pelvis)
 
 

@@ -5,13 +5,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.xp import namespace
 
 
 @dataclass
 class Params:
-    threshold: float = 1.0  # N
+    threshold: float = ranged(1.0, ge=0, unit="N")  # N
     exclude: list[str] | None = None  # None: robot.feet_bodies + robot.hand_bodies
 
 

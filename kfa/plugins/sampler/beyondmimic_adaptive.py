@@ -9,17 +9,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kfa.ranges import ranged
 from kfa.registry import register
 
 
 @dataclass
 class Params:
-    bin_s: float = 1.0
-    alpha: float = 0.001
-    epsilon: float = 0.001
-    uniform_ratio: float = 0.1
-    kernel_size: int = 1  # kernel length in bins (1: no smoothing, BeyondMimic's default)
-    kernel_lambda: float = 0.8  # weight λ^k of the bin k steps later
+    bin_s: float = ranged(1.0, gt=0, unit="s")
+    alpha: float = ranged(0.001, ge=0, le=1)
+    epsilon: float = ranged(0.001, ge=0)
+    uniform_ratio: float = ranged(0.1, ge=0, le=1)
+    kernel_size: int = ranged(1, ge=1)  # kernel length in bins (1: no smoothing, BeyondMimic's default)
+    kernel_lambda: float = ranged(0.8, ge=0, le=1)  # weight λ^k of the bin k steps later
 
 
 @register("sampler", "beyondmimic_adaptive", params=Params)

@@ -13,15 +13,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from kfa.errors import ConfigError, ParamError
+from kfa.ranges import ranged
 from kfa.registry import register
 
 
 @dataclass
 class Params:
-    alpha: float = 0.1  # weight added per failure
-    w_min: float = 1.0
-    w_max: float = 10.0
-    history_every: int = 500  # record the weights every this many update() calls (control steps)
+    alpha: float = ranged(0.1, ge=0)  # weight added per failure
+    w_min: float = ranged(1.0, gt=0)
+    w_max: float = ranged(10.0, gt=0)
+    history_every: int = ranged(500, ge=1)  # record the weights every this many update() calls (control steps)
 
     def __post_init__(self) -> None:
         if self.w_min <= 0:

@@ -5,6 +5,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from kfa.geometry import quat_apply_inv
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.xp import namespace
 
@@ -13,7 +14,7 @@ GRAVITY_DIR = np.array([0.0, 0.0, -1.0])
 
 @dataclass
 class Params:
-    threshold: float = 0.8
+    threshold: float = ranged(0.8, gt=0)
 
 
 def gravity_z_difference(state) -> np.ndarray:

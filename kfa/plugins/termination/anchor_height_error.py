@@ -4,13 +4,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.xp import namespace
 
 
 @dataclass
 class Params:
-    threshold: float = 0.25
+    threshold: float = ranged(0.25, gt=0, unit="m")
 
 
 @register("termination", "anchor_height_error", params=Params)

@@ -7,15 +7,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kfa.plugins.termination.anchor_gravity_error import gravity_z_difference
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.xp import namespace
 
 
 @dataclass
 class Params:
-    pos_threshold: float = 0.5
-    ori_threshold: float = 0.8
-    body_threshold: float = 0.25
+    pos_threshold: float = ranged(0.5, gt=0, unit="m")
+    ori_threshold: float = ranged(0.8, gt=0, unit="rad")
+    body_threshold: float = ranged(0.25, gt=0, unit="m")
     bodies: list[str] = field(default_factory=list)  # empty: robot.feet_bodies + robot.hand_bodies
 
 

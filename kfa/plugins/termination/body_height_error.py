@@ -5,13 +5,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.xp import namespace
 
 
 @dataclass
 class Params:
-    threshold: float = 0.25
+    threshold: float = ranged(0.25, gt=0, unit="m")
     bodies: list[str] = field(default_factory=list)  # empty: robot.feet_bodies + robot.hand_bodies
 
 
