@@ -24,6 +24,7 @@ def test_list_reads_the_installed_distributions_once(capsys, monkeypatch):
 
     calls = []
     real = importlib.metadata.packages_distributions
+    kfa_dist = real()["kfa"][0]  # the distribution that ships kfa (its name in pyproject.toml)
 
     def counted():
         calls.append(1)
@@ -33,7 +34,7 @@ def test_list_reads_the_installed_distributions_once(capsys, monkeypatch):
     monkeypatch.setattr(kfa.registry, "_distributions", {}, raising=False)  # a fresh cache
     assert main(["list"]) == 0 and main(["show", "reward", "action_rate"]) == 0
     out = capsys.readouterr().out
-    assert out.count("[kfa]") > 50 and "reward action_rate  [kfa: " in out
+    assert out.count(f"[{kfa_dist}]") > 50 and f"reward action_rate  [{kfa_dist}: " in out
     assert len(calls) == 1
 
 
