@@ -26,7 +26,7 @@ from kfa.env.recovery import recovery_config
 from kfa.evaluation import EvalConfig, evaluate, format_table, plot_tracking
 from kfa.evaluation_recovery import check_recovery_seed, evaluate_recovery, heldout_states
 from kfa.motion.default_motion import SHIPPED as DEFAULT_MOTION
-from kfa.motion.io import atomic_write, load_motion
+from kfa.motion.io import atomic_write, load_motion, resolve_motion_path
 from kfa.provenance import provenance
 from kfa.registry import REGISTRY, validate_params
 from kfa.robot import robot_from_config
@@ -77,7 +77,7 @@ def input_files(cfg: DictConfig, heldout_file: str | None, motion=None) -> dict[
     """Absolute paths and SHA-256 of the files a run read: motion (``motion``: the one it used,
     else ``motion.path``), policy, fallen states."""
     out: dict[str, Any] = {"motion": motion_record(motion) if motion is not None
-                           else _file_record(cfg.motion.path or DEFAULT_MOTION)}
+                           else _file_record(resolve_motion_path(cfg.motion.path or DEFAULT_MOTION))}
     if cfg.algo.get("path"):
         out["policy"] = _file_record(cfg.algo.path)
     fallen = cfg.recovery.get("fallen") or {}
@@ -152,7 +152,7 @@ def setup(cfg: DictConfig, run_dir: Path, progress: bool = True) -> tuple[RunCon
     validate_config(cfg)
     robot = robot_from_config(cfg.robot)
     path = cfg.motion.path if cfg.motion.path else DEFAULT_MOTION
-    motion = load_motion(Path(str(path)).expanduser(), robot, fmt=cfg.motion.format)
+    motion = load_motion(str(path), robot, fmt=cfg.motion.format)
     resume = Path(str(cfg.resume)).expanduser() if cfg.resume else None
     ctx = RunContext(cfg=cfg, robot=robot, motion=motion, run_dir=run_dir, seed=int(cfg.seed), resume=resume,
                      progress=progress)

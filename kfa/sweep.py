@@ -74,13 +74,11 @@ def _fail(msg: str) -> None:
     sys.exit(2)
 
 
-def compose_error(exc: BaseException) -> str:
-    """Hydra's composition error on one line, with its cause (the value and key that failed)."""
-    text = str(exc).strip()
-    cause = exc.__cause__ or exc.__context__
-    if cause is not None and str(cause).strip() and str(cause).strip() not in text:
-        text = f"{text}: {str(cause).strip()}"
-    return " ".join(text.split()) or type(exc).__name__
+def compose_error(exc: BaseException, overrides: list[str] | tuple[str, ...] = ()) -> str:
+    """Hydra's composition error as kfa's one line (``<key>: <problem>``, kfa.compose_errors)."""
+    from kfa.compose_errors import explain
+
+    return explain(exc, list(overrides), lambda node: [])
 
 
 def _key(override: str) -> str:
@@ -271,7 +269,7 @@ def _expand(hydra: Any, master: Any, plan: Plan) -> list[Any]:
             job.folder = str(OmegaConf.select(cfg, "hydra.sweep.subdir"))
             configs.append(cfg)
         except Exception as exc:
-            job.error = compose_error(exc)
+            job.error = compose_error(exc, list(ovr))
             job.culprit = culprit(job, job.error)
             configs.append(None)
     return configs

@@ -12,7 +12,7 @@ from kfa.data.ground import ground_heights
 from kfa.data.pipeline import load_clip
 from kfa.data.quality import standalone_quality
 from kfa.data.smoothing import SmoothParams, smooth
-from kfa.motion.io import detect_format, read_npz
+from kfa.motion.io import detect_format, read_npz, resolve_motion_path
 
 
 def file_names(path: Path) -> tuple[list[str] | None, list[str] | None]:
@@ -28,8 +28,8 @@ def clip_info(path: str | Path, robot, fmt: str = "auto", contact: ContactParams
     """Summary of one file: format, fps, frames, duration (s), names, root height and lowest
     collision point ranges (m, world z), Ground/Jump class, and its quality as it is: support-frame
     height error and penetration (m), and how many frames kfa's default smoothing would move by
-    more than 1 cm (a measure of jitter)."""
-    path = Path(path)
+    more than 1 cm (a measure of jitter). ``path`` may name a shipped motion (``default``)."""
+    path = resolve_motion_path(path)
     name = detect_format(path) if fmt == "auto" else fmt
     motion = load_clip(path, robot, fmt=name)
     joints, bodies = file_names(path)

@@ -61,7 +61,7 @@ def scalar_fps(value: Any, path: Path) -> float:
 
 def detect_format(path: str | Path) -> str:
     """Name of the motion_format plugin that claims ``path`` (by suffix, then by content)."""
-    path = Path(path)
+    path = resolve_motion_path(path)
     candidates = []
     for name in REGISTRY.names("motion_format"):
         fmt = REGISTRY.get("motion_format", name).obj
@@ -80,10 +80,27 @@ def detect_format(path: str | Path) -> str:
                           f"({', '.join(f'{n}: {f.signature}' for n, f in candidates)})")
 
 
+SHIPPED_MOTIONS = {"default": "default_horse_punch_single_leg.npz"}  # names any command accepts as a motion path
+
+
+def resolve_motion_path(path: str | Path) -> Path:
+    """``path`` as a file: a shipped motion's name (``default``: kfa's default motion) becomes that
+    file inside the installed package; anything else is a path (``~`` expanded; relative paths are
+    read against the working directory)."""
+    text = str(path)
+    if text in SHIPPED_MOTIONS:
+        return Path(__file__).resolve().parent.parent / "assets" / "motions" / SHIPPED_MOTIONS[text]
+    return Path(text).expanduser()
+
+
 def load_motion(path: str | Path, robot=None, fmt: str = "auto", fps: float | None = None) -> Motion:
-    """Load a motion file; with ``robot``, joints are reordered to the robot's joint order and the
-    quaternion convention is checked by forward kinematics. ``fps`` resamples."""
-    path = Path(path)
+    """Load a motion file (or a shipped motion by name, see :func:`resolve_motion_path`); with
+    ``robot``, joints are reordered to the robot's joint order and the quaternion convention is
+    checked by forward kinematics. ``fps`` resamples."""
+    path = resolve_motion_path(path)
+    if not path.exists():
+        raise MotionFileError(f"{missing_file(path, 'motion file')}; kfa's shipped motions by name: "
+                              f"{sorted(SHIPPED_MOTIONS)} (e.g. motion.path=default)")
     name = detect_format(path) if fmt == "auto" else fmt
     motion = REGISTRY.get("motion_format", name, key="motion.format").obj.load(path, robot)
     if robot is not None:

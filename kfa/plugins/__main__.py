@@ -12,6 +12,7 @@ import sys
 import typing
 
 from kfa.errors import KfaError
+from kfa.ranges import Range
 from kfa.registry import KINDS, REGISTRY, Plugin, source_package
 
 
@@ -73,8 +74,10 @@ def cmd_show(kind: str, name: str) -> None:
     print("parameters:")
     w1 = max(len(n) for n, _, _ in params)
     w2 = max(len(t) for _, t, _ in params)
+    ranges = {f.name: f.metadata.get("range") for f in dataclasses.fields(p.params)}
     for n, t, d in params:
-        print(f"  {n:<{w1}}  {t:<{w2}}  default {d}")
+        rng = ranges.get(n)
+        print(f"  {n:<{w1}}  {t:<{w2}}  default {d}" + (f"  range {rng}" if isinstance(rng, Range) else ""))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -2,18 +2,14 @@
 
 from dataclasses import dataclass
 
-from kfa.errors import ParamError
+from kfa.ranges import ranged
 from kfa.registry import register
 from kfa.xp import namespace
 
 
 @dataclass
 class UprightParams:
-    height: float = 0.6  # m
-
-    def __post_init__(self) -> None:
-        if self.height <= 0:
-            raise ParamError("height", f"must be > 0 (m), got {self.height}")  # kfa adds the config key
+    height: float = ranged(0.6, gt=0, unit="m")  # kfa refuses values outside the range, naming the key
 
 
 @register("reward", "upright_bonus", params=UprightParams)

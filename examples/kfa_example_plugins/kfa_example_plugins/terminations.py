@@ -2,12 +2,13 @@
 
 from dataclasses import dataclass
 
+from kfa.ranges import ranged
 from kfa.registry import register
 
 
 @dataclass
 class TorsoBelowParams:
-    height: float = 0.3  # m
+    height: float = ranged(0.3, gt=0, unit="m")
 
 
 @register("termination", "torso_below", params=TorsoBelowParams)
