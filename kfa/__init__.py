@@ -9,3 +9,4 @@ if _sys.platform.startswith("linux") and not _os.environ.get("DISPLAY"):
     _os.environ.setdefault("MUJOCO_GL", "egl")
 
 __version__ = "0.1.0"
+DISTRIBUTION = "kfa-humanoid"  # the name pip knows kfa by (pyproject.toml); PyPI's "kfa" is another project

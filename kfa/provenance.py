@@ -8,7 +8,9 @@ import subprocess
 from pathlib import Path
 from typing import Any
 
-PACKAGES = ("kfa-humanoid", "mujoco", "torch", "rsl-rl-lib", "hydra-core", "omegaconf", "numpy", "scipy", "tensordict",
+from kfa import DISTRIBUTION
+
+PACKAGES = (DISTRIBUTION, "mujoco", "torch", "rsl-rl-lib", "hydra-core", "omegaconf", "numpy", "scipy", "tensordict",
             "wandb", "onnxruntime")
 
 

@@ -23,6 +23,7 @@ from typing import Any, Callable
 from omegaconf import DictConfig, ListConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
+from kfa import DISTRIBUTION
 from kfa.errors import ConfigError, ParamError
 from kfa.ranges import check_fields
 
@@ -107,11 +108,15 @@ class Registry:
             self._loaded_kinds.add(kind)
             pkg = importlib.import_module(f"kfa.plugins.{kind}")
             for info in pkgutil.iter_modules(pkg.__path__, prefix=f"{pkg.__name__}."):
-                importlib.import_module(info.name)
+                if not info.name.rsplit(".", 1)[-1].startswith("_"):  # _x.py: a plugin's implementation, loaded on use
+                    importlib.import_module(info.name)
         if self._entry_points_loaded:
             return
         self._entry_points_loaded = True
         for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
+            dist = getattr(getattr(ep, "dist", None), "name", None)
+            if dist:
+                _entry_point_dists[ep.value.split(":")[0].split(".")[0]] = dist
             try:
                 ep.load()
             except ConfigError:  # e.g. a name clash: the package is wrong whatever is looked up
@@ -123,13 +128,18 @@ class Registry:
 
 
 _distributions: dict[str, list[str]] = {}  # top-level module → distributions, read once per process
+_entry_point_dists: dict[str, str] = {}  # top-level module of a kfa.plugins entry point → its distribution
 
 
 def source_package(obj: Any) -> str:
-    """The installed distribution that ships ``obj`` (``kfa`` for in-tree plugins), else its
-    top-level module. The module → distribution map scans every installed distribution, so it is
-    read on the first call only."""
+    """The installed distribution that ships ``obj`` (kfa's for in-tree plugins, the entry point's
+    for external ones), else its top-level module. Only a plugin registered some other way needs
+    the module → distribution map, which scans every installed distribution: it is read once."""
     top = (getattr(obj, "__module__", "") or "?").split(".")[0]
+    if top == "kfa":
+        return DISTRIBUTION
+    if top in _entry_point_dists:
+        return _entry_point_dists[top]
     if not _distributions:
         _distributions.update(importlib.metadata.packages_distributions())
     dists = _distributions.get(top)

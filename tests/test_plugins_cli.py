@@ -3,6 +3,8 @@
 import subprocess
 import sys
 
+import pytest
+
 from kfa.plugins.__main__ import main, parameters, summary
 from kfa.registry import KINDS, REGISTRY
 
@@ -15,9 +17,18 @@ def test_list_names_every_registered_plugin_of_every_kind(capsys):
     assert "low_kinetic_energy    [kfa-humanoid]" in out
 
 
+def test_the_distribution_name_is_the_one_pyproject_installs():
+    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
+    from conftest import REPO
+    from kfa import DISTRIBUTION
+
+    assert tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["name"] == DISTRIBUTION == "kfa-humanoid"
+
+
 def test_list_reads_the_installed_distributions_once(capsys, monkeypatch):
-    """``packages_distributions()`` scans every installed distribution (about 0.4 s); read once
-    per process, not once per plugin (``benchmarks/plugins_list.py`` times the command)."""
+    """``packages_distributions()`` scans every installed distribution (about 0.4 s): at most once
+    per process, not once per plugin (in-tree and entry-point plugins need none;
+    ``benchmarks/plugins_list.py`` times the command)."""
     import importlib.metadata
 
     import kfa.registry
@@ -35,7 +46,7 @@ def test_list_reads_the_installed_distributions_once(capsys, monkeypatch):
     assert main(["list"]) == 0 and main(["show", "reward", "action_rate"]) == 0
     out = capsys.readouterr().out
     assert out.count(f"[{kfa_dist}]") > 50 and f"reward action_rate  [{kfa_dist}: " in out
-    assert len(calls) == 1
+    assert len(calls) <= 1
 
 
 def test_show_gives_parameters_types_defaults_and_the_docstring(capsys):

@@ -1,0 +1,269 @@
+"""The implementation of the ``fast_sac`` algorithm plugin (``kfa/plugins/algorithm/fast_sac.py``:
+its parameters and registration, importable without torch)."""
+
+from __future__ import annotations
+
+import collections
+import contextlib
+import logging
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from kfa.errors import ConfigError
+from kfa.fastsac.agent import FastSacLearner, PolicyModule
+from kfa.fastsac.replay import ReplayBuffer
+from kfa.plugins.algorithm.fast_sac import Params
+from kfa.xp import to_numpy
+from kfa.training_support import WallClock, find_checkpoint, make_log_writer, keep_checkpoint
+
+log = logging.getLogger("kfa")
+ALGORITHM = "fast_sac"
+
+
+def action_bounds(robot: Any, env_action_scale: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
+    """Per-joint tanh scale and bias (env action units): a = ±scale reaches the joint limit
+    farthest from the default pose (PD target = default + env_action_scale · a)."""
+    lo, hi = robot.joint_range[:, 0], robot.joint_range[:, 1]
+    reach = np.maximum(np.abs(lo - robot.default_joint_pos), np.abs(hi - robot.default_joint_pos))
+    scale = reach / np.asarray(env_action_scale, dtype=float)
+    return torch.as_tensor(scale, dtype=torch.float32), torch.zeros(len(scale))
+
+
+class _EpisodeStats:
+    """Returns and lengths of the last 100 finished episodes, and per-term episode logs."""
+
+    def __init__(self, num_envs: int) -> None:
+        self.ret = np.zeros(num_envs)
+        self.length = np.zeros(num_envs, dtype=int)
+        self.returns: collections.deque = collections.deque(maxlen=100)
+        self.lengths: collections.deque = collections.deque(maxlen=100)
+        self.logs: dict[str, list[float]] = collections.defaultdict(list)
+
+    def add(self, reward: np.ndarray, done: np.ndarray, info: dict) -> None:
+        self.ret += reward
+        self.length += 1
+        ids = np.flatnonzero(done)
+        self.returns.extend(self.ret[ids].tolist())
+        self.lengths.extend(self.length[ids].tolist())
+        self.ret[ids] = 0.0
+        self.length[ids] = 0
+        for k, v in (info.get("log") or {}).items():
+            self.logs[k].append(float(v))
+
+    def pop(self) -> dict[str, float]:
+        out = {k: float(np.mean(v)) for k, v in self.logs.items()}
+        self.logs.clear()
+        if self.returns:
+            out["Training/mean_reward"] = float(np.mean(self.returns))
+            out["Training/mean_episode_length"] = float(np.mean(self.lengths))
+        return out
+
+
+class FastSac:
+    trains = True
+
+    def __init__(self, params: Params, ctx: Any) -> None:
+        self.p = params
+        self.ctx = ctx
+        self.learner: FastSacLearner | None = None
+        num_envs = int(ctx.cfg.env.num_envs)
+        capacity = params.buffer_size_per_env * num_envs
+        if params.batch_size > capacity:
+            raise ConfigError(f"algo.batch_size: {params.batch_size} is larger than the replay can hold "
+                              f"(algo.buffer_size_per_env {params.buffer_size_per_env} × env.num_envs {num_envs} "
+                              f"= {capacity} transitions)")
+        groups = set(ctx.cfg.observation.groups)
+        missing = {"policy", "critic"} - groups
+        if missing:
+            raise ConfigError(f"observation.groups: fast_sac reads groups 'policy' (actor) and 'critic'; "
+                              f"missing {sorted(missing)}")
+
+    # -- construction ---------------------------------------------------------------------------
+    def _learner(self, env) -> FastSacLearner:
+        obs = env.obs
+        scale, bias = action_bounds(self.ctx.robot, env.action_scale)
+        return FastSacLearner(self.p.learner_config(), obs["policy"].shape[1], obs["critic"].shape[1],
+                              env.num_actions, scale, bias, device=self.p.device)
+
+    def _read_checkpoint(self, path: Path) -> dict:
+        try:
+            ckpt = torch.load(path, map_location=self.p.device, weights_only=False)
+        except Exception as exc:
+            raise ConfigError(f"resume: {path} is not a readable checkpoint ({type(exc).__name__}: {exc})") from None
+        if not isinstance(ckpt, dict) or ckpt.get("algorithm") != ALGORITHM:
+            keys = sorted(ckpt)[:4] if isinstance(ckpt, dict) else type(ckpt).__name__
+            made_by = ("rsl-rl" if isinstance(ckpt, dict) and "actor_state_dict" in ckpt else
+                       ckpt.get("algorithm", "another program") if isinstance(ckpt, dict) else "another program")
+            raise ConfigError(f"resume: {path} is a {made_by} checkpoint (keys {keys}), not a fast_sac one; "
+                              f"algo=fast_sac resumes only from fast_sac runs")
+        return ckpt
+
+    def _restore(self, learner: FastSacLearner, ckpt: dict, path: Path) -> None:
+        try:
+            learner.load_state_dict(ckpt["learner"])
+        except (RuntimeError, KeyError, ValueError) as exc:
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise ConfigError(f"resume: {path} does not match this config's networks or observations ({first})") from None
+
+    def check_resume(self, path: Path) -> None:
+        """Fail before anything is written if ``resume`` is no fast_sac checkpoint of these networks."""
+        ckpt_path = find_checkpoint(Path(path))
+        env = self.ctx.make_env(num_envs=1, training=True)
+        try:
+            self._restore(self._learner(env), self._read_checkpoint(ckpt_path), ckpt_path)
+        finally:
+            env.close()
+
+    # -- checkpoints ----------------------------------------------------------------------------
+    def _save(self, learner: FastSacLearner, replay: ReplayBuffer, step: int, sampler: torch.Generator,
+              train_dir: Path) -> Path:
+        from kfa.motion.io import atomic_write
+
+        state = {"algorithm": ALGORITHM, "step": step, "learner": learner.state_dict(),
+                 "rng": {"torch": torch.get_rng_state(), "replay": sampler.get_state()},
+                 "params": {k: getattr(self.p, k) for k in ("num_atoms", "v_min", "v_max", "batch_size")}}
+        path = train_dir / f"model_{step}.pt"
+        atomic_write(path, lambda tmp: torch.save(state, tmp))
+        if self.p.save_replay:
+            atomic_write(train_dir / f"replay_{step}.pt", lambda tmp: torch.save(replay.state_dict(), tmp))
+        return path
+
+    # -- training -------------------------------------------------------------------------------
+    def train(self) -> dict[str, Any]:
+        p, ctx = self.p, self.ctx
+        dev = torch.device(p.device)
+        env = ctx.make_env(training=True, final_obs=True)
+        train_dir = ctx.run_dir / "train"
+        train_dir.mkdir(parents=True, exist_ok=True)
+        learner = self._learner(env)
+        sampler = torch.Generator(device=dev)
+        sampler.manual_seed(int(ctx.seed))
+        replay = ReplayBuffer(env.num_envs, p.buffer_size_per_env, env.obs["policy"].shape[1],
+                              env.obs["critic"].shape[1], env.num_actions, device=dev)
+        start = 0
+        if ctx.resume is not None:
+            ckpt_path = find_checkpoint(Path(ctx.resume))
+            ckpt = self._read_checkpoint(ckpt_path)
+            self._restore(learner, ckpt, ckpt_path)
+            start = int(ckpt["step"])
+            torch.set_rng_state(ckpt["rng"]["torch"])
+            sampler.set_state(ckpt["rng"]["replay"])
+            replay_file = ckpt_path.with_name(f"replay_{start}.pt")
+            if replay_file.is_file():
+                replay.load_state_dict(torch.load(replay_file, map_location=dev, weights_only=False))
+            log.info("resume: %s at env step %d (%s)", ckpt_path, start,
+                     "with its replay buffer" if replay_file.is_file() else "replay buffer refilled from scratch")
+            if start >= p.max_steps:
+                keep_checkpoint(ckpt_path, train_dir)
+                log.warning("resume: %s is at env step %d, already at algo.max_steps=%d; nothing to train, "
+                            "evaluating that checkpoint (copied to train/)", ckpt_path, start, p.max_steps)
+        per_env = max(1, p.batch_size // env.num_envs)
+        critic_step, actor_step = learner.update_critics, learner.update_actor
+        if p.compile:
+            critic_step, actor_step = torch.compile(critic_step), torch.compile(actor_step)
+        writer = make_log_writer(ctx, train_dir)
+        stats = _EpisodeStats(env.num_envs)
+        clock = WallClock(p.max_time_s)
+        losses: dict[str, list[torch.Tensor]] = collections.defaultdict(list)
+        bar = tqdm(total=p.max_steps, initial=min(start, p.max_steps), desc="train (FastSAC)",
+                   disable=not ctx.progress, unit="step", dynamic_ncols=True)
+        every = max(1, p.max_steps // 20)
+        to_t = lambda a: torch.as_tensor(a, device=dev)  # noqa: E731
+        step = start
+        try:
+            while step < p.max_steps and not clock.spent:
+                obs_a, obs_c = to_t(env.obs["policy"]), to_t(env.obs["critic"])
+                actions = learner.act(obs_a)
+                res = env.step(actions if env.xp is not np else actions.cpu().numpy().astype(np.float64))
+                next_a, next_c = to_t(res.obs["policy"]), to_t(res.obs["critic"])
+                truncated = to_t(res.truncated)
+                if "final_obs" in res.info:  # time-outs bootstrap from the true final observation
+                    t = truncated[:, None]
+                    next_a = torch.where(t, to_t(res.info["final_obs"]["policy"]), next_a)
+                    next_c = torch.where(t, to_t(res.info["final_obs"]["critic"]), next_c)
+                replay.add(obs=obs_a, critic_obs=obs_c, actions=actions, rewards=to_t(res.reward).float(),
+                           next_obs=next_a, next_critic_obs=next_c, terminated=to_t(res.terminated), truncated=truncated)
+                stats.add(to_numpy(res.reward), to_numpy(res.terminated | res.truncated), res.info)
+                step += 1
+                if replay.added > p.learning_starts:  # also after a resume that refilled the replay
+                    drawn = learner.normalize_batch(replay.sample(per_env, sampler, batches=p.num_updates))
+                    for update in learner.update_batches(drawn, p.policy_frequency, critic_step, actor_step):
+                        for k, v in update.items():
+                            losses[k].append(v)
+                bar.update(1)
+                if step % p.log_interval == 0 or step == p.max_steps or clock.spent:
+                    row = self._log_row(stats, losses, learner, step, env.num_envs, clock.elapsed)
+                    for k, v in row.items():
+                        writer.add_scalar(k, v, step)
+                    writer.flush_row()
+                    bar.set_postfix(reward=f"{row.get('Training/mean_reward', float('nan')):.2f}",
+                                    ep_len=f"{row.get('Training/mean_episode_length', float('nan')):.0f}")
+                if not ctx.progress and (step % every == 0 or step == p.max_steps):
+                    log.info("train: env step %d/%d, %d updates, mean return %.2f, episode length %.0f steps, %.0f s",
+                             step, p.max_steps, learner.critic_updates,
+                             np.mean(stats.returns) if stats.returns else float("nan"),
+                             np.mean(stats.lengths) if stats.lengths else float("nan"), clock.elapsed)
+                if step % p.save_interval == 0:
+                    self._save(learner, replay, step, sampler, train_dir)
+            if step > start:
+                self._save(learner, replay, step, sampler, train_dir)
+            if clock.spent and step < p.max_steps:
+                log.info("train: algo.max_time_s=%g s spent after env step %d of %d; stopped there", p.max_time_s,
+                         step, p.max_steps)
+        finally:
+            bar.close()
+            with contextlib.suppress(Exception):
+                writer.stop()
+            env.close()
+        self.learner = learner
+        return {"env_steps": step, "resumed_from": start if ctx.resume else None,
+                "total_env_steps": int(step * env.num_envs), "gradient_updates": learner.critic_updates,
+                "actor_updates": learner.actor_updates, "train_time_s": round(clock.elapsed, 1)}
+
+    @staticmethod
+    def _log_row(stats: _EpisodeStats, losses: dict, learner: FastSacLearner, step: int, num_envs: int,
+                 elapsed: float) -> dict[str, float]:
+        row = stats.pop()
+        names = {"critic_loss": "Loss/critic", "actor_loss": "Loss/actor", "alpha_loss": "Loss/alpha",
+                 "entropy": "Policy/entropy", "alpha": "Policy/alpha"}
+        for k, vals in losses.items():
+            row[names.get(k, f"Loss/{k}")] = float(torch.stack(vals).float().mean())
+        losses.clear()
+        row.update({"Perf/total_env_steps": float(step * num_envs), "Perf/gradient_updates": float(learner.critic_updates),
+                    "Perf/wall_time_s": float(elapsed)})
+        return row
+
+    # -- evaluation and export ------------------------------------------------------------------
+    def load_checkpoint(self, path: Path) -> dict[str, Any]:
+        """Prepare ``policy()`` from a checkpoint (file or run folder) without training (``kfa.eval``)."""
+        ckpt_path = find_checkpoint(Path(path))
+        env = self.ctx.make_env(num_envs=1, training=False)
+        try:
+            learner = self._learner(env)
+        finally:
+            env.close()
+        ckpt = self._read_checkpoint(ckpt_path)
+        self._restore(learner, ckpt, ckpt_path)
+        self.learner = learner
+        return {"checkpoint": str(ckpt_path), "env_steps": int(ckpt["step"])}
+
+    def policy(self):
+        if self.learner is None:
+            raise RuntimeError("fast_sac.policy() called before train()")
+        module = PolicyModule(self.learner)
+
+        def act(env) -> np.ndarray:
+            with torch.inference_mode():
+                return module(torch.as_tensor(env.obs["policy"])).numpy().astype(np.float64)
+
+        return act
+
+    def onnx_module(self) -> torch.nn.Module:
+        """Raw policy observation (B, D) → deterministic action (B, J), normaliser inside."""
+        if self.learner is None:
+            raise RuntimeError("fast_sac.onnx_module() called before train()")
+        return PolicyModule(self.learner)
