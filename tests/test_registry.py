@@ -72,6 +72,18 @@ def test_reading_motion_plugins_does_not_import_the_learning_stack():
     assert out.stdout.split() == ["False", "False"], out.stderr
 
 
+def test_listing_every_plugin_does_not_import_torch():
+    """Algorithm plugins register from torch-free modules; their implementations load on use."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from kfa.registry import REGISTRY, KINDS; [REGISTRY.names(k) for k in KINDS]; "
+            "print(sum(len(REGISTRY.names(k)) for k in KINDS), 'torch' in sys.modules, 'rsl_rl' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    count, torch_loaded, rsl_loaded = out.stdout.split()
+    assert int(count) > 50 and (torch_loaded, rsl_loaded) == ("False", "False"), out.stderr
+
+
 def test_every_kfa_package_is_listed_for_installation():
     """pyproject.toml lists packages explicitly: a new subpackage missing there is absent from a
     non-editable install."""
