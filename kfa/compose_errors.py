@@ -128,8 +128,14 @@ def check_composition(argv: list[str]) -> None:
     from hydra.core.global_hydra import GlobalHydra
     from hydra.types import RunMode
 
+    from kfa.config_files import register_config_sources
+    from kfa.run_dirs import register_resolvers
+    from kfa.schema import register_schema
     from kfa.sweep import CONFIG_NAME, _make_hydra
 
+    register_schema()
+    register_resolvers()
+    register_config_sources()
     try:
         args = get_args_parser().parse_args(argv)
     except SystemExit:

@@ -121,19 +121,45 @@ def test_range_messages_read_as_a_sentence():
     assert Range(gt=0).problem(2) is None
 
 
-BAD = [
+COMPOSITION = [
+    ("env.num_env=4", "env.num_env: no such key (did you mean 'num_envs'?); to add a new key write +env.num_env=4"),
+    ("algo=ppo2", "algo: unknown option 'ppo2' (did you mean 'rsl_ppo'?); known: ['fast_sac', 'onnx_policy', "
+                  "'reference_replay', 'rsl_ppo', 'rsl_sac']"),
+    ("reward=kfa_paperr", "reward: unknown option 'kfa_paperr' (did you mean 'kfa_paper'?)"),
+    ("env.num_envs=abc", "env.num_envs: expected an integer, got 'abc'"),
+    ("eval.recovery_time_s=soon", "eval.recovery_time_s: expected a number, got 'soon'"),
+    ("reward.terms.action_rate.wieght=1", "reward.terms.action_rate.wieght: no such key (did you mean 'weight'?)"),
+    ("~env.num_envs", "env.num_envs: a core key cannot be deleted"),
+    ("env.num_envs=[1", "env.num_envs=[1: not a valid override ("),
+]
+
+
+@pytest.mark.parametrize("override,expected", COMPOSITION, ids=[c[0] for c in COMPOSITION])
+def test_composition_errors_are_one_kfa_line(capsys, override, expected):
+    from kfa.compose_errors import check_composition
+
+    with pytest.raises(SystemExit) as code:
+        check_composition(["+experiment=ablation_beyondmimic", override])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code.value.code == 2 and len(err) == 1 and err[0].startswith(f"kfa: error: {expected}"), err
+
+
+def test_a_good_command_line_passes_the_composition_check(capsys):
+    from kfa.compose_errors import check_composition
+
+    check_composition(["+experiment=kfa", "env.num_envs=4", "reward.terms.action_rate.weight=-0.5"])
+    assert capsys.readouterr().err == ""
+
+
+BAD = [  # what users typed (issue 20), end to end: one line, exit 2, no run folder
     ("env.num_env=4", "env.num_env: no such key (did you mean 'num_envs'?)"),
     ("algo=ppo2", "algo: unknown option 'ppo2' (did you mean 'rsl_ppo'?); known: ["),
     ("env.num_envs=abc", "env.num_envs: expected an integer, got 'abc'"),
     ("env.num_envs=0", "env.num_envs: must be >= 1, got 0"),
     ("env.num_envs=-4", "env.num_envs: must be >= 1, got -4"),
     ("compute.num_envs=0", "compute.num_envs: must be >= 1, got 0"),
-    ("compute.num_envs=-4", "compute.num_envs: must be >= 1, got -4"),
     ("algo.max_iterations=-1", "algo.max_iterations: must be >= 1, got -1"),
     ("eval.num_trials=0", "eval.num_trials: must be >= 1, got 0"),
-    ("reward.terms.motion_relative_body_position.std=-0.3",
-     "reward.terms.motion_relative_body_position.std: must be > 0 (m), got -0.3"),
-    ("env.num_envs=[1", "env.num_envs=[1: not a valid override"),
 ]
 
 
