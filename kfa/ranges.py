@@ -120,19 +120,22 @@ def _select(tree: Any, path: str) -> tuple[bool, Any]:
     return True, node
 
 
+def _check_field(f: dataclasses.Field, value: Any, key: str) -> None:
+    """One field's value against its declared range (or its mapping of ranges by path)."""
+    rng = f.metadata.get("range")
+    if isinstance(rng, dict):
+        for path, sub in rng.items():
+            found, v = _select(value, path)
+            if found:
+                check_value(v, sub, f"{key}.{path}")
+    else:
+        check_value(value, rng, key)
+
+
 def check_ranges(obj: Any, key: str) -> None:
     """Check every numeric field of the dataclass instance ``obj`` (nested dataclasses too)."""
     for f in dataclasses.fields(obj):
-        value = getattr(obj, f.name)
-        fkey = f"{key}.{f.name}" if key else f.name
-        rng = f.metadata.get("range")
-        if isinstance(rng, dict):
-            for path, sub in rng.items():
-                found, v = _select(value, path)
-                if found:
-                    check_value(v, sub, f"{fkey}.{path}")
-        else:
-            check_value(value, rng, fkey)
+        _check_field(f, getattr(obj, f.name), f"{key}.{f.name}" if key else f.name)
 
 
 def _nested_schema(f: dataclasses.Field) -> type | None:
@@ -148,19 +151,12 @@ def check_fields(schema: type, values: dict, key: str) -> None:
     for f in dataclasses.fields(schema):
         if f.name not in values:
             continue
-        value = values[f.name]
         fkey = f"{key}.{f.name}" if key else f.name
-        rng = f.metadata.get("range")
         nested = _nested_schema(f)
-        if nested is not None and isinstance(value, dict):
-            check_fields(nested, value, fkey)
-        elif isinstance(rng, dict):
-            for path, sub in rng.items():
-                found, v = _select(value, path)
-                if found:
-                    check_value(v, sub, f"{fkey}.{path}")
+        if nested is not None and isinstance(values[f.name], dict):
+            check_fields(nested, values[f.name], fkey)
         else:
-            check_value(value, rng, fkey)
+            _check_field(f, values[f.name], fkey)
 
 
 def _num(x: float) -> str:
