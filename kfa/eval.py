@@ -82,7 +82,9 @@ def compose_onnx(policy: Path, overrides: list[str]) -> DictConfig:
         with initialize_config_module(version_base="1.3", config_module="kfa.conf"):
             cfg = compose("config", overrides=["+experiment=eval_onnx_policy", f"algo.path={policy}", *overrides])
     except (HydraException, OmegaConfBaseException) as exc:
-        raise ConfigError(" ".join(str(exc).split())) from None
+        from kfa.compose_errors import explain
+
+        raise ConfigError(explain(exc, list(overrides), lambda node: [])) from None
     return cfg
 
 
