@@ -21,14 +21,15 @@ from kfa.cli import run_cli
 from kfa.data.batch import default_jobs, process_dir, run_many
 from kfa.data.classify import FLOOR_MODES, SUPPORT_MODES, ContactParams
 from kfa.data.height import FLOOR_TREND_WARN, GROUND_AT, LANDING, TAU_MODES, HeightParams, HeightResult, floor_trend_message
-from kfa.data.ground import GROUND_MODES
+from kfa.data.ground import GROUND_MODES, ground_heights
 from kfa.data.pipeline import (FORMATS, ProcessOptions, check_output, classify_clip, fix_clip, get_robot,
-                               find_motion_files, load_clip, stats_clip, write_clip)
-from kfa.data.quality import smoothing_quality
+                               find_motion_files, load_clip, stats_clip, write_clip, written_fps)
+from kfa.data.quality import PENETRATION_LIMIT, smoothing_quality
 from kfa.data.smoothing import ROOT_QUAT_MODES, SmoothParams, adaptive_window, smooth
 from kfa.data.stats import clips_csv, group_table, markdown, to_csv, write_text
 from kfa.errors import KfaError
 from kfa.motion.io import detect_format
+from kfa.motion.motion import Motion
 
 PROG = "kfa.data"
 SAME_FORMAT = {"gmr_qpos": "gmr", "beyondmimic": "beyondmimic", "lafan_csv": "lafan_csv"}
@@ -167,20 +168,37 @@ def cmd_info(a: argparse.Namespace) -> int:
 def cmd_convert(a: argparse.Namespace) -> int:
     check_output(a.input, a.output)
     robot = get_robot(a.robot)
-    motion = load_clip(a.input, robot, fmt=a.in_format, fps=a.fps)
+    source = load_clip(a.input, robot, fmt=a.in_format)
+    motion = source if a.fps is None else source.resample(a.fps)
+    motion.validate(min_frames=3)
     write_clip(motion, a.output, robot, a.to)
     written = load_clip(a.output, robot, fmt=FORMATS[a.to])  # a format may resample (LAFAN CSV: 30 fps)
     print(f"{a.output}: {a.to}, {written.num_frames} frames at {written.fps:g} fps")
+    _warn_resampled(a.input, a.output, robot, source, written)
     return 0
+
+
+def _warn_resampled(inp: str, out: str, robot, source: Motion, written: Motion) -> None:
+    """One warning line when resampling put the robot deeper than the penetration limit below the
+    floor while the input was within it: interpolated poses between two frames on the floor can
+    dip below it (fast joint motion over a planted foot)."""
+    if written.num_frames == source.num_frames and written.fps == source.fps:
+        return
+    before, after = (max(0.0, -float(ground_heights(robot, m).lowest.min())) for m in (source, written))
+    if before <= PENETRATION_LIMIT < after:
+        _warn(f"{out}: resampling from {source.fps:g} to {written.fps:g} fps puts the robot {1e3 * after:.1f} mm below "
+              f"the floor ({inp}: {1e3 * before:.1f} mm; limit {1e3 * PENETRATION_LIMIT:g} mm); process, or fix-height "
+              f"and smooth, at the target rate (--fps {written.fps:g}) keep the limits", "warning")
 
 
 def cmd_fix_height(a: argparse.Namespace) -> int:
     check_output(a.input, a.output)
     params = _height_params(a)
     robot = get_robot(a.robot)
-    res = fix_clip(robot, load_clip(a.input, robot, fmt=a.in_format), params)
+    fmt = _out_format(a, a.input)
+    res = fix_clip(robot, load_clip(a.input, robot, fmt=a.in_format, fps=written_fps(fmt)), params)
     _warn_floor_trend(a.input, res)
-    write_clip(res.motion, a.output, robot, _out_format(a, a.input))
+    write_clip(res.motion, a.output, robot, fmt)
     dz = res.P_hat - res.P
     print(f"{a.output}: {res.P.size} frames; {res.maxima.size} maxima, {res.minima.size} minima, "
           f"{len(res.jumps)} jump(s) {res.jumps.tolist()}, skipped {res.skipped.tolist()}; "
@@ -200,12 +218,13 @@ def cmd_smooth(a: argparse.Namespace) -> int:
     check_output(a.input, a.output)
     params = _smooth_params(a)
     robot = get_robot(a.robot)
-    motion = load_clip(a.input, robot, fmt=a.in_format)
+    fmt = _out_format(a, a.input)
+    motion = load_clip(a.input, robot, fmt=a.in_format, fps=written_fps(fmt))
     out = smooth(motion, params, robot)
     window = out.meta["smooth_window"]
     if params.window is not None and not params.piecewise and window < adaptive_window(10 ** 9, params.order, params.window):
         _warn(f"--window {params.window} → {window} frames (the clip has {motion.num_frames})")
-    write_clip(out, a.output, robot, _out_format(a, a.input))
+    write_clip(out, a.output, robot, fmt)
     dq = np.abs(out.joint_pos - motion.joint_pos)
     t, j = np.unravel_index(np.argmax(dq), dq.shape)
     quality = smoothing_quality(robot, motion, out, params.support_tol)
@@ -348,7 +367,7 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("process", parents=[common, batch], help="batch: fix-height → smooth → BeyondMimic .npz")
     s.add_argument("input", metavar="IN_DIR")
     s.add_argument("output", metavar="OUT_DIR")
-    s.add_argument("--to", choices=sorted(FORMATS), help="output format (default beyondmimic)")
+    s.add_argument("--to", choices=sorted(FORMATS), help="output format (default beyondmimic; lafan_csv writes .csv at 30 fps)")
     s.add_argument("--fps", type=float, help="resample the input to this rate first")
     s.add_argument("--force", action="store_true", help="redo clips whose output exists")
     _add_height(s)  # its --preset also picks the smoothing preset

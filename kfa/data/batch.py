@@ -13,7 +13,7 @@ from typing import Any, Callable
 
 from tqdm import tqdm
 
-from kfa.data.pipeline import ProcessOptions, find_motion_files, get_robot, process_clip
+from kfa.data.pipeline import ProcessOptions, find_motion_files, get_robot, output_suffix, process_clip
 from kfa.errors import KfaError
 from kfa.registry import REGISTRY
 
@@ -73,9 +73,9 @@ def run_many(fn: Callable, items: list[tuple], jobs: int = 2, desc: str = "clips
     return out
 
 
-def output_path(inp: Path, in_dir: Path, out_dir: Path) -> Path:
-    """``out_dir`` / (path of ``inp`` relative to ``in_dir``) with suffix .npz."""
-    return out_dir / inp.relative_to(in_dir).with_suffix(".npz")
+def output_path(inp: Path, in_dir: Path, out_dir: Path, suffix: str = ".npz") -> Path:
+    """``out_dir`` / (path of ``inp`` relative to ``in_dir``) with ``suffix``."""
+    return out_dir / inp.relative_to(in_dir).with_suffix(suffix)
 
 
 def process_dir(in_dir: str | Path, out_dir: str | Path, opts: ProcessOptions | None = None, jobs: int = 2,
@@ -95,7 +95,7 @@ def process_dir(in_dir: str | Path, out_dir: str | Path, opts: ProcessOptions | 
     files = [f for f in find_motion_files([in_dir]) if out_dir.resolve() not in f.resolve().parents]
     items, skipped, seen, clash = [], [], {}, []
     for f in files:
-        out = output_path(f, in_dir, out_dir)
+        out = output_path(f, in_dir, out_dir, output_suffix(opts.fmt))
         if out in seen:
             clash.append((str(f), f"output {out} is also the output of {seen[out]}"))
             continue

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from kfa.motion.kinematics import BodyStates, forward_kinematics, geom_lowest
+from kfa.motion.kinematics import BodyPoses, BodyStates, body_poses, geom_lowest
 from kfa.motion.motion import Motion
 
 GROUND_MODES = ("collision", "bodies")
@@ -53,10 +53,10 @@ def foot_geoms(robot) -> list[np.ndarray]:
     return out
 
 
-def ground_heights(robot, motion: Motion, fk: BodyStates | None = None) -> GroundHeights:
+def ground_heights(robot, motion: Motion, fk: BodyStates | BodyPoses | None = None) -> GroundHeights:
     """Floor clearances of ``motion`` (joints in the robot's order) on ``robot``; ``fk`` reuses
-    a forward-kinematics result of the same motion."""
-    fk = forward_kinematics(robot, motion) if fk is None else fk
+    body poses (or states) of the same motion, else one FK pass computes them."""
+    fk = body_poses(robot, motion) if fk is None else fk
     geoms = robot.collision_geoms
     z = geom_lowest(robot, fk.pos, fk.quat, geoms)
     col = {g: i for i, g in enumerate(geoms)}

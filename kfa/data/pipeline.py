@@ -10,12 +10,12 @@ from pathlib import Path
 from kfa.data.classify import Classification, ContactParams, classify_heights
 from kfa.data.ground import GroundHeights, ground_heights
 from kfa.data.height import HeightParams, HeightResult, fix_height, floor_trend_message
-from kfa.data.quality import ClipQuality, smoothing_quality
-from kfa.data.smoothing import SmoothParams, smooth
+from kfa.data.quality import ClipQuality, smoothed_quality
+from kfa.data.smoothing import SmoothParams, smooth_clip
 from kfa.data.stats import ClipStats, clip_stats
 from kfa.errors import KfaError
 from kfa.motion.io import load_motion, save_motion
-from kfa.motion.kinematics import forward_kinematics
+from kfa.motion.kinematics import body_poses, forward_kinematics, reuse_poses
 from kfa.motion.motion import Motion
 
 FORMATS = {"beyondmimic": "beyondmimic", "gmr": "gmr_qpos", "gmr_qpos": "gmr_qpos", "lafan_csv": "lafan_csv"}
@@ -41,6 +41,21 @@ def check_output(inp: str | Path, out: str | Path) -> None:
     """Refuse to write over the input."""
     if Path(out).resolve() == Path(inp).resolve():
         raise KfaError(f"{out}: output path is the input file; choose another path (inputs are never modified)")
+
+
+def written_fps(fmt: str) -> float | None:
+    """The frame rate that format ``fmt`` (a key of FORMATS) always writes, resampling any other
+    (LAFAN CSV: 30 fps), or None when it writes the clip's own rate."""
+    if FORMATS.get(fmt) != "lafan_csv":
+        return None
+    from kfa.plugins.motion_format.lafan_csv import LAFAN_FPS
+
+    return LAFAN_FPS
+
+
+def output_suffix(fmt: str) -> str:
+    """File suffix of format ``fmt`` (a key of FORMATS): ``.csv`` for LAFAN CSV, else ``.npz``."""
+    return ".csv" if FORMATS.get(fmt) == "lafan_csv" else ".npz"
 
 
 def write_clip(motion: Motion, path: str | Path, robot, fmt: str = "beyondmimic") -> None:
@@ -72,15 +87,27 @@ class ProcessOptions:
 
 def process_clip(inp: str | Path, out: str | Path, opts: ProcessOptions) -> ClipQuality:
     """fix-height → smooth → write ``out``; returns the quality of the written clip (support
-    frames: those that fix-height put on the floor)."""
+    frames: those that fix-height put on the floor).
+
+    A format that writes a fixed rate (LAFAN CSV) gets the clip resampled to it first, so the
+    limits are met on the frames written. Forward kinematics runs once on the input's poses and
+    once on the smoothed ones; everything else shifts those poses with the root height.
+    """
     check_output(inp, out)
     robot = get_robot(opts.robot)
-    motion = load_clip(inp, robot, fps=opts.fps)
-    res = fix_clip(robot, motion, opts.height)
-    done = smooth(res.motion, opts.smooth, robot)
-    quality = smoothing_quality(robot, res.motion, done, opts.smooth.support_tol, opts.height.contact)
+    motion = load_clip(inp, robot, fps=written_fps(opts.fmt) or opts.fps)
+    poses = body_poses(robot, motion)
+    res = fix_height(motion, ground_heights(robot, motion, poses), opts.height)
+    done = smooth_clip(res.motion, opts.smooth, robot, low_before=res.heights.lowest)
+    after, heights = done.poses, done.heights
+    if after is None:
+        after = body_poses(robot, done.motion)
+        heights = ground_heights(robot, done.motion, after)
+    quality = smoothed_quality(res.heights.lowest, heights, poses.shifted(res.P_hat - res.P), after, motion.fps,
+                               opts.smooth.support_tol, opts.height.contact)
     quality.notes += [m for m in [floor_trend_message(res)] if m]
-    write_clip(done, out, robot, opts.fmt)
+    with reuse_poses(robot, done.motion, after):
+        write_clip(done.motion, out, robot, opts.fmt)
     return quality
 
 
@@ -113,5 +140,6 @@ def find_motion_files(paths: list[str | Path]) -> list[Path]:
     return out
 
 
-__all__ = ["FORMATS", "ProcessOptions", "get_robot", "load_clip", "check_output", "write_clip", "heights_for",
+__all__ = ["FORMATS", "ProcessOptions", "get_robot", "load_clip", "check_output", "written_fps", "output_suffix",
+           "write_clip", "heights_for",
            "fix_clip", "process_clip", "classify_clip", "stats_clip", "find_motion_files"]

@@ -14,7 +14,7 @@ import numpy as np
 
 from kfa.data.classify import ContactParams, airborne_mask, classify_heights
 from kfa.data.ground import GroundHeights, ground_heights
-from kfa.motion.kinematics import BodyStates, forward_kinematics
+from kfa.motion.kinematics import BodyPoses, BodyStates, body_poses
 from kfa.motion.motion import Motion
 
 SUPPORT_LIMIT = 0.005  # m: support frames at most this far above or below the floor
@@ -53,7 +53,8 @@ class ClipQuality:
         return asdict(self)
 
 
-def moved_frames(before: BodyStates, after: BodyStates, threshold: float = MOVED_THRESHOLD) -> int:
+def moved_frames(before: BodyStates | BodyPoses, after: BodyStates | BodyPoses,
+                 threshold: float = MOVED_THRESHOLD) -> int:
     """Frames in which some body moved by more than ``threshold`` m between two FK results."""
     shift = np.linalg.norm(after.pos[:, 1:] - before.pos[:, 1:], axis=-1).max(axis=1)
     return int(np.sum(shift > threshold))
@@ -70,10 +71,10 @@ def standalone_quality(robot, motion: Motion, smoothed: Motion | None = None,
                        contact: ContactParams | None = None) -> ClipQuality:
     """Quality of ``motion`` as it is (support = not airborne); ``smoothed``: a smoothed copy whose
     moved frames are counted."""
-    fk = forward_kinematics(robot, motion)
+    fk = body_poses(robot, motion)
     h = ground_heights(robot, motion, fk)
     label = classify_heights(h, motion.fps, contact).label
-    moved = None if smoothed is None else moved_frames(fk, forward_kinematics(robot, smoothed))
+    moved = None if smoothed is None else moved_frames(fk, body_poses(robot, smoothed))
     return clip_quality(h, ~airborne_mask(h, motion.fps, contact), label, moved)
 
 
@@ -81,12 +82,19 @@ def smoothing_quality(robot, before: Motion, after: Motion, support_tol: float =
                       contact: ContactParams | None = None) -> ClipQuality:
     """Quality of ``after``, a smoothed ``before``: support frames are those of ``before`` within
     ``support_tol`` m of the floor; moved frames are counted between the two."""
-    fk_before, fk_after = forward_kinematics(robot, before), forward_kinematics(robot, after)
-    h = ground_heights(robot, after, fk_after)
-    support = ground_heights(robot, before, fk_before).lowest <= support_tol
-    label = classify_heights(h, after.fps, contact).label
-    return clip_quality(h, support, label, moved_frames(fk_before, fk_after))
+    pb, pa = body_poses(robot, before), body_poses(robot, after)
+    return smoothed_quality(ground_heights(robot, before, pb).lowest, ground_heights(robot, after, pa), pb, pa,
+                            after.fps, support_tol, contact)
+
+
+def smoothed_quality(low_before: np.ndarray, heights_after: GroundHeights, before: BodyPoses, after: BodyPoses,
+                     fps: float, support_tol: float = 0.01, contact: ContactParams | None = None) -> ClipQuality:
+    """:func:`smoothing_quality` from what is already computed: ``low_before`` (T,) lowest
+    collision point of the clip before smoothing (m), the floor clearances of the smoothed clip,
+    the body poses of both."""
+    label = classify_heights(heights_after, fps, contact).label
+    return clip_quality(heights_after, low_before <= support_tol, label, moved_frames(before, after))
 
 
 __all__ = ["SUPPORT_LIMIT", "PENETRATION_LIMIT", "MOVED_THRESHOLD", "ClipQuality", "moved_frames", "clip_quality",
-           "standalone_quality", "smoothing_quality"]
+           "standalone_quality", "smoothing_quality", "smoothed_quality"]

@@ -23,7 +23,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.signal import savgol_filter
 
+from kfa.data.ground import GroundHeights, ground_heights
 from kfa.geometry import axis_angle_to_quat, quat_conj, quat_mul, quat_normalize, quat_to_axis_angle
+from kfa.motion.kinematics import BodyPoses, body_poses
 from kfa.motion.motion import Motion
 
 ROOT_QUAT_MODES = ("tangent", "none")
@@ -128,10 +130,33 @@ def contact_cuts(support: np.ndarray, min_gap: int = 3) -> np.ndarray:
     return np.unique(cuts[(cuts > 0) & (cuts < support.size)])
 
 
-def _smooth_quat(q: np.ndarray, cuts: np.ndarray, window: int, order: int) -> np.ndarray:
-    delta = quat_to_axis_angle(quat_mul(quat_conj(q[:-1]), q[1:]))  # body-frame increments (rad)
-    u = np.concatenate([np.zeros((1, 3)), np.cumsum(delta, axis=0)])
-    return quat_normalize(quat_mul(q, axis_angle_to_quat(_pieces(u, cuts, window, order) - u)))
+def _rotvec_path(q: np.ndarray) -> np.ndarray:
+    """(T, 3) continuous rotation-vector path u(t) (rad): the accumulated body-frame increments."""
+    delta = quat_to_axis_angle(quat_mul(quat_conj(q[:-1]), q[1:]))
+    return np.concatenate([np.zeros((1, 3)), np.cumsum(delta, axis=0)])
+
+
+def _filtered(motion: Motion, cuts: np.ndarray, window: int, order: int,
+              tangent: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Root position (T, 3), joints (T, J) and root orientation (T, 4, wxyz), filtered in one
+    Savitzky–Golay call; the orientation in its tangent space (module doc), or left as it is
+    without ``tangent``."""
+    J = motion.joint_pos.shape[1]
+    q = motion.root_quat
+    u = _rotvec_path(q) if tangent else np.zeros((motion.num_frames, 0))
+    f = _pieces(np.concatenate([motion.root_pos, motion.joint_pos, u], axis=1), cuts, window, order)
+    quat = quat_normalize(quat_mul(q, axis_angle_to_quat(f[:, 3 + J:] - u))) if tangent else q
+    return f[:, :3].copy(), f[:, 3:3 + J].copy(), quat
+
+
+@dataclass
+class Smoothed:
+    """motion: the smoothed clip. poses, heights: its body poses (world) and floor clearances (m),
+    when smoothing needed the robot (``keep_contact`` or ``floor_guard``), else None."""
+
+    motion: Motion
+    poses: BodyPoses | None = None
+    heights: GroundHeights | None = None
 
 
 def smooth(motion: Motion, params: SmoothParams | None = None, robot=None) -> Motion:
@@ -139,6 +164,14 @@ def smooth(motion: Motion, params: SmoothParams | None = None, robot=None) -> Mo
     the floor and lifts any frame below it (the root height is then also filtered separately on
     each side of every take-off and landing, so a flight keeps its ballistic arc); ``floor_guard``
     alone only lifts. The window used (frames) is recorded in ``meta["smooth_window"]``."""
+    return smooth_clip(motion, params, robot).motion
+
+
+def smooth_clip(motion: Motion, params: SmoothParams | None = None, robot=None,
+                low_before: np.ndarray | None = None) -> Smoothed:
+    """:func:`smooth`, also returning the body poses and floor clearances of the result (one FK
+    pass over the smoothed poses; the contact offset only shifts them). ``low_before``: (T,) lowest
+    collision point (m, world z) of ``motion`` when already known, else one more FK pass."""
     p = params or SmoothParams()
     p.check()
     T = motion.num_frames
@@ -148,26 +181,30 @@ def smooth(motion: Motion, params: SmoothParams | None = None, robot=None) -> Mo
     else:
         window, cuts = p.frames(T, motion.fps), np.zeros(0, int)
     window = adaptive_window(T, p.order, window)
-    root_pos = _pieces(motion.root_pos, cuts, window, p.order)
-    joints = _pieces(motion.joint_pos, cuts, window, p.order)
-    quat = motion.root_quat if p.root_quat == "none" else _smooth_quat(motion.root_quat, cuts, window, p.order)
-    low_before = None
-    if robot is not None and p.keep_contact:
-        low_before = _lowest(robot, motion)
+    root_pos, joints, quat = _filtered(motion, cuts, window, p.order, p.root_quat == "tangent")
+    keep = robot is not None and p.keep_contact
+    if keep:
+        low_before = _heights(robot, motion)[1].lowest if low_before is None else low_before
         z_cuts = np.union1d(cuts, contact_cuts(low_before <= p.support_tol))
         root_pos[:, 2] = _pieces(motion.root_pos[:, 2], z_cuts, window, p.order)
     out = replace(motion, root_pos=root_pos, root_quat=quat, joint_pos=joints,
                   meta={**motion.meta, "smooth": "savgol", "smooth_window": int(window)})
-    if low_before is not None:
-        root_pos[:, 2] += contact_offset(low_before, _lowest(robot, out), p.support_tol, window // 2)
-        return out
-    return floor_guard(robot, out) if robot is not None and p.floor_guard else out
+    if not keep and not (robot is not None and p.floor_guard):
+        return Smoothed(out)
+    poses, heights = _heights(robot, out)
+    if keep:
+        dz = contact_offset(low_before, heights.lowest, p.support_tol, window // 2)
+    else:
+        dz = np.maximum(0.0, -heights.lowest)
+    out.root_pos[:, 2] += dz
+    return Smoothed(out, poses.shifted(dz), heights.shifted(dz))
 
 
-def _lowest(robot, motion: Motion) -> np.ndarray:
-    from kfa.data.ground import ground_heights
-
-    return ground_heights(robot, motion.reorder(robot.joint_names)).lowest
+def _heights(robot, motion: Motion) -> tuple[BodyPoses, GroundHeights]:
+    """Body poses (one FK pass) and floor clearances of ``motion``."""
+    motion = motion.reorder(robot.joint_names)
+    poses = body_poses(robot, motion)
+    return poses, ground_heights(robot, motion, poses)
 
 
 def contact_offset(low_before: np.ndarray, low_after: np.ndarray, support_tol: float, half_window: int) -> np.ndarray:
@@ -199,7 +236,7 @@ def contact_offset(low_before: np.ndarray, low_after: np.ndarray, support_tol: f
 
 def floor_guard(robot, motion: Motion) -> Motion:
     """Raise the root in frames whose lowest collision point is below z = 0 (m), by that depth."""
-    low = _lowest(robot, motion)
+    low = _heights(robot, motion)[1].lowest
     if np.all(low >= 0):
         return motion
     root = motion.root_pos.copy()
@@ -207,5 +244,5 @@ def floor_guard(robot, motion: Motion) -> Motion:
     return replace(motion, root_pos=root)
 
 
-__all__ = ["SmoothParams", "ROOT_QUAT_MODES", "adaptive_window", "split_points", "contact_cuts", "smooth",
-           "contact_offset", "floor_guard"]
+__all__ = ["SmoothParams", "Smoothed", "ROOT_QUAT_MODES", "adaptive_window", "split_points", "contact_cuts", "smooth",
+           "smooth_clip", "contact_offset", "floor_guard"]

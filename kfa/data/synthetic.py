@@ -108,6 +108,21 @@ def fast_clip(robot, duration: float = 40.0, fps: float = FPS, seed: int = 0) ->
     return TruthClip(_grounded(robot, q, fps, "synthetic fast punches"), np.zeros(t.size, bool))
 
 
+def sway_clip(robot, hz: float = 4.0, amplitude: float = 0.6, fps: float = FPS, duration: float = 4.0) -> TruthClip:
+    """Fast side-to-side sway in a half crouch over both planted feet: hip and ankle rolls
+    counter-rotate by ``amplitude`` rad at ``hz`` Hz, so the feet stay flat on the floor. Joint
+    rates reach 2π·hz·amplitude rad/s (15 rad/s by default; a real 36 s punching clip reaches
+    10 rad/s at the support hip): poses interpolated linearly between two frames on the floor put
+    the feet 2.5 mm below it at 30 fps (the legs swing on arcs, the interpolation takes chords)."""
+    t = np.arange(int(round(duration * fps)) + 1) / fps
+    q = _joints(robot, np.full(t.size, 0.4))
+    roll = amplitude * np.sin(2 * np.pi * hz * t)
+    for side in ("left", "right"):
+        q[:, robot.joint_names.index(f"{side}_hip_roll_joint")] += roll
+        q[:, robot.joint_names.index(f"{side}_ankle_roll_joint")] -= roll
+    return TruthClip(_grounded(robot, q, fps, "synthetic fast sway"), np.zeros(t.size, bool))
+
+
 def corrupt(motion: Motion, drift: float = 0.12, jitter: float = 0.004, seed: int = 0,
             waves: float = 0.5, joint_jitter: float = 0.0) -> Motion:
     """Root height + a slow drift (peak to peak ``drift`` m: a ramp plus ``waves`` sine periods over
@@ -144,4 +159,4 @@ def variation(base: Motion, frames: int, seed: int) -> Motion:
     return replace(base, root_pos=pos, root_quat=quat, joint_pos=joints, source=f"variation {seed}")
 
 
-__all__ = ["FPS", "TruthClip", "squat_clip", "jump_clip", "fast_clip", "corrupt", "variation"]
+__all__ = ["FPS", "TruthClip", "squat_clip", "jump_clip", "fast_clip", "sway_clip", "corrupt", "variation"]

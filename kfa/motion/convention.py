@@ -32,7 +32,7 @@ def wxyz_to_xyzw(q: np.ndarray) -> np.ndarray:
 
 
 def _fk_error(robot, motion: Motion, body_names: list[str], body_pos: np.ndarray) -> float:
-    from kfa.motion.kinematics import forward_kinematics
+    from kfa.motion.kinematics import body_poses
 
     names = [n for n in body_names if n in robot.body_names and n != "world"]
     if not names:
@@ -42,7 +42,7 @@ def _fk_error(robot, motion: Motion, body_names: list[str], body_pos: np.ndarray
     step = max(1, motion.num_frames // 50)
     sub = replace(motion, root_pos=motion.root_pos[::step], root_quat=motion.root_quat[::step],
                   joint_pos=motion.joint_pos[::step])
-    fk = forward_kinematics(robot, sub.reorder(robot.joint_names))
+    fk = body_poses(robot, sub.reorder(robot.joint_names))
     return float(np.mean(np.linalg.norm(fk.pos[:, ids] - body_pos[::step][:, cols], axis=-1)))
 
 
@@ -70,9 +70,9 @@ def resolve_root_convention(robot, motion: Motion, declared: str, body_names=Non
         return _in_order(motion, declared)
     if body_pos is not None:
         e_decl = _fk_error(robot, motion, body_names, body_pos)
-        e_other = _fk_error(robot, other, body_names, body_pos)
         if e_decl <= tol:
             return _in_order(motion, declared)
+        e_other = _fk_error(robot, other, body_names, body_pos)
         if e_other <= tol:
             return _in_order(other, flipped)
         raise MotionFileError(f"{motion.source}: stored body positions disagree with forward kinematics on {robot.cfg.name} "
