@@ -67,9 +67,10 @@ def explain(exc: BaseException, overrides: list[str], keys_of: Callable[[str], l
         parent, _, leaf = str(full_key).rpartition(".")
         if re.search(r"Key '[^']+' (not in|is not in struct)", msg):
             known = [k for k in keys_of(parent) if k != leaf]
-            value = _override_value(overrides, str(full_key))
-            add = f"; to add a new key write +{full_key}={value}" if value is not None else ""
-            return f"{full_key}: no such key{_hint(leaf, known)}{add}"
+            hint, value = _hint(leaf, known), _override_value(overrides, str(full_key))
+            add = (f"; to set a key the config does not list yet (a plugin parameter left at its default), "
+                   f"write +{full_key}={value}") if value is not None and not hint else ""
+            return f"{full_key}: no such key{hint}{add}"
         m = re.search(r"Value '(.*)' of type '\w+' could not be converted to (\w+)", msg)
         if m:
             return f"{full_key}: expected {TYPE_NAMES.get(m.group(2), m.group(2))}, got {m.group(1)!r}"

@@ -39,12 +39,12 @@ def main(cfg: DictConfig) -> None:
     try:
         run_experiment(cfg, run_dir, progress=progress, budget=budget)
     except KfaError as exc:
-        if os.environ.get("HYDRA_FULL_ERROR") == "1":
-            raise
         if not (run_dir / "resolved_config.yaml").is_file():  # bad input: nothing of this run is kept
             remove_created(run_dir, record_for_job(run_dir, hc))
         else:  # the run had started (e.g. a plugin failed mid-training): keep its checkpoints and logs
             print(f"kfa: the run folder {run_dir} keeps what was written before the error", file=sys.stderr)
+        if os.environ.get("HYDRA_FULL_ERROR") == "1":  # the traceback instead of the line (exit status 1)
+            raise
         print(f"kfa: error: {exc}", file=sys.stderr)
         sys.exit(2)
 

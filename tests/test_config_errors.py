@@ -122,7 +122,10 @@ def test_range_messages_read_as_a_sentence():
 
 
 COMPOSITION = [
-    ("env.num_env=4", "env.num_env: no such key (did you mean 'num_envs'?); to add a new key write +env.num_env=4"),
+    ("env.num_env=4", "env.num_env: no such key (did you mean 'num_envs'?)"),
+    ("reward.terms.action_rate.joints=[a]", "reward.terms.action_rate.joints: no such key; to set a key the config does not "
+                                        "list yet (a plugin parameter left at its default), write "
+                                        "+reward.terms.action_rate.joints=[a]"),
     ("algo=ppo2", "algo: unknown option 'ppo2' (did you mean 'rsl_ppo'?); known: ['fast_sac', 'onnx_policy', "
                   "'reference_replay', 'rsl_ppo', 'rsl_sac']"),
     ("reward=kfa_paperr", "reward: unknown option 'kfa_paperr' (did you mean 'kfa_paper'?)"),
@@ -142,6 +145,7 @@ def test_composition_errors_are_one_kfa_line(capsys, override, expected):
         check_composition(["+experiment=ablation_beyondmimic", override])
     err = capsys.readouterr().err.strip().splitlines()
     assert code.value.code == 2 and len(err) == 1 and err[0].startswith(f"kfa: error: {expected}"), err
+    assert "did you mean" not in expected or "write +" not in err[0]  # a typo is not offered as a new key
 
 
 def test_a_good_command_line_passes_the_composition_check(capsys):
@@ -179,3 +183,7 @@ def test_hydra_full_error_still_shows_the_traceback(tmp_path):
     res = run_kfa(["+experiment=ablation_beyondmimic", "env.num_env=4", f"hydra.run.dir={tmp_path / 'o'}"],
                   cwd=REPO, env={"HYDRA_FULL_ERROR": "1"}, timeout=120)
     assert res.returncode != 0 and "Traceback" in res.stderr and "num_env" in res.stderr
+    res = run_kfa(["+experiment=ablation_beyondmimic", "env.num_envs=0", f"hydra.run.dir={tmp_path / 'v'}"],
+                  cwd=REPO, env={"HYDRA_FULL_ERROR": "1"}, timeout=120)
+    assert res.returncode == 1 and "Traceback" in res.stderr and "env.num_envs: must be >= 1, got 0" in res.stderr
+    assert not (tmp_path / "v").exists()  # bad input leaves no run folder in this mode either
