@@ -13,8 +13,12 @@ import difflib
 import os
 import re
 import sys
+from pathlib import Path
 from typing import Any, Callable
 
+CONFIG_PATH = "pkg://kfa.conf"
+CONFIG_NAME = "config"
+RUN_FILE = str(Path(__file__).with_name("run.py"))
 TYPE_NAMES = {"Integer": "an integer", "Float": "a number", "Boolean": "true or false", "String": "a string"}
 
 
@@ -102,6 +106,22 @@ def _unparsable(overrides: list[str]) -> str | None:
     return None
 
 
+def make_hydra(args: Any) -> Any:
+    """Hydra's own composer for kfa's app (``kfa/run.py``'s config path and search path), from the
+    parsed command line ``args`` (``--config-path``, ``--config-dir``)."""
+    from hydra._internal.hydra import Hydra
+    from hydra._internal.utils import create_automatic_config_search_path
+    from hydra.core.config_search_path import SearchPathQuery
+
+    search_path = create_automatic_config_search_path(RUN_FILE, None, args.config_path or CONFIG_PATH)
+    if args.config_dir is not None:
+        conf_dir = os.path.abspath(args.config_dir)
+        if not os.path.isdir(conf_dir):
+            raise FileNotFoundError(conf_dir)
+        search_path.prepend(provider="command-line", path=f"file://{conf_dir}", anchor=SearchPathQuery(provider="schema"))
+    return Hydra.create_main_hydra2(task_name="run", config_search_path=search_path)
+
+
 def node_keys(compose: Callable[[list[str]], Any], overrides: list[str]) -> Callable[[str], list[str]]:
     """``keys_of(node)`` for :func:`explain`: the node's keys in the config composed without the
     overrides that touch it (empty when even that fails)."""
@@ -122,21 +142,14 @@ def node_keys(compose: Callable[[list[str]], Any], overrides: list[str]) -> Call
 
 def check_composition(argv: list[str]) -> None:
     """Compose the single run that ``argv`` asks for (sweeps are checked by kfa.sweep's pre-flight);
-    on a composition error print ``kfa: error: <key>: <problem>`` and exit 2."""
+    on a composition error print ``kfa: error: <key>: <problem>`` and exit 2. The caller has
+    registered kfa's schema, resolvers and config sources (``kfa.run`` does on import)."""
     if os.environ.get("HYDRA_FULL_ERROR") == "1":
         return
     from hydra._internal.utils import get_args_parser
     from hydra.core.global_hydra import GlobalHydra
     from hydra.types import RunMode
 
-    from kfa.config_files import register_config_sources
-    from kfa.run_dirs import register_resolvers
-    from kfa.schema import register_schema
-    from kfa.sweep import CONFIG_NAME, _make_hydra
-
-    register_schema()
-    register_resolvers()
-    register_config_sources()
     try:
         args = get_args_parser().parse_args(argv)
     except SystemExit:
@@ -146,7 +159,7 @@ def check_composition(argv: list[str]) -> None:
     overrides = list(args.overrides)
     config_name = args.config_name or CONFIG_NAME
     try:
-        hydra = _make_hydra(args)
+        hydra = make_hydra(args)
     except Exception:
         return
     try:

@@ -131,6 +131,14 @@ _distributions: dict[str, list[str]] = {}  # top-level module → distributions,
 _entry_point_dists: dict[str, str] = {}  # top-level module of a kfa.plugins entry point → its distribution
 
 
+def deferred(target: str) -> Any:
+    """The object ``"package.module:name"`` names, imported now: a plugin registered from a light
+    module hands its heavy implementation (torch, rsl-rl) over this way, so that loading the
+    registry imports none of it."""
+    module, _, name = target.partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
 def source_package(obj: Any) -> str:
     """The installed distribution that ships ``obj`` (kfa's for in-tree plugins, the entry point's
     for external ones), else its top-level module. Only a plugin registered some other way needs

@@ -32,12 +32,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from kfa.compose_errors import CONFIG_NAME, explain, make_hydra
 from kfa.sweep_job import SWEEP, STATUS, JobState, job_state, now_iso, one_line, read_json, write_json
 
-CONFIG_PATH = "pkg://kfa.conf"
-CONFIG_NAME = "config"
 BASIC_SWEEPER = "hydra._internal.core_plugins.basic_sweeper.BasicSweeper"
-RUN_FILE = str(Path(__file__).with_name("run.py"))
 
 
 @dataclass
@@ -76,8 +74,6 @@ def _fail(msg: str) -> None:
 
 def compose_error(exc: BaseException, overrides: list[str] | tuple[str, ...] = ()) -> str:
     """Hydra's composition error as kfa's one line (``<key>: <problem>``, kfa.compose_errors)."""
-    from kfa.compose_errors import explain
-
     return explain(exc, list(overrides), lambda node: [])
 
 
@@ -126,20 +122,6 @@ def culprit(job: PlannedJob, error: str) -> str:
     return " ".join(job.swept) or " ".join(job.overrides) or "no overrides"
 
 
-def _make_hydra(args: Any) -> Any:
-    from hydra._internal.hydra import Hydra
-    from hydra._internal.utils import create_automatic_config_search_path
-    from hydra.core.config_search_path import SearchPathQuery
-
-    search_path = create_automatic_config_search_path(RUN_FILE, None, args.config_path or CONFIG_PATH)
-    if args.config_dir is not None:
-        conf_dir = os.path.abspath(args.config_dir)
-        if not os.path.isdir(conf_dir):
-            raise FileNotFoundError(conf_dir)
-        search_path.prepend(provider="command-line", path=f"file://{conf_dir}", anchor=SearchPathQuery(provider="schema"))
-    return Hydra.create_main_hydra2(task_name="run", config_search_path=search_path)
-
-
 def preflight(argv: list[str]) -> list[str]:
     """Check a sweep before Hydra runs it (see the module docstring). Returns the command line
     for Hydra: ``dry_run`` taken out, ``hydra.sweep.dir`` pinned; exits 2 on bad input, and
@@ -161,7 +143,7 @@ def preflight(argv: list[str]) -> list[str]:
     register_schema()
     register_resolvers()
     try:
-        hydra = _make_hydra(args)
+        hydra = make_hydra(args)
     except Exception:
         return argv
     try:

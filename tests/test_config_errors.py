@@ -139,6 +139,7 @@ COMPOSITION = [
 
 @pytest.mark.parametrize("override,expected", COMPOSITION, ids=[c[0] for c in COMPOSITION])
 def test_composition_errors_are_one_kfa_line(capsys, override, expected):
+    import kfa.run  # noqa: F401  (registers kfa's schema, resolvers and config sources, as the command does)
     from kfa.compose_errors import check_composition
 
     with pytest.raises(SystemExit) as code:
@@ -149,6 +150,7 @@ def test_composition_errors_are_one_kfa_line(capsys, override, expected):
 
 
 def test_a_good_command_line_passes_the_composition_check(capsys):
+    import kfa.run  # noqa: F401
     from kfa.compose_errors import check_composition
 
     check_composition(["+experiment=kfa", "env.num_envs=4", "reward.terms.action_rate.weight=-0.5"])

@@ -19,7 +19,7 @@ from typing import Any, Optional
 from kfa.errors import ParamError
 from kfa.fastsac.config import LearnerConfig
 from kfa.ranges import ranged
-from kfa.registry import register
+from kfa.registry import deferred, register
 
 ALGORITHM = "fast_sac"
 
@@ -56,6 +56,4 @@ class Params(LearnerConfig):
 @register("algorithm", ALGORITHM, params=Params)
 def fast_sac(params: Params, ctx: Any) -> Any:
     """FastSAC with holosoma's semantics (C51 critics, squashed Gaussian actor), kfa's own training loop."""
-    from kfa.plugins.algorithm._fast_sac import FastSac  # torch and rsl-rl load only when the algorithm is used
-
-    return FastSac(params, ctx)
+    return deferred("kfa.plugins.algorithm._fast_sac:FastSac")(params, ctx)  # torch loads only when the algorithm is used

@@ -8,7 +8,7 @@ from typing import Any, Optional
 
 from kfa.plugins.algorithm.rsl_ranges import RUNNER_RANGES
 from kfa.ranges import ranged
-from kfa.registry import register
+from kfa.registry import deferred, register
 
 
 @dataclass
@@ -22,6 +22,4 @@ class Params:
 @register("algorithm", "rsl_ppo", params=Params)
 def rsl_ppo(params: Params, ctx: Any) -> Any:
     """PPO through rsl-rl-lib's own OnPolicyRunner, with kfa's logger, run folder, budget and resume."""
-    from kfa.plugins.algorithm._rsl_ppo import RslPpo  # torch and rsl-rl load only when the algorithm is used
-
-    return RslPpo(params, ctx)
+    return deferred("kfa.plugins.algorithm._rsl_ppo:RslPpo")(params, ctx)  # torch loads only when the algorithm is used

@@ -18,7 +18,7 @@ from typing import Any, Optional
 from kfa.errors import ParamError
 from kfa.plugins.algorithm.rsl_ranges import RUNNER_RANGES
 from kfa.ranges import ranged
-from kfa.registry import register
+from kfa.registry import deferred, register
 
 
 @dataclass
@@ -57,6 +57,4 @@ class Params:
 @register("algorithm", "rsl_sac", params=Params)
 def rsl_sac(params: Params, ctx: Any) -> Any:
     """SAC through rsl-rl-lib's own OffPolicyRunner (categorical critics, n-step returns), kfa's second off-policy baseline."""
-    from kfa.plugins.algorithm._rsl_sac import RslSac  # torch and rsl-rl load only when the algorithm is used
-
-    return RslSac(params, ctx)
+    return deferred("kfa.plugins.algorithm._rsl_sac:RslSac")(params, ctx)  # torch loads only when the algorithm is used
