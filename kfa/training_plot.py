@@ -74,10 +74,16 @@ def training_figure(rows: list[dict], title: str):
         ax.set_ylabel(label)
     _term_panel(reward_ax, fig.add_subplot(grid[1, 2]), rows, rewards, "reward term (per second of episode)")
     _term_panel(term_ax, fig.add_subplot(grid[2, 2]), rows, terms, "share of ended episodes")
+    its = [int(r["iteration"]) for r in rows if "iteration" in r]
+    if its:  # the logged iterations, also where no episode has ended yet (no autoscale around 0)
+        reward_ax.set_xlim(min(its), max(its) if max(its) > min(its) else min(its) + 1)
     for ax in (*top, reward_ax, term_ax):
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_xlabel("iteration")
         ax.grid(alpha=0.25)
+        if not any(len(line.get_xdata()) for line in ax.lines):
+            ax.text(0.5, 0.5, "no episode has ended yet", transform=ax.transAxes, ha="center", va="center",
+                    color="0.4")
     fig.suptitle(title)
     return fig
 

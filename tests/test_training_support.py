@@ -35,6 +35,24 @@ def test_a_logged_iteration_is_on_disk_before_the_next_one_starts(tmp_path):
     assert [json.loads(x)["iteration"] for x in (tmp_path / "metrics.jsonl").read_text().splitlines()] == [0, 1]
 
 
+def test_training_curves_before_any_episode_ended_keep_integer_ticks_and_say_so():
+    """FastSAC's first rows (compute=smoke) log losses but no episode yet."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from kfa.training_plot import training_figure
+
+    rows = [{"iteration": it, "Perf/total_env_steps": 8.0 * it} for it in (5, 10, 15, 20)]
+    fig = training_figure(rows, "fast_sac")
+    FigureCanvasAgg(fig).draw()
+    panels = [ax for ax in fig.axes if ax.get_xlabel() == "iteration"]
+    assert len(panels) == 4
+    for ax in panels:
+        lo, hi = ax.get_xlim()
+        ticks = [t for t in ax.get_xticks() if lo <= t <= hi]
+        assert (lo, hi) == (5, 20) and ticks and all(float(t).is_integer() for t in ticks), ticks
+        assert [t.get_text() for t in ax.texts] == ["no episode has ended yet"]
+
+
 def test_training_curves_have_integer_ticks_a_legend_beside_them_and_a_colour_per_term(tmp_path):
     """train/metrics.jsonl of a real run (+experiment=kfa compute=smoke algo.max_iterations=5: 18 reward terms)."""
     from pathlib import Path
