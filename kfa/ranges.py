@@ -41,6 +41,11 @@ class Range:
     unit: str = ""
 
     def __str__(self) -> str:
+        low, opening = (self.ge, "[") if self.ge is not None else (self.gt, "(")
+        high, closing = (self.le, "]") if self.le is not None else (self.lt, ")")
+        if low is not None and high is not None:  # bounded on both sides: an interval
+            text = f"in {opening}{_num(low)}, {_num(high)}{closing}"
+            return f"{text} ({self.unit})" if self.unit else text
         parts = [f">= {_num(self.ge)}" if self.ge is not None else "", f"> {_num(self.gt)}" if self.gt is not None else "",
                  f"<= {_num(self.le)}" if self.le is not None else "", f"< {_num(self.lt)}" if self.lt is not None else ""]
         text = " and ".join(p for p in parts if p) or "any finite number"

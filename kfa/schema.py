@@ -125,9 +125,6 @@ def check_backend(env: Any, cfg: DictConfig) -> None:
     """``env.backend`` resolvable, and for MuJoCo Warp: installed and on an existing device."""
     from kfa.env.tracking_env import resolve_backend
 
-    for key in ("nconmax", "njmax"):
-        if getattr(env, key) < 1:
-            raise ConfigError(f"env.{key}: must be >= 1 (MuJoCo Warp buffer size per world), got {getattr(env, key)}")
     if resolve_backend(env) != "mujoco_warp":
         return
     from kfa.env.sim_warp import warp_device

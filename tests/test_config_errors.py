@@ -116,7 +116,9 @@ def test_a_value_out_of_its_range_is_refused_naming_its_key():
 def test_range_messages_read_as_a_sentence():
     assert Range(ge=1).problem(0) == "must be >= 1, got 0"
     assert Range(gt=0, unit="m").problem(-0.3) == "must be > 0 (m), got -0.3"
-    assert Range(ge=0, le=1).problem(1.5) == "must be >= 0 and <= 1, got 1.5"
+    assert Range(ge=0, le=1).problem(1.5) == "must be in [0, 1], got 1.5"
+    assert Range(gt=0, le=1, unit="s").problem(0) == "must be in (0, 1] (s), got 0"
+    assert Range(ge=0, lt=1).problem(1.0) == "must be in [0, 1), got 1.0"
     assert Range().problem(math.inf) == "must be a finite number, got inf"
     assert Range(gt=0).problem(2) is None
 

@@ -67,7 +67,7 @@ def test_a_name_clash_with_an_in_tree_plugin_names_both_sides():
         return np.zeros(state.num_envs)
 
     with pytest.raises(ConfigError, match=r"reward plugin name 'feet_slip' is registered twice: by "
-                                          r"kfa.plugins.reward.feet_slip.feet_slip \(kfa\) and by .*feet_slip"):
+                                          r"kfa.plugins.reward.feet_slip.feet_slip \(kfa-humanoid\) and by .*feet_slip"):
         REGISTRY.register("reward", "feet_slip")(feet_slip)
 
 

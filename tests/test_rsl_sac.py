@@ -190,5 +190,5 @@ def test_bad_parameters_fail_when_the_config_is_validated():
                                           r"algo.action_bound"):
         REGISTRY.named("algorithm", cfg.algo, "algo")
     cfg = compose([*SAC, "algo.max_time_s=0"])
-    with pytest.raises(ConfigError, match=r"algo.max_time_s: must be > 0 s or null, got 0"):
+    with pytest.raises(ConfigError, match=r"algo.max_time_s: must be > 0 \(s\), got 0"):
         REGISTRY.named("algorithm", cfg.algo, "algo")

@@ -46,8 +46,8 @@ class EnvConfig:
     end_of_motion: str = "timeout"  # timeout: end the episode (bootstrapped); restart: BeyondMimic's re-initialisation at a new frame, episode goes on
     backend: str = "mujoco"  # mujoco (CPU) | mujoco_warp | auto (mujoco_warp when CUDA and mujoco-warp are there)
     device: str = "cpu"  # mujoco_warp only: cpu | cuda | cuda:<n>
-    nconmax: int = ranged(96, ge=1)  # mujoco_warp only: contacts per world (one pool of nconmax × num_envs)
-    njmax: int = ranged(384, ge=1)  # mujoco_warp only: constraint rows per world
+    nconmax: int = ranged(96, ge=1, unit="MuJoCo Warp buffer size per world")  # mujoco_warp only: contacts per world (one pool of nconmax × num_envs)
+    njmax: int = ranged(384, ge=1, unit="MuJoCo Warp buffer size per world")  # mujoco_warp only: constraint rows per world
 
 END_OF_MOTION = ("timeout", "restart")
 BACKENDS = ("mujoco", "mujoco_warp", "auto")
