@@ -163,11 +163,6 @@ def setup(cfg: DictConfig, run_dir: Path, progress: bool = True) -> tuple[RunCon
     if not 0 <= eval_cfg.start_frame <= frames - 2:
         raise ConfigError(f"eval.start_frame: must be in [0, {frames - 2}] for {ctx.motion.source} ({frames} frames), "
                           f"got {eval_cfg.start_frame}")
-    if eval_cfg.max_frames is not None and eval_cfg.max_frames < 1:
-        raise ConfigError(f"eval.max_frames: must be >= 1 or null, got {eval_cfg.max_frames}")
-    for key in ("recovery_trials", "recovery_time_s", "recovery_hold_s"):
-        if getattr(eval_cfg, key) < 0:
-            raise ConfigError(f"eval.{key}: must be >= 0, got {getattr(eval_cfg, key)}")
     check_recovery_seed(eval_cfg, recovery_config(cfg.recovery))
     check_resume = getattr(algo, "check_resume", None)
     if resume is not None and check_resume is not None:
