@@ -119,6 +119,36 @@ def test_restart_at_the_end_of_the_motion_keeps_the_episode(make_env):
     assert env.state.episode_step[0] == 1 and env.state.time_idx[0] < last  # a new frame, same episode
 
 
+def _lying_state(env, t0):
+    """A physical fallen state: the reference pose at ``t0`` turned onto its back at 0.15 m."""
+    s = exact_reset(env, t0)
+    qpos = env.sim.state[:1, env.sim.qpos_slice].copy()
+    qpos[0, 2] = 0.15
+    qpos[0, 3:7] = [np.cos(np.pi / 4), 0.0, -np.sin(np.pi / 4), 0.0]  # pitched back by 90°
+    return qpos, np.zeros((1, env.sim.qvel_slice.stop - env.sim.qvel_slice.start)), s
+
+
+def test_a_restart_keeps_each_episode_kind_and_a_fallen_robot_where_it_lies(make_env):
+    """end_of_motion=restart at the clip's end: a tracking episode is re-initialised at the
+    reference of a new frame, a recovery episode stays fallen and only its reference moves on;
+    neither is done and neither changes kind."""
+    env = make_env(["env.end_of_motion=restart"], num_envs=2)
+    last = env.ref.num_frames - 1
+    qpos, qvel, _ = _lying_state(env, last - 1)
+    exact_reset(env, last - 1)
+    env.reset(np.array([1]), np.array([last - 1]), states=(qpos, qvel))
+    assert list(env.state.recovery_episode) == [False, True]
+    before = env.sim.state[1, env.sim.qpos_slice].copy()
+    res = env.step(np.zeros((2, 29)))
+    assert not res.terminated.any() and not res.truncated.any()
+    assert list(env.state.recovery_episode) == [False, True]
+    assert (env.state.time_idx < last).all() and (env.state.episode_step == 1).all()
+    after = env.sim.state[1, env.sim.qpos_slice]
+    assert np.abs(after[:3] - before[:3]).max() < 0.05  # one control step of physics, no teleport
+    torso = env.state.body_pos_w[:, env.state.anchor, 2]
+    assert torso[0] > 0.6 and torso[1] < 0.4  # the tracking robot stands again, the fallen one still lies
+
+
 def test_beyondmimic_action_scale_option(make_env):
     env = make_env(["env=tracking_beyondmimic_action_scale"], num_envs=1)
     j = env.robot.joint_names.index

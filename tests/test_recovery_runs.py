@@ -45,7 +45,9 @@ def test_each_row_changes_only_what_the_paper_changes():
     assert base.recovery.p_reference == 1.0 and rec.recovery.p_reference == 0.5
     assert set(rec.reward.terms) - set(base.reward.terms) == {
         "penalty_relative_shoulder_height", "penalty_xy_root_movement_before_stand", "penalty_action_rate_before_stand"}
-    assert rec.sampler == base.sampler and rec.algo == base.algo and rec.env == base.env
+    assert rec.sampler == base.sampler and rec.algo == base.algo
+    assert base.env.end_of_motion == "restart" and rec.env.end_of_motion == "timeout"  # the authors' end of motion
+    assert {**rec.env, "end_of_motion": "restart"} == dict(base.env)
     for w, row in ((-3.0, "ablation_feet_slip_w3"), (-5.0, "ablation_feet_slip_w5")):
         cfg = rows[row]
         assert set(cfg.reward.terms) - set(rec.reward.terms) == {"feet_slip"}

@@ -43,7 +43,7 @@ class EnvConfig:
     num_threads: int = ranged(2, ge=1)  # MuJoCo rollout threads
     observation_noise: bool = True  # training only; evaluation never adds noise
     nonfinite_qvel: float = ranged(1.0e3, gt=0)  # |qvel| above this counts as a diverged simulation
-    end_of_motion: str = "timeout"  # timeout: end the episode (bootstrapped); restart: BeyondMimic's re-initialisation at a new frame, episode goes on
+    end_of_motion: str = "timeout"  # timeout: end the episode (bootstrapped); restart: the episode goes on at a new frame (tracking: BeyondMimic's re-initialisation at the reference; recovery: the robot stays as it is)
     backend: str = "mujoco"  # mujoco (CPU) | mujoco_warp | auto (mujoco_warp when CUDA and mujoco-warp are there)
     device: str = "cpu"  # mujoco_warp only: cpu | cuda | cuda:<n>
     nconmax: int = ranged(96, ge=1, unit="MuJoCo Warp buffer size per world")  # mujoco_warp only: contacts per world (one pool of nconmax × num_envs)
@@ -231,6 +231,22 @@ class TrackingEnv:
                 qpos[fallen], qvel[fallen] = self.fallen.sample(t0[fallen])
         self.set_episode_state(ids, t0, qpos, qvel, fallen)
 
+    def _restart(self, ids: np.ndarray) -> np.ndarray:
+        """``end_of_motion: restart``: the episodes ``ids`` go on at newly sampled reference frames
+        and keep their kind. A tracking episode is re-initialised at the reference by the
+        reference init-state source (BeyondMimic); a recovery episode keeps the robot's state and
+        its termination clocks, so neither its kind nor its physics state jumps. Returns the ids
+        whose physics state was re-initialised."""
+        t0 = self.sampler.sample(len(ids))
+        fallen = to_numpy(self.state.recovery_episode)[ids]
+        tracking = ~fallen
+        if tracking.any():
+            qpos, qvel = self.init_state.sample(t0[tracking])
+            self.set_episode_state(ids[tracking], t0[tracking], qpos, qvel, np.zeros(int(tracking.sum()), dtype=bool))
+        if fallen.any():
+            self.state.time_idx[ids[fallen]] = self.sim.to_device(t0[fallen])
+        return ids[tracking]
+
     def set_episode_state(self, ids: np.ndarray, t0: np.ndarray, qpos: np.ndarray, qvel: np.ndarray,
                           fallen: np.ndarray) -> None:
         """Put ``ids`` in the given physics state (qpos (n, nq), qvel (n, nv); world frame, wxyz)
@@ -307,8 +323,7 @@ class TrackingEnv:
         done = terminated | truncated
         info: dict[str, Any] = {"time_outs": truncated, "diverged": diverged}
         restart_ids = np.flatnonzero(to_numpy(restart))
-        if len(restart_ids):  # BeyondMimic: a new reference frame and state, the episode goes on
-            self._place(restart_ids, None)
+        replaced = self._restart(restart_ids) if len(restart_ids) else restart_ids
         counts = self._step_counts
         counts[0] += s.num_envs
         counts[1] = counts[1] + xp.sum(xp.astype(s.recovering, xp.int64))
@@ -316,13 +331,16 @@ class TrackingEnv:
         ids = np.flatnonzero(to_numpy(done))
         if len(ids):
             info["log"] = self._episode_log(ids, truncated, diverged)
-        moved = np.union1d(ids, restart_ids)
+        moved = np.union1d(ids, replaced)
+        kept = np.setdiff1d(restart_ids, moved)
         if len(ids) and self.final_obs:  # the true last observation, before the reset replaces it
             info["final_obs"] = self.observe()
         if len(ids):
             self._begin(ids)
         if len(moved):
             self._refresh_state(moved, placed=True)
+        if len(kept):  # recovery episodes that restarted: only their reference moved
+            self._refresh_state(kept)
         self.observe()
         return StepResult(self.obs, reward, terminated, truncated, info)
 
