@@ -1,5 +1,6 @@
 """Training curves from ``train/metrics.jsonl`` (``train_curves.png`` in the run folder): mean
-return and episode length, every reward term (per second of episode) and the share of ended
+return, episode length (all episodes, and tracking and recovery episodes apart) and each kind's
+share of env-steps, every reward term (per second of episode) and the share of ended
 episodes each termination ended, against the training iteration (integer ticks). The term panels
 span the figure's width with their legends beside them; no two terms share a colour."""
 
@@ -53,9 +54,26 @@ def _term_panel(ax, legend_ax, rows: list[dict], keys: list[str], ylabel: str) -
                          ncol=1 if len(keys) <= 24 else 2, frameon=False, borderaxespad=0.0, handlelength=3.0)
 
 
+KIND_STYLES = {"": ("0.25", "all"), "/tracking": ("tab:blue", "tracking episodes"),
+               "/recovery": ("tab:red", "recovery episodes")}
+
+
+def _kind_panel(ax, rows: list[dict], key: str, ylabel: str, total: bool = True) -> None:
+    """``key`` for all episodes (``total``) and split by episode kind (``key/tracking``,
+    ``key/recovery``), one line each, with a legend when there is more than one."""
+    for suffix, (colour, label) in KIND_STYLES.items():
+        if suffix or total:
+            x, y = _series(rows, key + suffix)
+            if x:
+                ax.plot(x, y, lw=1.4, color=colour, label=label)
+    ax.set_ylabel(ylabel)
+    if len(ax.lines) > 1:
+        ax.legend(fontsize=LEGEND_FONTSIZE, frameon=False)
+
+
 def training_figure(rows: list[dict], title: str):
     """The curves of ``rows`` (:func:`read_metrics`) as a matplotlib Figure (Agg, no pyplot):
-    mean return and episode length on top, then the reward terms and the terminations across
+    mean return, episode length and step share per episode kind on top, then the reward terms and the terminations across
     the width, each with its legend in the column to its right."""
     from matplotlib.figure import Figure
     from matplotlib.ticker import MaxNLocator
@@ -68,10 +86,16 @@ def training_figure(rows: list[dict], title: str):
     reward_ax = fig.add_subplot(grid[1, :2])
     top = [fig.add_subplot(grid[0, 0], sharex=reward_ax), fig.add_subplot(grid[0, 1], sharex=reward_ax)]
     term_ax = fig.add_subplot(grid[2, :2], sharex=reward_ax)
-    for ax, key, label in ((top[0], "Training/mean_reward", "mean return"),
-                           (top[1], "Training/mean_episode_length", "mean episode length (steps)")):
-        ax.plot(*_series(rows, key), lw=1.4)
-        ax.set_ylabel(label)
+    top[0].plot(*_series(rows, "Training/mean_reward"), lw=1.4)
+    top[0].set_ylabel("mean return")
+    _kind_panel(top[1], rows, "Episode/length_s", "episode length (s)")
+    share_ax = fig.add_subplot(grid[0, 2], sharex=reward_ax)
+    _kind_panel(share_ax, rows, "Episode/step_share", "share of env-steps", total=False)
+    if not share_ax.lines:
+        share_ax.set_axis_off()
+    else:
+        share_ax.set_ylim(0.0, 1.0)
+        top.append(share_ax)
     _term_panel(reward_ax, fig.add_subplot(grid[1, 2]), rows, rewards, "reward term (per second of episode)")
     _term_panel(term_ax, fig.add_subplot(grid[2, 2]), rows, terms, "share of ended episodes")
     its = [int(r["iteration"]) for r in rows if "iteration" in r]

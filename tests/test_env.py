@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 import torch
 
 from conftest import exact_reset
@@ -173,3 +174,29 @@ def test_final_obs_are_the_pre_reset_observations(make_env):
     assert "final_obs" not in plain.step(np.zeros((3, plain.num_actions))).info
     assert [n for n, _ in env.observations.layout("policy")][0] == "motion_command"
     assert sum(w for _, w in env.observations.layout("policy")) == res.obs["policy"].shape[1]
+
+
+def test_episode_length_and_step_share_are_logged_per_episode_kind(make_env):
+    """With recovery episodes, every episode log splits length and terminations by kind and gives
+    each kind's share of the env-steps since the last log (counted here step by step)."""
+    env = make_env(["recovery=grsi", "recovery.fallen.num_states=4", "recovery.fallen.seed=7"], num_envs=8)
+    steps = in_recovery = 0
+    seen = set()
+    for _ in range(80):
+        kind = np.asarray(env.state.recovery_episode).copy()
+        res = env.step(np.zeros((8, 29)))
+        steps, in_recovery = steps + 8, in_recovery + int(kind.sum())
+        log = res.info.get("log")
+        if log is None:
+            continue
+        assert log["Episode/step_share/recovery"] == pytest.approx(in_recovery / steps)
+        assert log["Episode/step_share/tracking"] == pytest.approx(1 - in_recovery / steps)
+        ended = np.flatnonzero(res.terminated | res.truncated)
+        for name, sel in (("recovery", kind[ended]), ("tracking", ~kind[ended])):
+            key = f"Episode/length_s/{name}"
+            assert (key in log) == bool(sel.any())
+            if sel.any():
+                seen.add(name)
+                assert 0 < log[key] <= 80 * env.dt
+        steps = in_recovery = 0
+    assert seen == {"tracking", "recovery"}  # recovery episodes too: at τ_bad or at the clip's end

@@ -89,3 +89,18 @@ def test_training_curves_have_integer_ticks_a_legend_beside_them_and_a_colour_pe
         assert not any(box.overlaps(ax.get_window_extent(renderer)) for ax in plotted)  # over no curve
     assert plot_training(data, tmp_path / "train_curves.png", "kfa")
     assert (tmp_path / "train_curves.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_training_curves_split_episode_length_and_step_share_by_kind():
+    from kfa.training_plot import training_figure
+
+    rows = [{"iteration": it, "Episode/length_s": 1.0 + it, "Episode/length_s/tracking": 0.4 + it,
+             "Episode/length_s/recovery": 2.0 + it, "Episode/step_share/tracking": 0.1 * it,
+             "Episode/step_share/recovery": 1 - 0.1 * it} for it in range(4)]
+    fig = training_figure(rows, "kfa")
+    by_label = {ax.get_ylabel(): ax for ax in fig.axes}
+    length, share = by_label["episode length (s)"], by_label["share of env-steps"]
+    assert [line.get_label() for line in length.lines] == ["all", "tracking episodes", "recovery episodes"]
+    assert list(length.lines[1].get_ydata()) == [0.4, 1.4, 2.4, 3.4]
+    assert [line.get_label() for line in share.lines] == ["tracking episodes", "recovery episodes"]
+    assert share.get_ylim() == (0.0, 1.0) and share.get_legend() is not None

@@ -166,7 +166,7 @@ class TrackingEnv:
             self.state = self.state.map_arrays(dev)
         # a stream of its own, spawned after the others: without events nothing else changes
         self.events = EventManager(dr_cfg, dr_terms, self.sim, robot, self.dt, rng.spawn(1)[0]) if dr_terms else None
-        self._step_counts = [0, 0, 0]  # env-steps, 1_rc steps, below-reference steps since the last log (on device)
+        self._step_counts = [0, 0, 0, 0]  # env-steps, 1_rc, below-reference and recovery-episode steps since the last log (on device)
         self.nonfinite_resets = 0
         self.obs: dict[str, np.ndarray] = {}
         self.reset()
@@ -328,6 +328,7 @@ class TrackingEnv:
         counts[0] += s.num_envs
         counts[1] = counts[1] + xp.sum(xp.astype(s.recovering, xp.int64))
         counts[2] = counts[2] + xp.sum(xp.astype(s.shoulder_gap > s.stand_epsilon, xp.int64))
+        counts[3] = counts[3] + xp.sum(xp.astype(s.recovery_episode, xp.int64))
         ids = np.flatnonzero(to_numpy(done))
         if len(ids):
             info["log"] = self._episode_log(ids, truncated, diverged)
@@ -346,7 +347,8 @@ class TrackingEnv:
 
     def _episode_log(self, ids: np.ndarray, truncated: np.ndarray, diverged: np.ndarray) -> dict[str, float]:
         """Per-episode statistics of the episodes ``ids`` that just ended: reward sums, the share
-        each termination ended (all, and split by episode kind), length, sampler, recovery shares."""
+        each termination ended and the mean length (all, and split by episode kind: tracking or
+        recovery), the share of env-steps each kind had since the last log, sampler, 1_rc shares."""
         s = self.state
         steps = to_numpy(s.episode_step)[ids]
         log = self.rewards.pop_episode_sums(ids, self.sim.to_device(steps * self.dt))
@@ -360,12 +362,17 @@ class TrackingEnv:
                 if sel.any():
                     log[f"Episode_Termination/{name}/{kind}"] = float(mask[ids][sel].mean())
         log["Episode/length_s"] = float(np.mean(steps) * self.dt)
+        for kind, sel in kinds.items():
+            if sel.any():
+                log[f"Episode/length_s/{kind}"] = float(np.mean(steps[sel]) * self.dt)
+        n, rc, below, in_recovery = (float(c) for c in self._step_counts)
         if self.fallen is not None:
             log["Episode/recovery_share"] = float(rec.mean())
-        n, rc, below = self._step_counts
-        log["Recovery/rc_step_share"] = float(rc) / max(n, 1)
-        log["Recovery/below_reference_step_share"] = float(below) / max(n, 1)
-        self._step_counts = [0, 0, 0]
+            log["Episode/step_share/recovery"] = in_recovery / max(n, 1.0)
+            log["Episode/step_share/tracking"] = 1.0 - in_recovery / max(n, 1.0)
+        log["Recovery/rc_step_share"] = rc / max(n, 1.0)
+        log["Recovery/below_reference_step_share"] = below / max(n, 1.0)
+        self._step_counts = [0, 0, 0, 0]
         log.update(self.sampler.stats())
         return log
 
