@@ -208,6 +208,7 @@ def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget
     ctx, algo, heldout = prepare_run(cfg, run_dir, progress, budget)
     write_run_header(cfg, run_dir)
     train_summary = algo.train()
+    ctx.finish_reward_scale()
     write_policy_onnx(ctx, algo, run_dir)
     write_sampler_state(ctx, run_dir)
     write_training_curves(ctx, run_dir)

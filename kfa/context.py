@@ -9,6 +9,7 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 
 from kfa.env.tracking_env import TrackingEnv, env_config
+from kfa.reward_scale import RewardScaleProbe, report_writer
 
 
 @dataclass
@@ -21,6 +22,7 @@ class RunContext:
     resume: Path | None = None
     progress: bool = True
     training_env: TrackingEnv | None = None  # the last full-size training env made (its sampler's final state)
+    reward_scale: RewardScaleProbe | None = None  # the first training env's reward-scale probe
 
     def make_env(self, num_envs: int | None = None, training: bool = True, init_scale: float | None = None,
                  seed_offset: int = 0, recovery: Any = None, final_obs: bool = False,
@@ -48,4 +50,20 @@ class RunContext:
                           domain_rand=cfg.get("domain_rand") if randomise else None)
         if training and num_envs is None:
             self.training_env = env
+            self._probe_reward_scale(env)
         return env
+
+    def _probe_reward_scale(self, env: TrackingEnv) -> None:
+        """Measure the reward scale over the first iteration of the first training env made
+        (kfa.reward_scale): ``reward_scale.md`` in the run folder and ``RewardScale/*`` in its log."""
+        if self.reward_scale is not None:
+            return
+        steps = int(OmegaConf.select(self.cfg, "compute.num_steps_per_env", default=24) or 24)
+        title = f"{self.cfg.get('run_name', 'kfa')} ({'resumed policy' if self.resume else 'initial policy'})"
+        self.reward_scale = RewardScaleProbe(steps, env.dt, env.rewards.weights(), report_writer(self.run_dir, title))
+        env.rewards.probe = self.reward_scale
+
+    def finish_reward_scale(self) -> None:
+        """Write the reward-scale report now if training ended before its first iteration did."""
+        if self.reward_scale is not None:
+            self.reward_scale.finish()

@@ -134,6 +134,12 @@ class RewardManager:
         self.terms = build_terms("reward", cfg.get("terms"), "reward.terms")
         self.dt = dt
         self.episode_sums = {t.name: np.zeros(num_envs) for t in self.terms}
+        self.probe: Any = None  # a kfa.reward_scale.RewardScaleProbe while it measures
+        self.probe_metrics: dict[str, float] | None = None  # its metrics, on the step that completed it
+
+    def weights(self) -> dict[str, float]:
+        """Each term's configured weight, by term name."""
+        return {t.name: float(t.settings["weight"]) for t in self.terms}
 
     def compute(self, state) -> np.ndarray:
         """(N,) weighted reward of this step, in the state's namespace and float dtype."""
@@ -143,6 +149,8 @@ class RewardManager:
             self.episode_sums = {k: xp.zeros_like(like) for k in self.episode_sums}
         total = xp.zeros_like(like)
         deferred: list = []
+        probing = self.probe is not None and self.probe.active
+        parts = {}
         for t in self.terms:
             r = t.settings["weight"] * xp.astype(t(state, deferred), like.dtype) * self.dt
             gate = t.settings.get("gate", "always")
@@ -150,7 +158,10 @@ class RewardManager:
                 r = r * state.gate(gate)
             total += r
             self.episode_sums[t.name] += r
+            if probing:
+                parts[t.name] = r
         check_finite(deferred)
+        self.probe_metrics = self.probe.add_step(parts, state.recovery_episode) if probing else None
         return total
 
     def pop_episode_sums(self, env_ids: np.ndarray, episode_len_s: np.ndarray) -> dict[str, float]:
