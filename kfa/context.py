@@ -56,7 +56,7 @@ class RunContext:
     def _probe_reward_scale(self, env: TrackingEnv) -> None:
         """Measure the reward scale over the first iteration of the first training env made
         (kfa.reward_scale): ``reward_scale.md`` in the run folder and ``RewardScale/*`` in its log."""
-        if self.reward_scale is not None:
+        if self.reward_scale is not None or self.run_dir is None:
             return
         steps = int(OmegaConf.select(self.cfg, "compute.num_steps_per_env", default=24) or 24)
         title = f"{self.cfg.get('run_name', 'kfa')} ({'resumed policy' if self.resume else 'initial policy'})"

@@ -136,6 +136,12 @@ class Robot:
         return self.model.jnt_range[self.joint_ids].copy()
 
     @cached_property
+    def joint_reach(self) -> np.ndarray:
+        """(J,) distance (rad) from each joint's default position to its farthest limit."""
+        lo, hi = self.joint_range[:, 0], self.joint_range[:, 1]
+        return np.maximum(np.abs(lo - self.default_joint_pos), np.abs(hi - self.default_joint_pos))
+
+    @cached_property
     def collision_geoms(self) -> np.ndarray:
         """Ids of geoms that can collide (contype or conaffinity set), the floor excluded."""
         m = self.model

@@ -4,6 +4,10 @@ name: rsl_ppo
 max_iterations: ${compute.iterations}
 device: ${compute.device}
 max_time_s: null  # wall-clock budget in s: training stops after the iteration that crosses it (benchmarks/learning.py)
+# initial std per joint = this × the joint's reach (rad, default pose to its farthest limit) / env.action_scale,
+# in place of runner.actor.distribution_cfg.init_std; 0.082 (e^-2.5) matches FastSAC's initial exploration
+# (E[ΣΔa²] ≈ 1.9 rad² instead of 14.5 at init_std 0.5; docs/recovery.md). null: init_std for every joint
+init_std_joint_reach: null
 runner:
   num_steps_per_env: ${compute.num_steps_per_env}
   save_interval: ${compute.save_interval}

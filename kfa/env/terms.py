@@ -1,8 +1,10 @@
 """Term managers: rewards, terminations and observations built from registry plugins.
 
 A term's config is ``{type: <plugin name, default = the key>, <manager keys>, <plugin params>}``;
-manager keys are ``weight`` and ``gate`` (rewards: ``always``, ``recovering`` = only while 1_rc,
-``below_reference`` = only while the shoulders are more than ε below the reference),
+manager keys are ``weight``, ``gate`` (rewards: ``always``, ``recovering`` = only while 1_rc,
+``below_reference`` = only while the shoulders are more than ε below the reference) and
+``ramp_steps`` (rewards: in training, the weight grows linearly from 0 to its value over the first
+``ramp_steps`` control steps; an rsl-rl iteration is ``num_steps_per_env`` of them),
 ``patience_s`` and ``patience_episodes`` (terminations: ``recovery`` = the patience applies only
 in episodes that started fallen, the others end at the first bad step; ``all``), ``noise``
 (observations). Every plugin is a pure function ``fn(state, params) -> array`` over all
@@ -25,11 +27,12 @@ from kfa.registry import REGISTRY
 from kfa.xp import asarray_like, namespace
 
 PATIENCE_EPISODES = ("all", "recovery")
-MANAGER_KEYS = {"reward": {"weight": float, "gate": str},
+MANAGER_KEYS = {"reward": {"weight": float, "gate": str, "ramp_steps": int},
                 "termination": {"patience_s": float, "patience_episodes": str},
                 "observation": {"noise": float}}
 CHOICES = {"gate": GATES, "patience_episodes": PATIENCE_EPISODES}
-MANAGER_RANGES = {"weight": FINITE, "patience_s": Range(ge=0, unit="s"), "noise": Range(ge=0)}
+MANAGER_RANGES = {"weight": FINITE, "ramp_steps": Range(ge=0), "patience_s": Range(ge=0, unit="s"),
+                  "noise": Range(ge=0)}
 
 
 @dataclass
@@ -128,11 +131,15 @@ def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Te
 
 
 class RewardManager:
-    """Σ_terms weight · gate · r_term · dt, with per-term episode sums for logging."""
+    """Σ_terms weight · ramp · gate · r_term · dt, with per-term episode sums for logging. ``ramp``
+    is min(1, steps so far / ``ramp_steps``) for terms that set ``ramp_steps`` when ``training``,
+    else 1."""
 
-    def __init__(self, cfg, num_envs: int, dt: float) -> None:
+    def __init__(self, cfg, num_envs: int, dt: float, training: bool = True) -> None:
         self.terms = build_terms("reward", cfg.get("terms"), "reward.terms")
         self.dt = dt
+        self.training = training
+        self.steps = 0  # compute() calls so far: the ramps' clock
         self.episode_sums = {t.name: np.zeros(num_envs) for t in self.terms}
         self.probe: Any = None  # a kfa.reward_scale.RewardScaleProbe while it measures
         self.probe_metrics: dict[str, float] | None = None  # its metrics, on the step that completed it
@@ -152,7 +159,7 @@ class RewardManager:
         probing = self.probe is not None and self.probe.active
         parts = {}
         for t in self.terms:
-            r = t.settings["weight"] * xp.astype(t(state, deferred), like.dtype) * self.dt
+            r = self.weight(t) * xp.astype(t(state, deferred), like.dtype) * self.dt
             gate = t.settings.get("gate", "always")
             if gate != "always":
                 r = r * state.gate(gate)
@@ -162,7 +169,15 @@ class RewardManager:
                 parts[t.name] = r
         check_finite(deferred)
         self.probe_metrics = self.probe.add_step(parts, state.recovery_episode) if probing else None
+        self.steps += 1
         return total
+
+    def weight(self, term: Term) -> float:
+        """The term's weight at this step, its ramp applied."""
+        ramp = term.settings.get("ramp_steps", 0)
+        if not ramp or not self.training:
+            return term.settings["weight"]
+        return term.settings["weight"] * min(1.0, self.steps / ramp)
 
     def pop_episode_sums(self, env_ids: np.ndarray, episode_len_s: np.ndarray) -> dict[str, float]:
         """Mean per-second reward of each term over the finished episodes, then zero them."""

@@ -136,7 +136,7 @@ class TrackingEnv:
                                                          "contact", "com")}
         self._ref = {k: dev(getattr(self.ref, k)) for k in ("joint_pos", "joint_vel", "body_pos", "body_quat",
                                                               "body_lin_vel", "body_ang_vel")}
-        self.rewards = RewardManager(to_dict(reward), self.num_envs, self.dt)
+        self.rewards = RewardManager(to_dict(reward), self.num_envs, self.dt, training=training)
         self.terminations = TerminationManager(to_dict(termination), self.num_envs, self.dt)
         self.observations = ObservationManager(to_dict(observation), r_obs)
         plugin, params = REGISTRY.named("sampler", to_dict(sampler), "sampler")

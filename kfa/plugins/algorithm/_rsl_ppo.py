@@ -58,6 +58,15 @@ class RslPpo:
         runner.add_git_repo_to_log(kfa.__file__)
         return runner
 
+    def set_initial_std(self, runner, env) -> None:
+        """The actor's std per joint: ``init_std_joint_reach`` × reach (rad) / action scale."""
+        dist = runner.alg.actor.distribution
+        std = self.p.init_std_joint_reach * self.ctx.robot.joint_reach / np.asarray(env.action_scale, dtype=float)
+        param = dist.std_param if dist.std_type == "scalar" else dist.log_std_param
+        value = torch.as_tensor(std, dtype=param.dtype, device=param.device)
+        with torch.no_grad():
+            param.copy_(value if dist.std_type == "scalar" else value.log())
+
     def train(self) -> dict[str, Any]:
         env = self.ctx.make_env(training=True)
         console = self.ctx.run_dir / "train" / "console.log"
@@ -67,6 +76,8 @@ class RslPpo:
             runner = self.build_runner(env)
             if self.ctx.resume is not None:
                 self._load(runner, find_checkpoint(Path(self.ctx.resume)))
+            elif self.p.init_std_joint_reach is not None:
+                self.set_initial_std(runner, env)
         start = 0 if runner.current_learning_iteration is None else runner.current_learning_iteration + 1
         todo = max(0, self.p.max_iterations - start)
         if todo == 0 and self.ctx.resume is not None:  # nothing to train: keep the evaluated checkpoint
