@@ -133,3 +133,30 @@ def test_previous_step_quantities(make_env):
     np.testing.assert_array_equal(env.state.prev_prev_action, a1)
     np.testing.assert_array_equal(env.state.prev_action, 2 * a1)
     np.testing.assert_array_equal(env.state.action, 3 * a1)
+
+
+def test_p_reference_adapts_towards_the_target_tracking_step_share(make_env):
+    """A target share of env-steps in tracking episodes: p rises while fallen episodes hold most
+    steps, stays in its bounds, and the fixed-p default never moves."""
+    over = ["recovery=grsi", "recovery.fallen.num_states=4", "recovery.fallen.seed=7"]
+    env = make_env([*over, "recovery.tracking_step_share=0.8", "recovery.p_reference_max=0.9"], num_envs=8)
+    fixed = make_env(over, num_envs=8)
+    ps, logged = [], []
+    for _ in range(60):
+        share = 1.0 - float(np.mean(env.state.recovery_episode))
+        p = env.start_mix.p
+        res = env.step(np.zeros((8, 29)))
+        fixed.step(np.zeros((8, 29)))
+        assert env.start_mix.p == pytest.approx(min(0.9, max(0.05, p + 0.01 * (0.8 - share))))
+        ps.append(env.start_mix.p)
+        if "log" in res.info:
+            logged.append(res.info["log"]["Recovery/p_reference"])
+    assert ps[-1] > 0.5 and max(ps) <= 0.9 and logged and logged[-1] > 0.5
+    assert fixed.start_mix.p == 0.5 and not fixed.start_mix.adaptive
+
+
+def test_evaluation_envs_keep_the_configured_p_reference(make_env):
+    env = make_env(["recovery=grsi", "recovery.fallen.num_states=4", "recovery.fallen.seed=7",
+                    "recovery.tracking_step_share=0.8"], num_envs=2, training=False)
+    env.step(np.zeros((2, 29)))
+    assert not env.start_mix.adaptive and env.start_mix.p == 0.5

@@ -11,3 +11,11 @@ shoulder_threshold: 0.5  # τ_h (m), 1_rc = |h_ref − h_robot| > τ_h. The pape
   # kfa's fallen G1 states (standing shoulders are at 1.03 m, lying 0.05–0.2 m: gaps 0.55–0.99 m);
   # 0.5 flags lying and low sitting. shoulder_threshold=1.0 is the paper's literal value (docs/recovery.md)
 stand_epsilon: 0.1  # ε (m): the authors' "before stand" threshold
+# Keep a share of training steps in tracking: with tracking_step_share set, p_reference is only the
+# start value and adapts every control step towards that share of env-steps in tracking episodes
+# (tracking episodes end at the first bad step, so at a fixed p = 0.5 most steps are fallen ones;
+# docs/recovery.md). null: the paper's fixed p_reference.
+tracking_step_share: null
+share_gain: 0.01  # p changes by share_gain × (target − this step's tracking share) per control step
+p_reference_min: 0.05
+p_reference_max: 0.95

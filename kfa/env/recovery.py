@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import inspect
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Optional
 
 from kfa.errors import ConfigError
 from kfa.ranges import ranged
@@ -19,6 +19,13 @@ class RecoveryConfig:
     fallen: Any = None  # init_state plugin node of the fallen starts, e.g. {name: grsi}
     shoulder_threshold: float = ranged(0.5, ge=0, unit="m")  # τ_h (m): 1_rc = |h_ref − h_robot| > τ_h, h = mean shoulder height (paper: 1.0)
     stand_epsilon: float = ranged(0.1, ge=0, unit="m")  # ε (m): the below_reference gate fires while h_ref − h_robot > ε
+    # target share of training env-steps in tracking episodes: p_reference (its start value) then
+    # adapts every control step, p ← clip(p + share_gain · (target − this step's tracking share),
+    # p_reference_min, p_reference_max); null: the paper's fixed p_reference
+    tracking_step_share: Optional[float] = ranged(None, gt=0, lt=1)
+    share_gain: float = ranged(0.01, gt=0, le=1)
+    p_reference_min: float = ranged(0.05, ge=0, le=1)
+    p_reference_max: float = ranged(0.95, ge=0, le=1)
 
 
 def recovery_config(node: Any) -> RecoveryConfig:
@@ -29,7 +36,27 @@ def recovery_config(node: Any) -> RecoveryConfig:
             raise ConfigError("recovery.fallen: an init_state source for fallen starts (e.g. {name: grsi}) is "
                               f"required when recovery.p_reference < 1 (got {cfg.p_reference})")
         REGISTRY.named("init_state", cfg.fallen, "recovery.fallen")
+    if cfg.p_reference_min > cfg.p_reference_max:
+        raise ConfigError(f"recovery.p_reference_min: must be <= p_reference_max ({cfg.p_reference_max}), "
+                          f"got {cfg.p_reference_min}")
     return cfg
+
+
+class StartMix:
+    """The probability p of a reference start: ``p_reference``, or, with ``tracking_step_share``,
+    adapted step by step towards that share of env-steps in tracking episodes (training only)."""
+
+    def __init__(self, cfg: RecoveryConfig, training: bool) -> None:
+        self.cfg = cfg
+        self.adaptive = training and cfg.tracking_step_share is not None and cfg.p_reference < 1.0
+        self.p = cfg.p_reference
+
+    def update(self, tracking_share: float) -> None:
+        """One control step in which ``tracking_share`` of the envs were in tracking episodes."""
+        if self.adaptive:
+            c = self.cfg
+            self.p = min(c.p_reference_max, max(c.p_reference_min,
+                                                self.p + c.share_gain * (c.tracking_step_share - tracking_share)))
 
 
 def fallen_source(cfg: RecoveryConfig, robot, reference, rng) -> Any:

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from kfa.env.events import EventManager, domain_rand_config
-from kfa.env.recovery import fallen_source, recovery_config
+from kfa.env.recovery import StartMix, fallen_source, recovery_config
 from kfa.env.reference import Reference
 from kfa.env.sim import BatchedSim, build_sim_model
 from kfa.env.state import TrackingState
@@ -145,6 +145,7 @@ class TrackingEnv:
         self.init_state = plugin.obj(params, robot, self.ref, r_init)
         self.recovery = recovery_config(recovery)
         self.fallen = fallen_source(self.recovery, robot, self.ref, r_fallen)
+        self.start_mix = StartMix(self.recovery, training)
         if env.end_of_motion not in END_OF_MOTION:
             raise ConfigError(f"env.end_of_motion: expected one of {list(END_OF_MOTION)}, got {env.end_of_motion!r}")
         tb = list(robot.cfg.tracked_bodies)
@@ -226,7 +227,7 @@ class TrackingEnv:
         qpos, qvel = self.init_state.sample(t0)
         fallen = np.zeros(len(ids), dtype=bool)
         if self.fallen is not None:
-            fallen = self._r_start.random(len(ids)) >= self.recovery.p_reference
+            fallen = self._r_start.random(len(ids)) >= self.start_mix.p
             if fallen.any():
                 qpos[fallen], qvel[fallen] = self.fallen.sample(t0[fallen])
         self.set_episode_state(ids, t0, qpos, qvel, fallen)
@@ -328,7 +329,10 @@ class TrackingEnv:
         counts[0] += s.num_envs
         counts[1] = counts[1] + xp.sum(xp.astype(s.recovering, xp.int64))
         counts[2] = counts[2] + xp.sum(xp.astype(s.shoulder_gap > s.stand_epsilon, xp.int64))
-        counts[3] = counts[3] + xp.sum(xp.astype(s.recovery_episode, xp.int64))
+        in_recovery = xp.sum(xp.astype(s.recovery_episode, xp.int64))
+        counts[3] = counts[3] + in_recovery
+        if self.start_mix.adaptive:
+            self.start_mix.update(1.0 - float(in_recovery) / s.num_envs)
         ids = np.flatnonzero(to_numpy(done))
         if len(ids):
             info["log"] = self._episode_log(ids, truncated, diverged)
@@ -372,6 +376,7 @@ class TrackingEnv:
             log["Episode/recovery_share"] = float(rec.mean())
             log["Episode/step_share/recovery"] = in_recovery / max(n, 1.0)
             log["Episode/step_share/tracking"] = 1.0 - in_recovery / max(n, 1.0)
+            log["Recovery/p_reference"] = float(self.start_mix.p)
         log["Recovery/rc_step_share"] = rc / max(n, 1.0)
         log["Recovery/below_reference_step_share"] = below / max(n, 1.0)
         self._step_counts = [0, 0, 0, 0]
