@@ -27,6 +27,7 @@ from kfa.evaluation import EvalConfig, evaluate, format_table, plot_tracking
 from kfa.evaluation_recovery import check_recovery_seed, evaluate_recovery, heldout_states
 from kfa.motion.default_motion import SHIPPED as DEFAULT_MOTION
 from kfa.motion.io import atomic_write, load_motion, resolve_motion_path
+from kfa.motion.padding import pad_default_pose
 from kfa.provenance import provenance
 from kfa.registry import REGISTRY, validate_params
 from kfa.robot import robot_from_config
@@ -153,6 +154,10 @@ def setup(cfg: DictConfig, run_dir: Path, progress: bool = True) -> tuple[RunCon
     robot = robot_from_config(cfg.robot)
     path = cfg.motion.path if cfg.motion.path else DEFAULT_MOTION
     motion = load_motion(str(path), robot, fmt=cfg.motion.format)
+    before = float(cfg.motion.get("prepend_default_pose_s", 0.0))
+    after = float(cfg.motion.get("append_default_pose_s", 0.0))
+    if before > 0 or after > 0:
+        motion = pad_default_pose(motion, robot, before, after)
     resume = Path(str(cfg.resume)).expanduser() if cfg.resume else None
     ctx = RunContext(cfg=cfg, robot=robot, motion=motion, run_dir=run_dir, seed=int(cfg.seed), resume=resume,
                      progress=progress)

@@ -29,6 +29,10 @@ from kfa.robot import RobotConfig, robot_config
 class MotionConfig:
     path: Optional[str] = None  # None: kfa's shipped default motion
     format: str = "auto"
+    # seconds from the robot's default standing pose to the clip's first frame, and from its last
+    # frame back (holosoma's motion command, 2.0 s each for the authors; kfa.motion.padding)
+    prepend_default_pose_s: float = ranged(0.0, ge=0, unit="s")
+    append_default_pose_s: float = ranged(0.0, ge=0, unit="s")
 
 
 @dataclass

@@ -98,7 +98,7 @@ def test_reference_replay_evaluates_without_training(tmp_path, motion):
      "reward.terms.motion_relative_body_position: bodies ['foo_link'] are not tracked"),
     ("+reward.terms.action_rate.joints=[foo]", "reward.terms.action_rate: joints: pattern 'foo' matches no joint"),
     ("eval.start_frame=1000", "eval.start_frame: must be in [0, 574]"),
-    ("env.end_of_motion=loop", "env.end_of_motion: expected one of ['timeout', 'restart']"),
+    ("env.end_of_motion=loop", "env.end_of_motion: expected one of ['timeout', 'restart', 'terminate']"),
 ])
 def test_bad_input_is_one_line_nonzero_and_leaves_nothing(tmp_path, override, expected):
     out = tmp_path / "bad"

@@ -3,3 +3,7 @@
 # LAFAN1 G1 .csv (format: auto detects by suffix and keys).
 path: null
 format: auto
+# default-pose padding (holosoma's motion command; the authors use 2.0 s each): seconds that move
+# from the robot's default standing pose to the clip's first frame, and from its last frame back
+prepend_default_pose_s: 0.0
+append_default_pose_s: 0.0

@@ -43,13 +43,18 @@ class EnvConfig:
     num_threads: int = ranged(2, ge=1)  # MuJoCo rollout threads
     observation_noise: bool = True  # training only; evaluation never adds noise
     nonfinite_qvel: float = ranged(1.0e3, gt=0)  # |qvel| above this counts as a diverged simulation
-    end_of_motion: str = "timeout"  # timeout: end the episode (bootstrapped); restart: the episode goes on at a new frame (tracking: BeyondMimic's re-initialisation at the reference; recovery: the robot stays as it is)
+    # holosoma's motion command (the authors' 0.2 and 0.95): an episode starts at frame 0 with this
+    # probability instead of the sampler's frame; while at frame 0, the reference holds there each
+    # training step with the freeze probability (geometric: 19 held steps on average at 0.95)
+    start_at_frame_zero_prob: float = ranged(0.0, ge=0, le=1)
+    freeze_at_frame_zero_prob: float = ranged(0.0, ge=0, lt=1)
+    end_of_motion: str = "timeout"  # timeout: end the episode (bootstrapped); terminate: end it as a failure (holosoma, no bootstrap); restart: the episode goes on at a new frame (tracking: BeyondMimic's re-initialisation at the reference; recovery: the robot stays as it is)
     backend: str = "mujoco"  # mujoco (CPU) | mujoco_warp | auto (mujoco_warp when CUDA and mujoco-warp are there)
     device: str = "cpu"  # mujoco_warp only: cpu | cuda | cuda:<n>
     nconmax: int = ranged(96, ge=1, unit="MuJoCo Warp buffer size per world")  # mujoco_warp only: contacts per world (one pool of nconmax × num_envs)
     njmax: int = ranged(384, ge=1, unit="MuJoCo Warp buffer size per world")  # mujoco_warp only: constraint rows per world
 
-END_OF_MOTION = ("timeout", "restart")
+END_OF_MOTION = ("timeout", "restart", "terminate")
 BACKENDS = ("mujoco", "mujoco_warp", "auto")
 
 
@@ -167,6 +172,7 @@ class TrackingEnv:
             self.state = self.state.map_arrays(dev)
         # a stream of its own, spawned after the others: without events nothing else changes
         self.events = EventManager(dr_cfg, dr_terms, self.sim, robot, self.dt, rng.spawn(1)[0]) if dr_terms else None
+        self._r_motion = rng.spawn(1)[0]  # frame-0 starts and holds; spawned last, so the other streams stay as they were
         self._step_counts = [0, 0, 0, 0]  # env-steps, 1_rc, below-reference and recovery-episode steps since the last log (on device)
         self.nonfinite_resets = 0
         self.obs: dict[str, np.ndarray] = {}
@@ -221,9 +227,15 @@ class TrackingEnv:
             else:
                 s.prev_body_pos_w[ids], s.prev_com_w[ids] = s.body_pos_w[ids], s.com_w[ids]
 
+    def _start_frames(self, n: int) -> np.ndarray:
+        """``n`` episode start frames: the sampler's, each set to 0 with ``start_at_frame_zero_prob``."""
+        t0 = self.sampler.sample(n)
+        p = self.cfg.start_at_frame_zero_prob
+        return np.where(self._r_motion.random(n) < p, 0, t0) if p > 0 else t0
+
     def _place(self, ids: np.ndarray, t0: np.ndarray | None) -> None:
         """Put ``ids`` on sampled (or given) reference frames with the init-state source."""
-        t0 = self.sampler.sample(len(ids)) if t0 is None else np.asarray(t0, dtype=int)
+        t0 = self._start_frames(len(ids)) if t0 is None else np.asarray(t0, dtype=int)
         qpos, qvel = self.init_state.sample(t0)
         fallen = np.zeros(len(ids), dtype=bool)
         if self.fallen is not None:
@@ -238,7 +250,7 @@ class TrackingEnv:
         reference init-state source (BeyondMimic); a recovery episode keeps the robot's state and
         its termination clocks, so neither its kind nor its physics state jumps. Returns the ids
         whose physics state was re-initialised."""
-        t0 = self.sampler.sample(len(ids))
+        t0 = self._start_frames(len(ids))
         fallen = to_numpy(self.state.recovery_episode)[ids]
         tracking = ~fallen
         if tracking.any():
@@ -277,7 +289,7 @@ class TrackingEnv:
         if states is None:
             self._place(ids, t0)
         else:
-            t0 = self.sampler.sample(len(ids)) if t0 is None else np.asarray(t0, dtype=int)
+            t0 = self._start_frames(len(ids)) if t0 is None else np.asarray(t0, dtype=int)
             self.set_episode_state(ids, t0, *states, np.ones(len(ids), dtype=bool))
         s = self.state
         s.episode_step[ids] = 0
@@ -306,7 +318,11 @@ class TrackingEnv:
             self.sim.sanitize(diverged)
             self.nonfinite_resets += n_diverged
         s.episode_step = s.episode_step + 1
-        s.time_idx = self.xp.clip(s.time_idx + 1, max=self.ref.num_frames - 1)
+        step = 1
+        if self.training and self.cfg.freeze_at_frame_zero_prob > 0:  # the reference holds at frame 0
+            held = self.sim.to_device(self._r_motion.random(self.num_envs) < self.cfg.freeze_at_frame_zero_prob)
+            step = self.xp.where((s.time_idx == 0) & held, 0, 1)
+        s.time_idx = self.xp.clip(s.time_idx + step, max=self.ref.num_frames - 1)
         self._refresh_state()
         return diverged
 
@@ -314,13 +330,15 @@ class TrackingEnv:
         """One control step with rewards, terminations, time-outs and automatic resets."""
         s, xp = self.state, self.xp
         diverged = self.advance(actions)
-        terminated = self.terminations.compute(s) | diverged
+        failed = self.terminations.compute(s) | diverged
         at_end = s.time_idx >= self.ref.num_frames - 1
+        motion_end = at_end & ~failed if self.cfg.end_of_motion == "terminate" else xp.zeros_like(at_end)
+        terminated = failed | motion_end  # terminate: holosoma's motion_ends, a termination (no bootstrap)
         restart = at_end & ~terminated if self.cfg.end_of_motion == "restart" else xp.zeros_like(at_end)
         truncated = ((s.episode_step >= self.max_episode_steps) | (at_end & ~restart)) & ~terminated
         restart &= ~truncated
         reward = xp.where(diverged, 0.0, self.rewards.compute(s))
-        self.sampler.update(to_numpy(s.time_idx[terminated]))  # every step, also when nothing failed
+        self.sampler.update(to_numpy(s.time_idx[failed]))  # every step, also when nothing failed
         done = terminated | truncated
         info: dict[str, Any] = {"time_outs": truncated, "diverged": diverged}
         restart_ids = np.flatnonzero(to_numpy(restart))
@@ -335,7 +353,7 @@ class TrackingEnv:
             self.start_mix.update(1.0 - float(in_recovery) / s.num_envs)
         ids = np.flatnonzero(to_numpy(done))
         if len(ids):
-            info["log"] = self._episode_log(ids, truncated, diverged)
+            info["log"] = self._episode_log(ids, truncated, diverged, motion_end)
         if self.rewards.probe_metrics:  # the reward-scale report just completed (kfa.reward_scale)
             info.setdefault("log", {}).update(self.rewards.probe_metrics)
         moved = np.union1d(ids, replaced)
@@ -351,7 +369,8 @@ class TrackingEnv:
         self.observe()
         return StepResult(self.obs, reward, terminated, truncated, info)
 
-    def _episode_log(self, ids: np.ndarray, truncated: np.ndarray, diverged: np.ndarray) -> dict[str, float]:
+    def _episode_log(self, ids: np.ndarray, truncated: np.ndarray, diverged: np.ndarray,
+                     motion_end: np.ndarray) -> dict[str, float]:
         """Per-episode statistics of the episodes ``ids`` that just ended: reward sums, the share
         each termination ended and the mean length (all, and split by episode kind: tracking or
         recovery), the share of env-steps each kind had since the last log, sampler, 1_rc shares."""
@@ -360,6 +379,8 @@ class TrackingEnv:
         log = self.rewards.pop_episode_sums(ids, self.sim.to_device(steps * self.dt))
         ended = {t.name: to_numpy(self.terminations.last[t.name]) for t in self.terminations.terms}
         ended.update(time_out=to_numpy(truncated), diverged=to_numpy(diverged))
+        if self.cfg.end_of_motion == "terminate":
+            ended["motion_end"] = to_numpy(motion_end)
         rec = to_numpy(s.recovery_episode)[ids]
         kinds = {"recovery": rec, "tracking": ~rec} if self.fallen else {}
         for name, mask in ended.items():
