@@ -131,7 +131,7 @@ def test_recombined_states_record_their_parents_and_are_regrounded(robot, genera
     assert ((i >= 0) & (i < nd) & (j >= 0) & (j < nd) & (i != j)).all()
     assert len({(a, b) for a, b in zip(i, j)}) == len(rec)  # no pair twice
     np.testing.assert_allclose(inspect_poses(robot, s.qpos[rec]).lowest, 0.0, atol=1e-9)
-    # after the short re-settle each state is nearer its recorded parents than other drops are
+    # re-settled, each state is still nearer its recorded parents than other drops are
     J = robot.qpos_adr
     q = s.qpos
     d_joint = np.abs(q[rec][:, J] - q[j][:, J]).mean()

@@ -63,6 +63,7 @@ def params_from_args(a: argparse.Namespace) -> GrsiParams:
 def cmd_generate(a: argparse.Namespace) -> int:
     from kfa.grsi.cache import cache_path
     from kfa.grsi.generate import generate_file
+    from kfa.grsi.info import format_settle_report, settle_report
 
     params = params_from_args(a)
     robot = _robot(a.robot)
@@ -71,11 +72,8 @@ def cmd_generate(a: argparse.Namespace) -> int:
     res = generate_file(robot, params, out, progress=not a.quiet)
     c = res.counts
     print(f"{out}: {params.num_states} states ({c['drops_kept']} drops, {c['recombined_kept']} recombined) in "
-          f"{time.perf_counter() - t:.1f} s; {c['drops']} drops simulated: {c['drops_unsettled']} unsettled, "
-          f"{c['drops_diverged']} diverged, {c['drops_penetrating']} penetrating; "
-          f"{c['recombined_candidates']} recombinations tried: {c['recombined_unsettled']} unsettled, "
-          f"{c['recombined_diverged']} diverged, {c['recombined_penetrating']} penetrating; "
-          f"{res.physics_steps} physics steps")
+          f"{time.perf_counter() - t:.1f} s, {res.physics_steps} physics steps")
+    print("\n".join(format_settle_report(settle_report(c))))
     return 0
 
 

@@ -2,8 +2,9 @@
 
 Folder: ``$KFA_CACHE_DIR/grsi`` if KFA_CACHE_DIR is set, else ``$XDG_CACHE_HOME/kfa/grsi``, else
 ``~/.cache/kfa/grsi``. A file's name carries a hash of everything that changes its contents:
-the file format, kfa's version, the hash of the zero-torque compiled model and every
-result-affecting field of :class:`GrsiParams` (num_states and seed included; batch_size and
+the file format, the generator version (:data:`kfa.grsi.store.GENERATOR`, bumped when the same
+parameters give different states), kfa's version, the hash of the zero-torque compiled model and
+every result-affecting field of :class:`GrsiParams` (num_states and seed included; batch_size and
 nthread do not change the states and are left out).
 """
 
@@ -31,10 +32,10 @@ def cache_key(robot, params: GrsiParams) -> str:
     """16 hex digits identifying the states ``params`` generate for ``robot``."""
     import kfa
     from kfa.grsi.model import model_hash, zero_torque_model
-    from kfa.grsi.store import FORMAT
+    from kfa.grsi.store import FORMAT, GENERATOR
 
-    blob = json.dumps({"format": FORMAT, "kfa": kfa.__version__, "model": model_hash(zero_torque_model(robot)),
-                       "params": params.result_fields()}, sort_keys=True)
+    blob = json.dumps({"format": FORMAT, "generator": GENERATOR, "kfa": kfa.__version__,
+                       "model": model_hash(zero_torque_model(robot)), "params": params.result_fields()}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 

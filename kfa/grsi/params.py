@@ -7,6 +7,7 @@ init-state plugin are both built from :class:`GrsiParams`; docs/grsi.md lists th
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -26,11 +27,21 @@ class GrsiParams:
                                     "(≥ 1: drops only as long as enough settle)")
     recombine: bool = _p(True, "fill up to num_states by recombining (orientation, joints) of settled drops; "
                                "off: keep dropping until num_states drops have settled")
-    root_height_min: float = _p(0.3, "m, lowest root (pelvis) height of a drop start, before lifting")
-    root_height_max: float = _p(1.0, "m, highest root (pelvis) height of a drop start, before lifting")
-    min_clearance: float = _p(0.02, "m, starts are lifted until their lowest collision point is at least this high")
+    root_height_min: float = _p(0.3, "m, lowest root (pelvis) height of a uniform-orientation drop start, before lifting")
+    root_height_max: float = _p(1.0, "m, highest root (pelvis) height of a uniform-orientation drop start, before lifting")
+    min_clearance: float = _p(0.02, "m, uniform-orientation starts are lifted until their lowest collision point is at "
+                                    "least this high")
     default_pose_mix: float = _p(0.0, "joint start = (1 − w)·U(joint limits) + w·default pose; "
                                       "0: uniform in the limits")
+    standing_fraction: float = _p(0.0, "share of drop starts from the standing pose dropped from a height (the "
+                                       "paper's 'dropped from varying heights'); the rest uniform on SO(3)")
+    drop_height_min: float = _p(0.0, "m, standing drops: lowest height of the lowest collision point (the soles) "
+                                     "above the floor at release")
+    drop_height_max: float = _p(1.0, "m, standing drops: highest height of the lowest collision point at release")
+    standing_tilt: float = _p(0.2, "rad, standing drops: trunk tilt from upright, U[0, this] about a uniformly "
+                                   "drawn horizontal axis (yaw uniform)")
+    standing_joint_noise: float = _p(0.1, "rad, standing drops: joints = default pose + U[−this, this], clipped into "
+                                          "the limits")
     start_penetration_tol: float = _p(0.005, "m, a start pose whose self-contacts penetrate deeper is redrawn")
     max_start_tries: int = _p(100, "draws per start pose before giving up on a self-penetration-free one")
     friction_min: float = _p(0.3, "lowest floor friction coefficient (authors' DR: U[0.3, 1.6])")
@@ -42,14 +53,15 @@ class GrsiParams:
     root_ang_speed_tol: float = _p(0.1, "rad/s, ... and turning slower than this ...")
     hold_time: float = _p(0.5, "s, ... at every physics step for this long")
     timeout: float = _p(6.0, "s, a drop not settled by then is dropped (reason: unsettled)")
+    resettle_timeout: float = _p(6.0, "s, a recombined state not settled by then is dropped (reason: unsettled)")
     diverge_speed: float = _p(100.0, "m/s or rad/s, any generalised speed above this (or a non-finite state) "
                                      "counts as diverged")
     penetration_tol: float = _p(0.01, "m, after re-grounding, states whose self-contacts penetrate deeper "
                                       "are dropped (the floor contact is exact by construction)")
-    resettle_time: float = _p(0.3, "s, zero-torque re-settle of a recombined state before it is re-grounded "
-                                   "(it may still be moving then: it is stored at rest)")
-    resettle_until_settled: bool = _p(False, "re-settle recombined states with the drops' settling criterion "
-                                             "and timeout instead of resettle_time (slower; all states at rest)")
+    rest_check_time: float = _p(0.5, "s, rest check: each settled, re-grounded state is released at rest under "
+                                     "zero torque on its floor friction for this long ...")
+    rest_joint_tol: float = _p(0.1, "rad, ... and dropped (reason: moved) if a joint then moved more than this ...")
+    rest_body_tol: float = _p(0.02, "m, ... or a body origin moved more than this")
     recombine_oversample: float = _p(1.2, "recombination candidates simulated per missing state (some are rejected)")
     max_rounds: int = _p(10, "rounds of drops or recombinations before generation gives up")
     chunk_steps: int = _p(20, "physics steps per rollout call; velocities are checked between calls")
@@ -60,23 +72,25 @@ class GrsiParams:
         """Raise ValueError naming the first field with an impossible value."""
         positive = ("num_states", "friction_levels", "chunk_steps", "batch_size", "nthread", "max_start_tries",
                     "max_rounds", "drop_fraction", "joint_speed_tol", "root_lin_speed_tol", "root_ang_speed_tol",
-                    "timeout", "diverge_speed", "recombine_oversample")
+                    "timeout", "resettle_timeout", "diverge_speed", "recombine_oversample", "rest_check_time",
+                    "rest_joint_tol", "rest_body_tol")
         for k in positive:
             if not getattr(self, k) > 0:
                 raise ValueError(f"{k}: must be > 0, got {getattr(self, k)}")
-        for k in ("min_clearance", "start_penetration_tol", "penetration_tol", "hold_time", "resettle_time",
-                  "friction_min"):
+        for k in ("min_clearance", "start_penetration_tol", "penetration_tol", "hold_time", "friction_min",
+                  "drop_height_min", "standing_joint_noise"):
             if not getattr(self, k) >= 0:
                 raise ValueError(f"{k}: must be >= 0, got {getattr(self, k)}")
-        if not 0.0 <= self.default_pose_mix <= 1.0:
-            raise ValueError(f"default_pose_mix: must be in [0, 1], got {self.default_pose_mix}")
-        if self.root_height_max < self.root_height_min:
-            raise ValueError(f"root_height_max: must be >= root_height_min ({self.root_height_min}), "
-                             f"got {self.root_height_max}")
-        if self.friction_max < self.friction_min:
-            raise ValueError(f"friction_max: must be >= friction_min ({self.friction_min}), got {self.friction_max}")
-        if self.hold_time > self.timeout:
-            raise ValueError(f"hold_time: must be <= timeout ({self.timeout}), got {self.hold_time}")
+        for k, hi in (("default_pose_mix", 1.0), ("standing_fraction", 1.0), ("standing_tilt", math.pi)):
+            if not 0.0 <= getattr(self, k) <= hi:
+                raise ValueError(f"{k}: must be in [0, {hi:g}], got {getattr(self, k)}")
+        for lo, hi in (("root_height_min", "root_height_max"), ("friction_min", "friction_max"),
+                       ("drop_height_min", "drop_height_max")):
+            if getattr(self, hi) < getattr(self, lo):
+                raise ValueError(f"{hi}: must be >= {lo} ({getattr(self, lo)}), got {getattr(self, hi)}")
+        for k in ("timeout", "resettle_timeout"):
+            if self.hold_time > getattr(self, k):
+                raise ValueError(f"hold_time: must be <= {k} ({getattr(self, k)}), got {self.hold_time}")
         if self.recombine_oversample < 1.0:
             raise ValueError(f"recombine_oversample: must be >= 1, got {self.recombine_oversample}")
 

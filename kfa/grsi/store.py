@@ -5,8 +5,8 @@ Keys (M states, nq = 7 + J):
                             joints (rad) in the robot's joint order
   joint_names (J,) str      the robot's joint order
   source (M,) int8          0 = pure drop, 1 = recombined (SOURCE_NAMES)
-  provenance () str         JSON: kfa and MuJoCo versions, model hash, every parameter, seed,
-                            counts dropped per reason
+  provenance () str         JSON: generator version, kfa and MuJoCo versions, model hash, every
+                            parameter, seed, counts dropped per reason
 optional, written by kfa.grsi generate:
   parent (M, 2) int64       recombined: rows of the (orientation, joints) drops; drops: -1
   friction (M,) float64     floor friction of the last simulation of the state
@@ -14,6 +14,10 @@ optional, written by kfa.grsi generate:
   final_speed (M, 3)        largest joint speed (rad/s), root linear (m/s) and angular (rad/s)
                             speed over the last checked chunk
   sink (M,) float64         m the lowest point sat below the floor before re-grounding
+  start (M,) int8           drops: kind of start, 0 = uniform orientation, 1 = standing pose
+                            dropped from a height (START_NAMES); recombined: -1
+  rest_motion (M, 2)        rest check: largest joint displacement (rad) and body-origin
+                            displacement (m) after rest_check_time s released at rest
 """
 
 from __future__ import annotations
@@ -31,9 +35,10 @@ from kfa.errors import KfaError
 from kfa.motion.io import atomic_write
 
 FORMAT = "kfa.grsi/1"
+GENERATOR = 2  # 2: every state settled (recombined ones re-settled until settled) and rest-checked
 SOURCE_NAMES = ("drop", "recombined")
 REQUIRED = ("qpos", "joint_names", "source", "provenance")
-OPTIONAL = ("parent", "friction", "settle_time", "final_speed", "sink")
+OPTIONAL = ("parent", "friction", "settle_time", "final_speed", "sink", "start", "rest_motion")
 LIMIT_TOL = 1e-3  # rad a stored joint may exceed its limit
 FLOOR_TOL = 1e-3  # m the lowest collision point may sit below the floor
 QUAT_TOL = 1e-3  # |‖q‖ − 1| of the root quaternion
