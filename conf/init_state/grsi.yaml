@@ -4,4 +4,4 @@ name: grsi
 path: null  # a GRSI .npz (python -m kfa.grsi generate); null: the cached set below, generated on first use
 num_states: 1024  # states of the cached set (the authors' sizes: 1024 and 8192)
 seed: 0  # generation seed of the cached set
-generate: {}  # kfa.grsi.GrsiParams overrides for the cached set, e.g. {timeout: 8.0, friction_levels: 16}
+generate: {}  # kfa.grsi.GrsiParams overrides for the cached set, e.g. {standing_fraction: 0.5, timeout: 8.0}
