@@ -69,6 +69,7 @@ class ComputeConfig:
     eval_trials: int = ranged(6, ge=1)
     eval_recovery_trials: int = ranged(8, ge=0)
     eval_recovery_time_s: float = ranged(10.0, gt=0, unit="s")
+    grsi_states: int = ranged(1024, ge=1)  # states of the cached GRSI set of fallen starts (init_state=grsi)
     fast_sac: FastSacCompute = field(default_factory=FastSacCompute)
 
 
@@ -107,6 +108,7 @@ def validate_config(cfg: DictConfig) -> None:
     check_value(OmegaConf.select(cfg, "seed"), SEED_RANGE, "seed")
     validate_params(ComputeConfig, cfg.compute, "compute")  # first: env.num_envs etc. interpolate compute.*
     robot_config(cfg.robot)
+    validate_params(MotionConfig, cfg.motion, "motion")
     build_terms("reward", cfg.reward.get("terms"), "reward.terms")
     build_terms("termination", cfg.termination.get("terms"), "termination.terms")
     for g, body in (cfg.observation.get("groups") or {}).items():

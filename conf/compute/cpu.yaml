@@ -13,6 +13,7 @@ critic_hidden_dims: [256, 128, 64]
 init_std: 0.5
 eval_trials: 6
 eval_recovery_trials: 16
+grsi_states: 1024
 eval_recovery_time_s: 10.0
 fast_sac:  # algo=fast_sac on 2 cores: about 8-10 min (experiments/learning: holds a standing clip, not yet a moving one)
   max_steps: 3000

@@ -13,6 +13,7 @@ critic_hidden_dims: [512, 256, 128]
 init_std: 1.0
 eval_trials: 6
 eval_recovery_trials: 64
+grsi_states: 1024  # the authors' sizes: 1024 (969) and 8192
 eval_recovery_time_s: 10.0
 fast_sac:  # algo=fast_sac: the authors' sizes (method.md §7)
   max_steps: 50000

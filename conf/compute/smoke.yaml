@@ -12,6 +12,7 @@ critic_hidden_dims: [32, 32]
 init_std: 0.5
 eval_trials: 2
 eval_recovery_trials: 2
+grsi_states: 32  # a small set: first use generates it in seconds
 eval_recovery_time_s: 2.0
 fast_sac:
   max_steps: 20

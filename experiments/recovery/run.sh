@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# The recovery-learnability study (docs/recovery.md): variants of the recovery rows under
+# compute=cpu, one after the other (2 cores: parallel runs only slow each other down).
+# Usage, from anywhere:  bash experiments/recovery/run.sh [SEEDS] [MOTION] [VARIANT ...]
+#   SEEDS: space-separated seeds (default "0"); MOTION: a motion file or "default";
+#   VARIANT: names from the table below (default: all of them).
+# Each run lands in outputs/recovery/<motion tag>/<variant>_s<seed>/; collect.py builds the tables.
+set -euo pipefail
+repo=$(cd "$(dirname "$0")/../.." && pwd)
+seeds=${1:-"0"}
+motion=${2:-default}
+shift $(( $# < 2 ? $# : 2 ))
+declare -A V=(
+  [recover]="+experiment=ablation_recover"
+  [recover_std]="+experiment=ablation_recover algo.init_std_joint_reach=0.082"
+  [recover_share]="+experiment=ablation_recover recovery.tracking_step_share=0.5"
+  [recover_ramp]="+experiment=ablation_recover +reward.terms.action_rate.ramp_steps=3600 +reward.terms.penalty_action_rate_before_stand.ramp_steps=3600"
+  [recover_std_share]="+experiment=ablation_recover algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.5"
+  [kfa]="+experiment=kfa"
+  [kfa_std_share]="+experiment=kfa algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.5"
+  [authors_969]="+experiment=kfa_authors_969"
+  [authors_969_std_share]="+experiment=kfa_authors_969 algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.5"
+  [recover_fastsac]="+experiment=ablation_recover algo=fast_sac observation=holosoma_wbt"
+  [kfa_fastsac]="+experiment=kfa algo=fast_sac observation=holosoma_wbt"
+)
+variants=("$@")
+[ ${#variants[@]} -eq 0 ] && variants=(recover recover_std recover_share recover_ramp recover_std_share kfa kfa_std_share authors_969 authors_969_std_share recover_fastsac kfa_fastsac)
+tag=default
+extra=()
+if [ "$motion" != default ]; then
+  motion=$(cd "$(dirname "$motion")" && pwd)/$(basename "$motion")
+  tag=$(basename "$motion" .npz)
+  extra=("motion.path=$motion")
+fi
+for seed in $seeds; do
+  for v in "${variants[@]}"; do
+    [ -n "${V[$v]:-}" ] || { echo "unknown variant $v; known: ${!V[*]}" >&2; exit 2; }
+    out="$repo/outputs/recovery/$tag/${v}_s${seed}"
+    if [ -f "$out/metrics.json" ]; then echo "skip $out (done)"; continue; fi
+    rm -rf "$out"
+    echo "== $v seed $seed ($tag) -> $out"
+    start=$(date +%s)
+    # shellcheck disable=SC2086
+    python -m kfa.run ${V[$v]} "seed=$seed" "${extra[@]}" "hydra.run.dir=$out"
+    echo "$v seed $seed: $(( $(date +%s) - start )) s"
+  done
+done
