@@ -296,6 +296,8 @@ def test_fast_sac_trains_evaluates_and_records_its_budget(trained):
     rows = [json.loads(x) for x in (trained / "train" / "metrics.jsonl").read_text().splitlines()]
     assert [r["iteration"] for r in rows] == [5, 10, 15, 20]
     assert "Loss/critic" in rows[-1] and "Training/mean_reward" in rows[-1]
+    assert 0 <= rows[-1]["C51/target_mass_v_min"] <= 1 and 0 <= rows[-1]["C51/target_mass_v_max"] <= 1
+    assert b["c51_support"] == [-20.0, 20.0]
     assert (trained / "train" / "model_10.pt").is_file() and (trained / "train_curves.png").is_file()
     ckpt = torch.load(trained / "train" / "model_20.pt", weights_only=False)
     assert set(ckpt["learner"]) >= {"actor", "critics", "targets", "log_alpha", "actor_optimizer", "critic_optimizer",

@@ -13,8 +13,10 @@ actor_hidden_dims: ${compute.fast_sac.actor_hidden_dims}  # Linear-LayerNorm-SiL
 critic_hidden_dims: ${compute.fast_sac.critic_hidden_dims}
 num_critics: 2  # independent C51 critics, each trained toward its own target; the actor uses their mean
 num_atoms: ${compute.fast_sac.num_atoms}
-v_min: -20.0
+v_min: -20.0  # C51 support [v_min, v_max]: the authors' [-20, 20]; kfa_paper's returns need wider (docs/config.md#fastsac)
 v_max: 20.0
+support_from_reward: false  # true: support = support_margin * (min r, max r) / (1 - gamma) from the rewards before the first update
+support_margin: 1.5
 log_std_min: -5.0
 log_std_max: 0.0
 layer_norm: true

@@ -9,6 +9,10 @@ Semantics (holosoma's FastSAC, method.md §7):
 * the actor minimises E[α·log π(a|s) − mean_i Q_i(s, a)] with a reparameterised a;
 * the temperature loss is −α·(log π(a'|s') + H_target) (α = exp(log α)); H_target = −ratio·|A|;
 * every target follows its critic by Polyak averaging with rate τ after each critic update.
+
+Each critic update also reports the share of target mass the projection clipped onto the first
+and the last atom (``C51/target_mass_v_min``, ``C51/target_mass_v_max``): a support too narrow
+for the returns shows there.
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ import math
 import torch
 import torch.nn.functional as F
 
-from kfa.fastsac.c51 import project
+from kfa.fastsac.c51 import clipped_mass, project
 from kfa.fastsac.networks import CriticEnsemble, SquashedGaussianActor
 from kfa.fastsac.normalizer import EmpiricalNormalizer
 from kfa.fastsac.config import LearnerConfig
@@ -54,6 +58,21 @@ class FastSacLearner:
     def alpha(self) -> torch.Tensor:
         return self.log_alpha.exp()
 
+    @property
+    def support_range(self) -> tuple[float, float]:
+        """The critics' [v_min, v_max] (a checkpoint restores it with the networks)."""
+        support = self.critics.members[0].support
+        return float(support[0]), float(support[-1])
+
+    @torch.no_grad()
+    def set_support(self, v_min: float, v_max: float) -> None:
+        """Move every critic's and target's atoms onto [v_min, v_max] (before the first update: the
+        logits keep their meaning only as a distribution over atom indices)."""
+        if not v_min < v_max:
+            raise ValueError(f"C51 support: v_min must be < v_max, got [{v_min}, {v_max}]")
+        for net in (*self.critics, *self.targets):
+            net.support.copy_(torch.linspace(v_min, v_max, net.support.numel(), device=net.support.device))
+
     def autocast(self):
         if self.cfg.amp and self.device.type == "cuda":
             return torch.autocast("cuda", dtype=torch.bfloat16)
@@ -75,16 +94,23 @@ class FastSacLearner:
     def critic_targets(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
         """(C, B, K) projected target distributions, one per critic from its own target net, and
         the next actions' log-probabilities (B,)."""
+        targets, next_log_prob, _ = self._targets(batch)
+        return targets, next_log_prob
+
+    def _targets(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """:meth:`critic_targets` and (2,) the share of target mass clipped at v_min and at v_max,
+        averaged over critics and batch."""
         with torch.no_grad():
             next_actions, next_log_prob = self.actor.sample(batch["next_obs"])
             bootstrap = (~batch["terminated"]).float()
             gamma = self.cfg.gamma
             soft_reward = batch["rewards"] - gamma * bootstrap * self.alpha.detach() * next_log_prob
-            targets = []
+            targets, clipped = [], []
             for target in self.targets:
                 probs = torch.softmax(target(batch["next_critic_obs"], next_actions).float(), dim=-1)
                 targets.append(project(probs, soft_reward, bootstrap, gamma, target.support))
-        return torch.stack(targets), next_log_prob
+                clipped.append(clipped_mass(probs, soft_reward, bootstrap, gamma, target.support))
+        return torch.stack(targets), next_log_prob, torch.stack(clipped).mean(0)
 
     def critic_loss(self, batch: dict[str, torch.Tensor], targets: torch.Tensor) -> torch.Tensor:
         log_p = F.log_softmax(self.critics.logits(batch["critic_obs"], batch["actions"]).float(), dim=-1)
@@ -112,10 +138,10 @@ class FastSacLearner:
     def update_critics(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         """One critic step, the temperature step, then the Polyak target update."""
         with self.autocast():
-            targets, next_log_prob = self.critic_targets(batch)
+            targets, next_log_prob, clipped = self._targets(batch)
             loss = self.critic_loss(batch, targets)
         self._step(self.critic_opt, loss, self.critics.parameters())
-        stats = {"critic_loss": loss.detach()}
+        stats = {"critic_loss": loss.detach(), "C51/target_mass_v_min": clipped[0], "C51/target_mass_v_max": clipped[1]}
         if self.cfg.autotune_alpha:
             a_loss = self.alpha_loss(next_log_prob)
             self._step(self.alpha_opt, a_loss, [self.log_alpha])

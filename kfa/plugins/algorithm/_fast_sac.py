@@ -15,6 +15,7 @@ from tqdm import tqdm
 
 from kfa.errors import ConfigError
 from kfa.fastsac.agent import FastSacLearner, PolicyModule
+from kfa.fastsac.c51 import support_from_rewards
 from kfa.fastsac.replay import ReplayBuffer
 from kfa.plugins.algorithm.fast_sac import Params
 from kfa.xp import to_numpy
@@ -22,6 +23,7 @@ from kfa.training_support import WallClock, find_checkpoint, make_log_writer, ke
 
 log = logging.getLogger("kfa")
 ALGORITHM = "fast_sac"
+CLIPPED_WARN_SHARE = 0.05  # share of C51 target mass clipped at one end above which the run warns
 
 
 def action_bounds(robot: Any, env_action_scale: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
@@ -61,6 +63,44 @@ class _EpisodeStats:
             out["Training/mean_reward"] = float(np.mean(self.returns))
             out["Training/mean_episode_length"] = float(np.mean(self.lengths))
         return out
+
+
+class SupportWatch:
+    """Warns (one line, once per end of the C51 support and run) when a metrics row's share of
+    target mass clipped at v_min or v_max exceeds ``CLIPPED_WARN_SHARE``."""
+
+    def __init__(self, gamma: float, margin: float, from_reward: bool) -> None:
+        self.gamma, self.margin, self.from_reward = gamma, margin, from_reward
+        self.warned: set[str] = set()
+
+    def check(self, row: dict[str, float], support: tuple[float, float], rewards: torch.Tensor,
+              step: int) -> list[str]:
+        """Log and return the new warnings for ``row``; ``rewards`` are the replay's stored rewards."""
+        out = []
+        for i, end in enumerate(("v_min", "v_max")):
+            share = row.get(f"C51/target_mass_{end}", 0.0)
+            if share <= CLIPPED_WARN_SHARE or end in self.warned:
+                continue
+            self.warned.add(end)
+            side, atom = ("below", "first") if i == 0 else ("above", "last")
+            msg = (f"C51 support: {100 * share:.1f} % of the critics' target mass fell {side} algo.{end}="
+                   f"{support[i]:g} and was clipped onto its {atom} atom (metrics row at env step {step}; above "
+                   f"{100 * CLIPPED_WARN_SHARE:g} % the values are biased toward {end}): {self._todo(i, support, rewards)} "
+                   f"(docs/config.md#fastsac)")
+            log.warning(msg)
+            out.append(msg)
+        return out
+
+    def _todo(self, i: int, support: tuple[float, float], rewards: torch.Tensor) -> str:
+        end = ("v_min", "v_max")[i]
+        if self.from_reward:
+            return f"raise algo.support_margin (now {self.margin:g}) or set algo.{end} with algo.support_from_reward=false"
+        lo, hi = float(rewards.min()), float(rewards.max())
+        fit = support_from_rewards(rewards, self.gamma, self.margin)[i] if (lo, hi) != (0.0, 0.0) else support[i]
+        if (fit < support[0]) if i == 0 else (fit > support[1]):
+            return (f"set algo.{end}={fit:.0f} (the replay's rewards, {lo:.3g} to {hi:.3g} per step, at gamma "
+                    f"{self.gamma:g} with margin {self.margin:g}) or algo.support_from_reward=true")
+        return f"move algo.{end} outward (the entropy term -gamma·alpha·log pi adds to the rewards)"
 
 
 class FastSac:
@@ -125,7 +165,8 @@ class FastSac:
 
         state = {"algorithm": ALGORITHM, "step": step, "learner": learner.state_dict(),
                  "rng": {"torch": torch.get_rng_state(), "replay": sampler.get_state()},
-                 "params": {k: getattr(self.p, k) for k in ("num_atoms", "v_min", "v_max", "batch_size")}}
+                 "params": {"num_atoms": self.p.num_atoms, "v_min": learner.support_range[0],
+                            "v_max": learner.support_range[1], "batch_size": self.p.batch_size}}
         path = train_dir / f"model_{step}.pt"
         atomic_write(path, lambda tmp: torch.save(state, tmp))
         if self.p.save_replay:
@@ -166,6 +207,7 @@ class FastSac:
         if p.compile:
             critic_step, actor_step = torch.compile(critic_step), torch.compile(actor_step)
         writer = make_log_writer(ctx, train_dir)
+        watch = SupportWatch(p.gamma, p.support_margin, p.support_from_reward)
         stats = _EpisodeStats(env.num_envs)
         clock = WallClock(p.max_time_s)
         losses: dict[str, list[torch.Tensor]] = collections.defaultdict(list)
@@ -190,6 +232,8 @@ class FastSac:
                 stats.add(to_numpy(res.reward), to_numpy(res.terminated | res.truncated), res.info)
                 step += 1
                 if replay.added > p.learning_starts:  # also after a resume that refilled the replay
+                    if p.support_from_reward and learner.critic_updates == 0:
+                        self._support_from_replay(learner, replay)
                     drawn = learner.normalize_batch(replay.sample(per_env, sampler, batches=p.num_updates))
                     for update in learner.update_batches(drawn, p.policy_frequency, critic_step, actor_step):
                         for k, v in update.items():
@@ -199,6 +243,7 @@ class FastSac:
                     row = self._log_row(stats, losses, learner, step, env.num_envs, clock.elapsed)
                     for k, v in row.items():
                         writer.add_scalar(k, v, step)
+                    watch.check(row, learner.support_range, replay.data["rewards"][:, : len(replay)], step)
                     writer.flush_row()
                     bar.set_postfix(reward=f"{row.get('Training/mean_reward', float('nan')):.2f}",
                                     ep_len=f"{row.get('Training/mean_episode_length', float('nan')):.0f}")
@@ -222,7 +267,22 @@ class FastSac:
         self.learner = learner
         return {"env_steps": step, "resumed_from": start if ctx.resume else None,
                 "total_env_steps": int(step * env.num_envs), "gradient_updates": learner.critic_updates,
-                "actor_updates": learner.actor_updates, "train_time_s": round(clock.elapsed, 1)}
+                "actor_updates": learner.actor_updates, "c51_support": list(learner.support_range),
+                "train_time_s": round(clock.elapsed, 1)}
+
+    def _support_from_replay(self, learner: FastSacLearner, replay: ReplayBuffer) -> None:
+        """``support_from_reward``: the critics' support from the rewards stored so far."""
+        rewards = replay.data["rewards"][:, : len(replay)]
+        try:
+            v_min, v_max = support_from_rewards(rewards, self.p.gamma, self.p.support_margin)
+        except ValueError as exc:
+            log.warning("algo.support_from_reward: %s; keeping [algo.v_min, algo.v_max] = [%g, %g]", exc,
+                        *learner.support_range)
+            return
+        learner.set_support(v_min, v_max)
+        log.info("algo.support_from_reward: C51 support [%.4g, %.4g] from %d rewards in [%.3g, %.3g] per step "
+                 "(gamma %g, margin %g)", v_min, v_max, rewards.numel(), float(rewards.min()), float(rewards.max()),
+                 self.p.gamma, self.p.support_margin)
 
     @staticmethod
     def _log_row(stats: _EpisodeStats, losses: dict, learner: FastSacLearner, step: int, num_envs: int,
@@ -231,7 +291,7 @@ class FastSac:
         names = {"critic_loss": "Loss/critic", "actor_loss": "Loss/actor", "alpha_loss": "Loss/alpha",
                  "entropy": "Policy/entropy", "alpha": "Policy/alpha"}
         for k, vals in losses.items():
-            row[names.get(k, f"Loss/{k}")] = float(torch.stack(vals).float().mean())
+            row[names.get(k, k if "/" in k else f"Loss/{k}")] = float(torch.stack(vals).float().mean())
         losses.clear()
         row.update({"Perf/total_env_steps": float(step * num_envs), "Perf/gradient_updates": float(learner.critic_updates),
                     "Perf/wall_time_s": float(elapsed)})

@@ -9,6 +9,11 @@ Budget: ``max_steps`` vectorised env steps (``max_steps · num_envs`` transition
 ``max_time_s`` wall-clock seconds, whichever ends first. Checkpoints ``train/model_<step>.pt``
 hold the actor, both critics and their targets, the three optimisers, log α, both normalisers,
 the update counters and the RNG states; ``save_replay`` adds ``train/replay_<step>.pt``.
+
+C51 support: [``v_min``, ``v_max``], or with ``support_from_reward`` margin · (min(r, 0), max(r, 0)) /
+(1 − γ) over the rewards collected before the first update. ``C51/target_mass_v_min``/``_v_max`` in
+metrics.jsonl are the shares of target mass clipped at either end; above 5 % a one-line warning
+(once per end and run) names the bound to move.
 """
 
 from __future__ import annotations
@@ -38,6 +43,8 @@ class Params(LearnerConfig):
     log_interval: int = ranged(50, ge=1)  # env steps between train/metrics.jsonl rows
     save_interval: int = ranged(1000, ge=1)  # env steps between checkpoints (and one at the end)
     save_replay: bool = False  # also write the replay buffer with each checkpoint (large; exact resume)
+    support_from_reward: bool = False  # C51 support from the rewards before the first update, replacing v_min/v_max
+    support_margin: float = ranged(1.5, ge=1)  # support_from_reward: margin · (min(r, 0), max(r, 0)) / (1 − γ)
 
     def __post_init__(self) -> None:  # single-field ranges are declared (kfa.ranges); these relate fields
         if self.v_min >= self.v_max:
