@@ -403,6 +403,7 @@ def test_kfa_fastsac_is_the_full_method_with_fast_sac(tmp_path):
 
     full, sac = compose(["+experiment=kfa"]), compose(["+experiment=kfa_fastsac"])
     assert sac.algo.name == "fast_sac" and sac.run_name == "kfa_fastsac"
+    assert sac.algo.support_from_reward and not compose(["algo=fast_sac"]).algo.support_from_reward
     for key in ("reward", "termination", "sampler", "recovery", "observation", "env"):
         assert sac[key] == full[key], key
     out = tmp_path / "run"
@@ -410,6 +411,7 @@ def test_kfa_fastsac_is_the_full_method_with_fast_sac(tmp_path):
     assert res.returncode == 0, res.stderr[-3000:]
     m = json.loads((out / "metrics.json").read_text())
     assert m["algorithm"] == "fast_sac" and m["recovery"]["num_trials"] == 2
+    assert m["budget"]["c51_support"] != [-20.0, 20.0]  # derived from the rewards
 
 
 def test_compute_gpu_gives_the_authors_sizes_and_cpu_sizes_that_fit_two_cores():

@@ -6,3 +6,8 @@ defaults:
   - override /algo: fast_sac
 
 run_name: kfa_fastsac
+algo:
+  # kfa_paper's returns reach below the authors' v_min = -20 (a fallen episode) and above v_max = 20
+  # (V <= 23 at gamma 0.99): the C51 support comes from the rewards before the first update
+  # (docs/config.md, "The C51 support and the reward scale"); false: the authors' [-20, 20]
+  support_from_reward: true

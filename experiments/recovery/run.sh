@@ -20,8 +20,8 @@ declare -A V=(
   [kfa_std_share]="+experiment=kfa algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.5"
   [authors_969]="+experiment=kfa_authors_969"
   [authors_969_std_share]="+experiment=kfa_authors_969 algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.5"
-  [recover_fastsac]="+experiment=ablation_recover algo=fast_sac observation=holosoma_wbt"
-  [kfa_fastsac]="+experiment=kfa algo=fast_sac observation=holosoma_wbt"
+  [recover_fastsac]="+experiment=ablation_recover algo=fast_sac algo.support_from_reward=true observation=holosoma_wbt"
+  [kfa_fastsac]="+experiment=kfa_fastsac observation=holosoma_wbt"
 )
 variants=("$@")
 [ ${#variants[@]} -eq 0 ] && variants=(recover recover_std recover_share recover_ramp recover_std_share kfa kfa_std_share authors_969 authors_969_std_share recover_fastsac kfa_fastsac)
