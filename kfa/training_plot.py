@@ -102,7 +102,7 @@ def training_figure(rows: list[dict], title: str):
     if its:  # the logged iterations, also where no episode has ended yet (no autoscale around 0)
         reward_ax.set_xlim(min(its), max(its) if max(its) > min(its) else min(its) + 1)
     for ax in (*top, reward_ax, term_ax):
-        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True, nbins=4 if ax is share_ax else "auto"))
         ax.set_xlabel("iteration")
         ax.grid(alpha=0.25)
         if not any(len(line.get_xdata()) for line in ax.lines):
