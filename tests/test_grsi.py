@@ -12,6 +12,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from conftest import compose
 from kfa.errors import ConfigError
 from kfa.geometry import quat_angle, quat_from_euler_xyz
 from kfa.grsi import GrsiFileError, GrsiParams, cache_dir, cache_path, ensure_states, generate_file, load_states
@@ -225,8 +226,8 @@ def test_grsi_plugin_samples_uniformly_at_the_reference_xy_with_zero_velocity(ro
     from kfa.registry import REGISTRY
 
     path = generated[0]
-    node = OmegaConf.load(REPO / "conf" / "init_state" / "grsi.yaml")
-    node.path = str(path)
+    node = OmegaConf.create(OmegaConf.to_container(compose(["init_state=grsi"]).init_state, resolve=True))
+    node.path = str(path)  # the shipped grsi.yaml as composed (num_states comes from compute)
     plugin, params = REGISTRY.named("init_state", node, "init_state")
     ref = Reference.build(robot, default_motion, 0.02)
     init = plugin.obj(params, robot, ref, np.random.default_rng(1))
