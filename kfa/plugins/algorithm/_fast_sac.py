@@ -29,9 +29,7 @@ CLIPPED_WARN_SHARE = 0.05  # share of C51 target mass clipped at one end above w
 def action_bounds(robot: Any, env_action_scale: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
     """Per-joint tanh scale and bias (env action units): a = ±scale reaches the joint limit
     farthest from the default pose (PD target = default + env_action_scale · a)."""
-    lo, hi = robot.joint_range[:, 0], robot.joint_range[:, 1]
-    reach = np.maximum(np.abs(lo - robot.default_joint_pos), np.abs(hi - robot.default_joint_pos))
-    scale = reach / np.asarray(env_action_scale, dtype=float)
+    scale = robot.joint_reach / np.asarray(env_action_scale, dtype=float)
     return torch.as_tensor(scale, dtype=torch.float32), torch.zeros(len(scale))
 
 

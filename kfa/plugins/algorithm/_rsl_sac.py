@@ -69,10 +69,7 @@ class RslSac:
         """(J,) half-width of the squashed action range around 0 (the default pose), env action units."""
         if self.p.action_bound is not None:
             return np.full(env.num_actions, float(self.p.action_bound))
-        robot = env.robot
-        lo, hi = np.asarray(robot.joint_range, float).T
-        reach = np.maximum(hi - robot.default_joint_pos, robot.default_joint_pos - lo)
-        return reach / np.asarray(env.action_scale, float)
+        return env.robot.joint_reach / np.asarray(env.action_scale, float)
 
     def runner_cfg(self, env) -> dict[str, Any]:
         """rsl-rl's train_cfg: ``runner`` with the replay sizes for ``env.num_envs`` environments
