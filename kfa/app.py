@@ -105,6 +105,15 @@ def effective_budget(cfg: DictConfig) -> dict[str, Any]:
     return out
 
 
+def write_reward_report(run_dir: Path, meters: dict[str, Any], title: str) -> None:
+    """``reward_report.json`` and ``reward_report.md`` from the evaluation's reward meters."""
+    from kfa.evaluation_rewards import format_report
+
+    report = {"sets": list(next(iter(meters.values())).managers), "windows": {w: m.result() for w, m in meters.items()}}
+    write_json(run_dir / "reward_report.json", report)
+    atomic_write(run_dir / "reward_report.md", lambda tmp: tmp.write_text(format_report(report, title)))
+
+
 def write_training_curves(ctx: RunContext, run_dir: Path) -> None:
     """``train_curves.png`` from ``train/metrics.jsonl`` when the algorithm logged one."""
     jsonl = run_dir / "train" / "metrics.jsonl"
@@ -139,7 +148,8 @@ def write_policy_onnx(ctx: RunContext, algo: Any, run_dir: Path) -> Path | None:
 
     env = ctx.make_env(num_envs=1, training=False)
     try:
-        return export_policy(run_dir / "policy.onnx", make(), env, ctx.cfg, str(ctx.cfg.algo.name))
+        return export_policy(run_dir / "policy.onnx", make(), env, ctx.cfg, str(ctx.cfg.algo.name),
+                             extra_metadata=algo_provenance(algo))
     except Exception as exc:
         why = str(exc) if isinstance(exc, KfaError) else f"{type(exc).__name__}: {' '.join(str(exc).split())[:300]}"
         warnings.warn(f"policy.onnx not written: {why}", stacklevel=2)
@@ -172,6 +182,9 @@ def setup(cfg: DictConfig, run_dir: Path, progress: bool = True) -> tuple[RunCon
     check_resume = getattr(algo, "check_resume", None)
     if resume is not None and check_resume is not None:
         check_resume(resume)
+    check_init_from = getattr(algo, "check_init_from", None)  # algorithms with algo.init_from (warm starts)
+    if check_init_from is not None:
+        check_init_from()
     return ctx, algo
 
 
@@ -201,17 +214,24 @@ def prepare_run(cfg: DictConfig, run_dir: Path, progress: bool, budget: str) -> 
     return ctx, algo, heldout
 
 
-def write_run_header(cfg: DictConfig, run_dir: Path) -> None:
+def write_run_header(cfg: DictConfig, run_dir: Path, algo: Any = None) -> None:
+    """``resolved_config.yaml`` and ``provenance.json`` (with the algorithm's ``provenance_record()``,
+    e.g. the file a warm start read)."""
     run_dir.mkdir(parents=True, exist_ok=True)
     atomic_write(run_dir / "resolved_config.yaml", lambda tmp: OmegaConf.save(cfg, tmp, resolve=True))
-    write_json(run_dir / "provenance.json", provenance())
+    write_json(run_dir / "provenance.json", {**provenance(), **algo_provenance(algo)})
+
+
+def algo_provenance(algo: Any) -> dict[str, Any]:
+    record = getattr(algo, "provenance_record", None)
+    return record() if record is not None else {}
 
 
 def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget: str = "custom") -> dict[str, Any]:
     """Train and evaluate as configured; returns the metrics written to ``metrics.json``.
     ``budget`` labels the compute budget in the printed table (e.g. ``compute=cpu``)."""
     ctx, algo, heldout = prepare_run(cfg, run_dir, progress, budget)
-    write_run_header(cfg, run_dir)
+    write_run_header(cfg, run_dir, algo)
     train_summary = algo.train()
     ctx.finish_reward_scale()
     write_policy_onnx(ctx, algo, run_dir)
@@ -221,15 +241,26 @@ def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget
 
 
 def evaluate_and_write(ctx: RunContext, algo: Any, heldout: Any, run_dir: Path, budget: str,
-                       summary: dict[str, Any], extra: dict[str, Any] | None = None) -> dict[str, Any]:
+                       summary: dict[str, Any], extra: dict[str, Any] | None = None,
+                       reward_sets: dict[str, dict] | None = None) -> dict[str, Any]:
     """Tracking and recovery evaluation of ``algo.policy()``; writes ``metrics.json`` (with
-    ``extra`` merged in), ``eval_table.md``, the plots and GIFs into ``run_dir``."""
+    ``extra`` merged in), ``eval_table.md``, the plots and GIFs into ``run_dir``. ``reward_sets``
+    ({name: reward config}) adds ``reward_report.md``/``.json`` (kfa.evaluation_rewards)."""
     cfg, progress = ctx.cfg, ctx.progress
     eval_cfg: EvalConfig = validate_params(EvalConfig, cfg.eval, "eval")
     tracking_only = {**OmegaConf.to_container(cfg.recovery, resolve=True), "p_reference": 1.0, "fallen": None}
+    dt = float(cfg.env.physics_dt) * int(cfg.env.decimation)
+    meters = {}
+    if reward_sets:
+        from kfa.evaluation_rewards import RewardMeter
+
+        meters["tracking"] = RewardMeter(reward_sets, eval_cfg.num_trials, dt)
+        if heldout is not None:
+            meters["recovery"] = RewardMeter(reward_sets, len(heldout[0]), dt)
     result = evaluate(lambda n, s: ctx.make_env(num_envs=n, training=False, init_scale=s, seed_offset=10_000,
                                                 recovery=tracking_only),
-                      algo.policy(), eval_cfg, seed=int(cfg.seed), progress=progress)
+                      algo.policy(), eval_cfg, seed=int(cfg.seed), progress=progress,
+                      on_step=meters["tracking"].add if meters else None)
     trace = result.pop("_pos_err_trace")
     trial0 = result.pop("_trial0_qpos"), result.pop("_trial0_ref_qpos")
     recovery_video = None
@@ -237,7 +268,8 @@ def evaluate_and_write(ctx: RunContext, algo: Any, heldout: Any, run_dir: Path, 
         qpos, source, states_file = heldout
         rec = evaluate_recovery(lambda n: ctx.make_env(num_envs=n, training=False, init_scale=0.0, seed_offset=20_000,
                                                        recovery=tracking_only),
-                                algo.policy(), eval_cfg, qpos, source, progress=progress)
+                                algo.policy(), eval_cfg, qpos, source, progress=progress,
+                                on_step=meters["recovery"].add if "recovery" in meters else None)
         recovery_video = rec.pop("_video_qpos"), rec.pop("_video_ref_qpos")
         rec["states_file"] = states_file
         result["recovery"] = rec
@@ -259,6 +291,8 @@ def evaluate_and_write(ctx: RunContext, algo: Any, heldout: Any, run_dir: Path, 
                      lambda tmp: plot_tracking({**result, "_pos_err_trace": trace}, tmp,
                                                float(cfg.env.physics_dt) * int(cfg.env.decimation),
                                                f"{cfg.run_name}: {cfg.algo.name}"))
+    if meters:
+        write_reward_report(run_dir, meters, f"{cfg.run_name}: {cfg.algo.name} ({ctx.motion.source})")
     if eval_cfg.video:
         write_video(ctx, run_dir / "eval_trial0.gif", *trial0)
         if recovery_video is not None:

@@ -8,6 +8,10 @@ kfa's own exports and holosoma's). The results go to a new folder, by default be
 directory), laid out like a run folder's evaluation part plus ``evaluation_of`` in ``metrics.json``.
 The training results are never touched; an existing ``--out`` is refused. Trackers are off.
 
+``--reward-report kfa_authors_969,kfa_paper`` adds ``reward_report.md`` and ``.json``: each reward
+term's mean contribution per second under those reward sets (``run``: the run's own), separately
+for the tracking trials and the recovery trials' get-up (kfa.evaluation_rewards).
+
 ``--push-sweep 0,0.5,1,1.5,2`` runs the push trials (``eval.push``) at those magnitudes (m/s) and
 writes ``push_sweep.png`` (success and recovery share per magnitude) and ``push_sweep.json`` beside
 ``metrics.json``.
@@ -99,6 +103,15 @@ def parse_push_sweep(text: str) -> list[float]:
     return values
 
 
+def parse_reward_sets(text: str) -> list[str]:
+    """``kfa_paper,run`` → ['kfa_paper', 'run'] (distinct, non-empty)."""
+    names = [v.strip() for v in text.split(",") if v.strip()]
+    if not names or len(set(names)) != len(names):
+        raise ConfigError(f"--reward-report: expected distinct comma-separated reward set names, e.g. "
+                          f"kfa_authors_969,kfa_paper, got {text!r}")
+    return names
+
+
 def _with_push_defaults(cfg: DictConfig) -> DictConfig:
     """Run folders written before ``eval.push`` and ``eval.domain_rand`` existed get their defaults,
     so that ``eval.push.*`` overrides apply to them too."""
@@ -143,10 +156,12 @@ def resolve_target(target: Path, overrides: list[str]) -> tuple[DictConfig, Path
 
 
 def evaluate_target(target: Path, overrides: list[str], out: Path | None = None,
-                    progress: bool = False, push_sweep: list[float] | None = None) -> tuple[dict[str, Any], Path]:
+                    progress: bool = False, push_sweep: list[float] | None = None,
+                    reward_report: list[str] | None = None) -> tuple[dict[str, Any], Path]:
     """Evaluate ``target`` with ``overrides`` into ``out`` (default: see the module doc); returns
     the metrics and the output folder. ``push_sweep``: push magnitudes (m/s) for ``eval.push``,
-    with ``push_sweep.png`` and ``push_sweep.json`` written."""
+    with ``push_sweep.png`` and ``push_sweep.json`` written. ``reward_report``: reward set names
+    for ``reward_report.md``/``.json``."""
     import torch
 
     from kfa.app import evaluate_and_write, prepare_run, write_run_header
@@ -160,6 +175,11 @@ def evaluate_target(target: Path, overrides: list[str], out: Path | None = None,
     OmegaConf.update(cfg, "resume", None, force_add=True)
     OmegaConf.update(cfg, "logger", {"name": "none"}, merge=False, force_add=True)
     budget = _budget_label(run)
+    sets = None
+    if reward_report is not None:
+        from kfa.evaluation_rewards import reward_sets
+
+        sets = reward_sets(reward_report, cfg.reward)
     ctx, algo, heldout = prepare_run(cfg, out, progress, budget)
     if push_sweep is not None:
         _check_push_times(ctx)
@@ -173,7 +193,8 @@ def evaluate_target(target: Path, overrides: list[str], out: Path | None = None,
     source = {"target": str(Path(target).resolve()), "training_run": str(run.resolve()) if run else None,
               "checkpoint": str(Path(checkpoint).resolve()) if checkpoint else None, "overrides": list(overrides)}
     torch.set_num_threads(int(cfg.compute.torch_threads))
-    metrics = evaluate_and_write(ctx, algo, heldout, out, budget, loaded, extra={"evaluation_of": source})
+    metrics = evaluate_and_write(ctx, algo, heldout, out, budget, loaded, extra={"evaluation_of": source},
+                                 reward_sets=sets)
     if push_sweep is not None:
         write_push_sweep(metrics, out, f"{cfg.run_name}: {cfg.algo.name}")
     return metrics, out
@@ -232,6 +253,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, help="output folder (new); default beside the run")
     p.add_argument("--push-sweep", metavar="M1,M2,...",
                    help="push trials at these magnitudes (m/s, eval.push); writes push_sweep.png and push_sweep.json")
+    p.add_argument("--reward-report", metavar="SET1,SET2,...",
+                   help="per-term reward per second under these reward sets (conf/reward names, or 'run'); "
+                        "writes reward_report.md and reward_report.json")
     p.set_defaults(func=_cmd)
     return p
 
@@ -239,9 +263,12 @@ def build_parser() -> argparse.ArgumentParser:
 def _cmd(a: argparse.Namespace) -> int:
     progress = sys.stderr.isatty() or os.environ.get("KFA_PROGRESS") == "1"
     sweep = parse_push_sweep(a.push_sweep) if a.push_sweep is not None else None
-    metrics, out = evaluate_target(a.target, a.overrides, a.out, progress, push_sweep=sweep)
+    sets = parse_reward_sets(a.reward_report) if a.reward_report is not None else None
+    metrics, out = evaluate_target(a.target, a.overrides, a.out, progress, push_sweep=sweep, reward_report=sets)
     print(f"{PROG}: success {metrics['successes']}/{metrics['num_trials']}, E_mpboe {metrics['e_mpboe']:.2f}, "
           f"contact phase {metrics['contact_phase']['overall']:.2f}; results in {out}")
+    if sets is not None:
+        print(f"{PROG}: reward report under {', '.join(sets)}: {out / 'reward_report.md'}")
     if sweep is not None:
         curve = ", ".join(f"{r['magnitude_mps']:g} m/s {r['successes']}/{r['num_trials']} "
                           f"(recovered {r['recovered']}/{r['num_trials']})" for r in metrics["push"]["per_magnitude"])

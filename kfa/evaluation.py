@@ -112,10 +112,11 @@ def _root_relative_angle(state) -> np.ndarray:
 
 
 def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed: int = 0,
-             progress: bool = True) -> dict[str, Any]:
+             progress: bool = True, on_step: Callable[[Any, np.ndarray], None] | None = None) -> dict[str, Any]:
     """Run ``cfg.num_trials`` trials in one batched env; ``make_env(num_envs, init_scale)`` builds it.
-    With ``cfg.push.magnitudes``, the push trials too (``result["push"]``, :func:`evaluate_push`)."""
-    result = _evaluate_tracking(make_env, policy, cfg, progress)
+    With ``cfg.push.magnitudes``, the push trials too (``result["push"]``, :func:`evaluate_push`).
+    ``on_step(state, counted)`` sees every tracking step with the (N,) trials still tracking."""
+    result = _evaluate_tracking(make_env, policy, cfg, progress, on_step)
     push = evaluate_push(make_env, policy, cfg, progress)
     if push is not None:
         result["push"] = push
@@ -123,7 +124,7 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
 
 
 def _evaluate_tracking(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig,
-                       progress: bool = True) -> dict[str, Any]:
+                       progress: bool = True, on_step: Callable[[Any, np.ndarray], None] | None = None) -> dict[str, Any]:
     env = make_env(cfg.num_trials, cfg.init_noise_scale)
     try:
         meter = ContactBodyMeter(env.robot, env, cfg.contact_force_threshold, cfg.contact_height_threshold)
@@ -162,6 +163,8 @@ def _evaluate_tracking(make_env: Callable[..., Any], policy: Policy, cfg: EvalCo
             ang = _root_relative_angle(s).mean(axis=-1)
             count = alive & ~bad
             meter.add(s, count)
+            if on_step is not None:
+                on_step(s, count)
             e_ori += np.where(count, ang, 0.0)
             e_count += count
             if prev_a is not None:

@@ -53,8 +53,11 @@ def check_recovery_seed(eval_cfg, recovery_cfg) -> None:
 
 
 def evaluate_recovery(make_env: Callable[[int], Any], policy: Callable[[Any], np.ndarray], eval_cfg,
-                      qpos: np.ndarray, source: np.ndarray, progress: bool = True) -> dict[str, Any]:
-    """Run one recovery trial per fallen state ``qpos`` (n, nq; root xy placed on the reference)."""
+                      qpos: np.ndarray, source: np.ndarray, progress: bool = True,
+                      on_step: Callable[[Any, np.ndarray], None] | None = None) -> dict[str, Any]:
+    """Run one recovery trial per fallen state ``qpos`` (n, nq; root xy placed on the reference).
+    ``on_step(state, counted)`` sees every step with the (N,) trials whose shoulders have not yet
+    come within stand_epsilon of the reference height (the get-up window, that step included)."""
     n = len(qpos)
     env = make_env(n)
     try:
@@ -70,6 +73,7 @@ def evaluate_recovery(make_env: Callable[[int], Any], policy: Callable[[Any], np
         hold = max(1, int(round(eval_cfg.recovery_hold_s / dt)))
         run, stand_run = np.zeros(n, dtype=int), np.zeros(n, dtype=int)
         began, stood = np.full(n, -1), np.full(n, -1)
+        getting_up = np.ones(n, dtype=bool)
         qpos_trace = [env.sim.qpos.copy()]
         frames = [env.state.time_idx.copy()]
         for k in tqdm(range(steps), desc="evaluate recovery", disable=not progress, leave=False):
@@ -80,6 +84,9 @@ def evaluate_recovery(make_env: Callable[[int], Any], policy: Callable[[Any], np
             began = np.where((began < 0) & (run >= hold), k + 1 - hold + 1, began)
             stand_run = np.where(s.shoulder_gap <= s.stand_epsilon, stand_run + 1, 0)
             stood = np.where((stood < 0) & (stand_run >= hold), k + 1 - hold + 1, stood)
+            if on_step is not None:
+                on_step(s, getting_up)
+            getting_up &= s.shoulder_gap > s.stand_epsilon
             qpos_trace.append(env.sim.qpos.copy())
             frames.append(s.time_idx.copy())
             env.observe()

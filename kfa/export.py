@@ -18,7 +18,7 @@ default pose + env.action_scale · action), observation normalisation inside. Th
   ``default_joint_pos`` (J,) rad, ``action_scale`` (J,), ``obs_layout`` [[term, width], ...] of
   group ``policy``, ``reference_frames`` (T of the baked table), ``kfa_motion`` (path, null =
   kfa's shipped default; sha256; format), ``kfa_config`` (the resolved run config),
-  ``kfa_version``, ``algorithm``.
+  ``kfa_version``, ``algorithm``; ``init_from`` (path, SHA-256, kind) for a warm-started run.
 """
 
 from __future__ import annotations
@@ -117,10 +117,12 @@ def _session(data: bytes):
     return ort.InferenceSession(data, opts, providers=["CPUExecutionProvider"])
 
 
-def export_policy(path: str | Path, module: torch.nn.Module, env, cfg: DictConfig, algorithm_name: str) -> Path:
+def export_policy(path: str | Path, module: torch.nn.Module, env, cfg: DictConfig, algorithm_name: str,
+                  extra_metadata: dict[str, Any] | None = None) -> Path:
     """Write ``module`` (see the module docstring) with ``env``'s reference and layout as
     ``path``, atomically; returns the path. ``env`` is a (1-environment) evaluation env of the
-    run: its observation layout, reference, robot gains, default pose and action scale go in."""
+    run: its observation layout, reference, robot gains, default pose and action scale go in;
+    ``extra_metadata`` (JSON values, e.g. a warm start's ``init_from``) is added."""
     import onnx
     from onnx import helper
 
@@ -150,7 +152,7 @@ def export_policy(path: str | Path, module: torch.nn.Module, env, cfg: DictConfi
                           dynamic_axes={n: {0: "batch"} for n in (*INPUTS, *names)}, opset_version=OPSET,
                           dynamo=False)
     model = onnx.load_from_string(buf.getvalue())
-    meta = policy_metadata(env, cfg, algorithm_name)
+    meta = {**policy_metadata(env, cfg, algorithm_name), **(extra_metadata or {})}
     helper.set_model_props(model, {k: json.dumps(v) for k, v in meta.items()})
     data = model.SerializeToString()
     feed = {"obs": sample.numpy(), "time_step": np.zeros((len(sample), 1), np.float32)}

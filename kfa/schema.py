@@ -92,6 +92,8 @@ class KfaConfig:
     domain_rand: DomainRandConfig = field(default_factory=DomainRandConfig)
     algo: Any = None
     logger: Any = None
+    # keys an experiment needs from the command line: {dotted key: what to give}; each must be non-null
+    requires: dict[str, str] = field(default_factory=dict)
 
 
 def register_schema() -> None:
@@ -106,6 +108,7 @@ def validate_config(cfg: DictConfig) -> None:
     """Check every plugin name and parameter of a composed config, and the range of every
     numeric value (kfa.ranges); raises ConfigError."""
     check_value(OmegaConf.select(cfg, "seed"), SEED_RANGE, "seed")
+    check_required(cfg)
     validate_params(ComputeConfig, cfg.compute, "compute")  # first: env.num_envs etc. interpolate compute.*
     robot_config(cfg.robot)
     validate_params(MotionConfig, cfg.motion, "motion")
@@ -125,6 +128,13 @@ def validate_config(cfg: DictConfig) -> None:
     validate_params(EvalConfig, cfg.eval, "eval")
     check_devices(cfg)
     check_backend(env, cfg)
+
+
+def check_required(cfg: DictConfig) -> None:
+    """Every key of ``requires`` (an experiment's mandatory overrides) is set."""
+    for key, what in (cfg.get("requires") or {}).items():
+        if OmegaConf.select(cfg, str(key), default=None) is None:
+            raise ConfigError(f"{key}: +experiment={cfg.run_name} needs it: {what}")
 
 
 def check_backend(env: Any, cfg: DictConfig) -> None:

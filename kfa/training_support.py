@@ -10,6 +10,8 @@ from typing import Any, Callable
 
 from kfa.errors import ConfigError
 
+INIT_FROM = "algo.init_from"
+
 
 def find_checkpoint(path: Path) -> Path:
     """A checkpoint file, or the newest ``model_<it>.pt`` of a run folder (or its ``train/``)."""
@@ -21,6 +23,25 @@ def find_checkpoint(path: Path) -> Path:
         if ckpts:
             return ckpts[-1]
     raise ConfigError(f"resume: no checkpoint file or run folder with model_*.pt at {path}")
+
+
+def resolve_init_from(path: str | Path) -> tuple[Path, str]:
+    """(file, kind) for ``algo.init_from``: kind ``onnx`` for a ``.onnx`` file, ``checkpoint`` for a
+    ``.pt`` file or the newest ``model_<step>.pt`` of a run folder."""
+    p = Path(str(path)).expanduser()
+    if not p.exists():
+        raise ConfigError(f"{INIT_FROM}: {p}: no such file or run folder (expected a kfa run folder, a checkpoint .pt "
+                          f"or a holosoma FastSAC .onnx)")
+    if p.is_dir():
+        try:
+            return find_checkpoint(p).resolve(), "checkpoint"
+        except ConfigError:
+            raise ConfigError(f"{INIT_FROM}: {p}: a folder without model_*.pt checkpoints (in it or in train/)") from None
+    if p.suffix.lower() == ".onnx":
+        return p.resolve(), "onnx"
+    if p.suffix.lower() == ".pt":
+        return p.resolve(), "checkpoint"
+    raise ConfigError(f"{INIT_FROM}: {p}: expected a run folder, a checkpoint (.pt) or an ONNX policy (.onnx)")
 
 
 def runner_from_checkpoint(algo: Any, path: Path, **env_kwargs: Any) -> tuple[Path, Any]:

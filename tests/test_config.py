@@ -14,6 +14,10 @@ EXPERIMENTS = sorted(p.stem for p in (Path(__file__).resolve().parents[1] / "con
 @pytest.mark.parametrize("name", EXPERIMENTS)
 def test_every_experiment_composes_and_validates(name):
     cfg = compose([f"+experiment={name}"])
+    for key in cfg.requires:  # an experiment's mandatory overrides: one line naming each, then validates
+        with pytest.raises(ConfigError, match=f"{key}: \\+experiment={name} needs it"):
+            validate_config(cfg)
+        cfg = compose([f"+experiment={name}", *(f"{k}=given" for k in cfg.requires)])
     validate_config(cfg)
     assert cfg.run_name == name
 

@@ -81,6 +81,8 @@ def test_an_exported_onnx_policy(run, tmp_path):
     (["{run}", "eval.num_trials"], "eval.num_trials: expected key=value"),
     (["{run}", "--out", "{run}"], "exists; choose a new folder"),
     (["{run}", "motion.path=/no/clip.npz"], "/no/clip.npz"),
+    (["{run}", "--reward-report", "kfa_paper,nonsense"], "unknown reward set 'nonsense'"),
+    (["{run}", "--reward-report", "run,run"], "expected distinct comma-separated reward set names"),
 ])
 def test_bad_targets_and_overrides_fail_in_one_line_and_write_nothing(run, tmp_path, args, message, capsys,
                                                                      monkeypatch):
@@ -93,3 +95,31 @@ def test_bad_targets_and_overrides_fail_in_one_line_and_write_nothing(run, tmp_p
     assert code == 2 and len(lines) == 1 and lines[0].startswith("kfa.eval: error:"), lines
     assert message in lines[0]
     assert sorted(p.name for p in run.parent.iterdir()) == before
+
+
+def test_the_reward_report_counts_the_evaluated_steps_and_pays_a_motionless_robot_no_action_rate(tmp_path):
+    """The zero action (no training) under the run's own reward set and kfa_paper: the tracking window
+    holds exactly the tracked seconds of the trials, the action-rate terms pay 0 to constant actions,
+    and a term present in both sets with the same settings pays the same."""
+    from conftest import run_kfa
+    from kfa.eval import main
+
+    run = tmp_path / "zero"
+    res = run_kfa(["+experiment=kfa", "algo=zero_action", "compute=smoke", "eval.video=false",
+                   f"hydra.run.dir={run}"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert main([str(run), "--reward-report", "run,kfa_paper,beyondmimic", "--out", str(tmp_path / "report")]) == 0
+    report = json.loads((tmp_path / "report" / "reward_report.json").read_text())
+    m = json.loads((tmp_path / "report" / "metrics.json").read_text())
+    assert report["sets"] == ["run", "kfa_paper", "beyondmimic"]
+    tracking, recovery = report["windows"]["tracking"], report["windows"]["recovery"]
+    assert tracking["counted_s"] == pytest.approx(sum(t["tracked_s"] for t in m["trials"]))
+    assert recovery["counted_s"] > 0
+    for window in (tracking, recovery):
+        assert window["per_second"]["kfa_paper"]["action_rate"] == 0.0
+        assert window["per_second"]["run"] == window["per_second"]["kfa_paper"]  # experiment kfa: reward kfa_paper
+        for term in ("motion_global_anchor_orientation", "motion_global_body_linear_velocity"):
+            assert window["per_second"]["beyondmimic"][term] == pytest.approx(window["per_second"]["kfa_paper"][term])
+    assert tracking["per_second"]["kfa_paper"]["motion_relative_body_position"] > 0
+    text = (tmp_path / "report" / "reward_report.md").read_text()
+    assert "| motion_relative_body_position |" in text and "## recovery" in text

@@ -46,7 +46,11 @@ class Reference:
 
     @classmethod
     def build(cls, robot, motion: Motion, control_dt: float) -> "Reference":
-        """Reorder to the robot, resample to 1/control_dt and run FK once for the whole clip."""
+        """Reorder to the robot, resample to 1/control_dt and run FK once for the whole clip.
+        Joint velocities are the motion's recorded ones where it carries them for exactly these
+        frames (``meta["joint_vel"]``, e.g. a reference baked into a released policy, whose
+        default-pose padding interpolates velocities too), else central finite differences."""
+        recorded = recorded_joint_vel(robot, motion, control_dt)
         motion = motion.reorder(robot.joint_names).resample(1.0 / control_dt)
         fk = forward_kinematics(robot, motion)
         ids = robot.body_ids(robot.cfg.tracked_bodies)
@@ -54,7 +58,7 @@ class Reference:
         return cls(
             motion=motion,
             joint_pos=motion.joint_pos,
-            joint_vel=fk.joint_vel,
+            joint_vel=fk.joint_vel if recorded is None else recorded,
             body_pos=fk.pos[:, ids],
             body_quat=fk.quat[:, ids],
             body_lin_vel=fk.lin_vel[:, ids],
@@ -64,3 +68,13 @@ class Reference:
             root_lin_vel=fk.lin_vel[:, root],
             root_ang_vel_b=quat_apply_inv(motion.root_quat, fk.ang_vel[:, root]),
         )
+
+
+def recorded_joint_vel(robot, motion: Motion, control_dt: float) -> np.ndarray | None:
+    """``motion.meta["joint_vel"]`` (T, J) rad/s when it is in the robot's joint order, one row per
+    frame, at the control rate; None otherwise (resampling or padding would invalidate it)."""
+    vel = motion.meta.get("joint_vel")
+    if vel is None or list(motion.joint_names) != list(robot.joint_names) or abs(motion.fps * control_dt - 1.0) > 1e-9:
+        return None
+    vel = np.asarray(vel, dtype=float)
+    return vel if vel.shape == motion.joint_pos.shape and np.isfinite(vel).all() else None

@@ -53,6 +53,8 @@ class FastSacLearner:
         self.obs_norm, self.critic_norm = norm(obs_dim), norm(critic_dim)
         self.critic_updates = 0
         self.actor_updates = 0
+        self.freeze_obs_norm = False  # a warm start's imported statistics stay as they are
+        self.freeze_policy = False  # critic warm-up: critic updates only (no actor or α step)
 
     @property
     def alpha(self) -> torch.Tensor:
@@ -80,11 +82,11 @@ class FastSacLearner:
 
     # -- normalisation --------------------------------------------------------------------------
     def normalize_batch(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
-        """Update both normalisers on a sampled batch's observations (any leading dimensions),
-        then normalise its observations and next observations."""
+        """Update both normalisers on a sampled batch's observations (any leading dimensions; the
+        actor's not while ``freeze_obs_norm``), then normalise its observations and next observations."""
         out = dict(batch)
         for norm, key in ((self.obs_norm, "obs"), (self.critic_norm, "critic_obs")):
-            if isinstance(norm, EmpiricalNormalizer):
+            if isinstance(norm, EmpiricalNormalizer) and not (key == "obs" and self.freeze_obs_norm):
                 norm.update(batch[key].reshape(-1, batch[key].shape[-1]))
             out[key] = norm(batch[key])
             out[f"next_{key}"] = norm(batch[f"next_{key}"])
@@ -142,7 +144,7 @@ class FastSacLearner:
             loss = self.critic_loss(batch, targets)
         self._step(self.critic_opt, loss, self.critics.parameters())
         stats = {"critic_loss": loss.detach(), "C51/target_mass_v_min": clipped[0], "C51/target_mass_v_max": clipped[1]}
-        if self.cfg.autotune_alpha:
+        if self.cfg.autotune_alpha and not self.freeze_policy:
             a_loss = self.alpha_loss(next_log_prob)
             self._step(self.alpha_opt, a_loss, [self.log_alpha])
             stats["alpha_loss"] = a_loss.detach()
@@ -168,7 +170,7 @@ class FastSacLearner:
         for i in range(next(iter(drawn.values())).shape[0]):
             batch = {k: v[i] for k, v in drawn.items()}
             stats.append(critic_step(batch))
-            if self.critic_updates % policy_frequency == 0:
+            if self.critic_updates % policy_frequency == 0 and not self.freeze_policy:
                 stats.append(actor_step(batch))
         return stats
 

@@ -15,11 +15,12 @@ from tqdm import tqdm
 
 from kfa.errors import ConfigError
 from kfa.fastsac.agent import FastSacLearner, PolicyModule
+from kfa.fastsac import warm_start
 from kfa.fastsac.c51 import support_from_rewards
 from kfa.fastsac.replay import ReplayBuffer
 from kfa.plugins.algorithm.fast_sac import Params
 from kfa.xp import to_numpy
-from kfa.training_support import WallClock, find_checkpoint, make_log_writer, keep_checkpoint
+from kfa.training_support import WallClock, find_checkpoint, keep_checkpoint, make_log_writer, resolve_init_from
 
 log = logging.getLogger("kfa")
 ALGORITHM = "fast_sac"
@@ -119,6 +120,70 @@ class FastSac:
         if missing:
             raise ConfigError(f"observation.groups: fast_sac reads groups 'policy' (actor) and 'critic'; "
                               f"missing {sorted(missing)}")
+        self.source: tuple[Path, str] | None = None
+        self.onnx_actor = self.source_policy = None
+        if params.init_from:
+            self._prepare_init_from(params.init_from)
+
+    # -- warm start -----------------------------------------------------------------------------
+    def _prepare_init_from(self, init_from: str) -> None:
+        """Read ``algo.init_from`` (one line for a missing or unfit file); a released ONNX with
+        ``motion.path`` null makes the run track the reference baked into it."""
+        from kfa.policies.holosoma_onnx import PolicyFileError, extract_motion, load_policy
+
+        self.source = resolve_init_from(init_from)
+        file, kind = self.source
+        if kind == "checkpoint":
+            return
+        try:
+            self.source_policy = load_policy(file)
+        except PolicyFileError as exc:
+            raise ConfigError(f"{warm_start.KEY}: {exc}") from None
+        self.onnx_actor = warm_start.read_onnx_actor(file)
+        if not self.ctx.cfg.motion.path:
+            self.ctx.motion = extract_motion(self.source_policy, self.ctx.robot)
+            log.info("%s: motion.path is null, so the run tracks the reference baked into %s", warm_start.KEY, file.name)
+
+    def _warm_start(self, learner: FastSacLearner, env) -> None:
+        """Load ``algo.init_from`` into a fresh learner (checked field by field first)."""
+        file, kind = self.source
+        if kind == "onnx":
+            scale, _ = action_bounds(self.ctx.robot, env.action_scale)
+            warm_start.check_onnx_fits(self.onnx_actor, self.source_policy, self.ctx.robot, env, self.ctx.cfg,
+                                       scale.numpy())
+            warm_start.load_onnx_actor(learner, self.onnx_actor, env.action_scale, self.p.init_log_std,
+                                       self.p.init_normalizer_update)
+            return
+        state = self._read_checkpoint(file, warm_start.KEY)["learner"]
+        try:
+            warm_start.load_checkpoint_networks(learner, state)
+        except (RuntimeError, KeyError, ValueError) as exc:
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise ConfigError(f"{warm_start.KEY}: {file} does not match this config's networks or observations "
+                              f"({first})") from None
+
+    def check_init_from(self) -> None:
+        """Fail before anything is written if ``algo.init_from`` does not fit this run (a resumed run
+        takes its networks from the resumed checkpoint instead)."""
+        if self.source is None or self.ctx.resume is not None:
+            return
+        env = self.ctx.make_env(num_envs=1, training=True)
+        try:
+            self._warm_start(self._learner(env), env)
+        finally:
+            env.close()
+
+    def provenance_record(self) -> dict[str, Any]:
+        """``init_from``: the file a warm start read (path, SHA-256, kind) and how it was used."""
+        if self.source is None:
+            return {}
+        import hashlib
+
+        file, kind = self.source
+        return {"init_from": {"path": str(file), "sha256": hashlib.sha256(file.read_bytes()).hexdigest(), "kind": kind,
+                              "given": str(self.p.init_from), "critic_warmup_updates": self.p.critic_warmup_updates,
+                              "normalizer": "updating" if self.p.init_normalizer_update else "frozen",
+                              "init_log_std": self.p.init_log_std}}
 
     # -- construction ---------------------------------------------------------------------------
     def _learner(self, env) -> FastSacLearner:
@@ -127,17 +192,17 @@ class FastSac:
         return FastSacLearner(self.p.learner_config(), obs["policy"].shape[1], obs["critic"].shape[1],
                               env.num_actions, scale, bias, device=self.p.device)
 
-    def _read_checkpoint(self, path: Path) -> dict:
+    def _read_checkpoint(self, path: Path, key: str = "resume") -> dict:
         try:
             ckpt = torch.load(path, map_location=self.p.device, weights_only=False)
         except Exception as exc:
-            raise ConfigError(f"resume: {path} is not a readable checkpoint ({type(exc).__name__}: {exc})") from None
+            raise ConfigError(f"{key}: {path} is not a readable checkpoint ({type(exc).__name__}: {exc})") from None
         if not isinstance(ckpt, dict) or ckpt.get("algorithm") != ALGORITHM:
             keys = sorted(ckpt)[:4] if isinstance(ckpt, dict) else type(ckpt).__name__
             made_by = ("rsl-rl" if isinstance(ckpt, dict) and "actor_state_dict" in ckpt else
                        ckpt.get("algorithm", "another program") if isinstance(ckpt, dict) else "another program")
-            raise ConfigError(f"resume: {path} is a {made_by} checkpoint (keys {keys}), not a fast_sac one; "
-                              f"algo=fast_sac resumes only from fast_sac runs")
+            raise ConfigError(f"{key}: {path} is a {made_by} checkpoint (keys {keys}), not a fast_sac one; "
+                              f"algo=fast_sac starts only from fast_sac runs")
         return ckpt
 
     def _restore(self, learner: FastSacLearner, ckpt: dict, path: Path) -> None:
@@ -200,6 +265,13 @@ class FastSac:
                 keep_checkpoint(ckpt_path, train_dir)
                 log.warning("resume: %s is at env step %d, already at algo.max_steps=%d; nothing to train, "
                             "evaluating that checkpoint (copied to train/)", ckpt_path, start, p.max_steps)
+        elif self.source is not None:
+            self._warm_start(learner, env)
+            log.info("%s: %s (%s)%s", warm_start.KEY, self.source[0], self.source[1],
+                     f"; the first {p.critic_warmup_updates} critic updates leave the actor frozen"
+                     if p.critic_warmup_updates else "")
+        learner.freeze_obs_norm = self.source is not None and not p.init_normalizer_update
+        critics_loaded = ctx.resume is not None or (self.source is not None and self.source[1] == "checkpoint")
         per_env = max(1, p.batch_size // env.num_envs)
         critic_step, actor_step = learner.update_critics, learner.update_actor
         if p.compile:
@@ -230,8 +302,9 @@ class FastSac:
                 stats.add(to_numpy(res.reward), to_numpy(res.terminated | res.truncated), res.info)
                 step += 1
                 if replay.added > p.learning_starts:  # also after a resume that refilled the replay
-                    if p.support_from_reward and learner.critic_updates == 0:
+                    if p.support_from_reward and learner.critic_updates == 0 and not critics_loaded:
                         self._support_from_replay(learner, replay)
+                    learner.freeze_policy = learner.critic_updates < p.critic_warmup_updates
                     drawn = learner.normalize_batch(replay.sample(per_env, sampler, batches=p.num_updates))
                     for update in learner.update_batches(drawn, p.policy_frequency, critic_step, actor_step):
                         for k, v in update.items():
@@ -266,7 +339,7 @@ class FastSac:
         return {"env_steps": step, "resumed_from": start if ctx.resume else None,
                 "total_env_steps": int(step * env.num_envs), "gradient_updates": learner.critic_updates,
                 "actor_updates": learner.actor_updates, "c51_support": list(learner.support_range),
-                "train_time_s": round(clock.elapsed, 1)}
+                "train_time_s": round(clock.elapsed, 1), **self.provenance_record()}
 
     def _support_from_replay(self, learner: FastSacLearner, replay: ReplayBuffer) -> None:
         """``support_from_reward``: the critics' support from the rewards stored so far."""
@@ -291,6 +364,7 @@ class FastSac:
         for k, vals in losses.items():
             row[names.get(k, k if "/" in k else f"Loss/{k}")] = float(torch.stack(vals).float().mean())
         losses.clear()
+        row["Policy/actor_frozen"] = float(learner.freeze_policy)
         row.update({"Perf/total_env_steps": float(step * num_envs), "Perf/gradient_updates": float(learner.critic_updates),
                     "Perf/wall_time_s": float(elapsed)})
         return row

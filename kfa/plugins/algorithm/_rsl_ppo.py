@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import copy
 import logging
+import os
 import time
 from pathlib import Path
 from typing import Any
@@ -18,7 +19,10 @@ from tqdm import tqdm
 from kfa.errors import ConfigError
 from kfa.plugins.algorithm.rsl_ppo import Params
 from kfa.plugins.algorithm.rsl_progress import after_each_logged_iteration
-from kfa.training_support import learn_within_budget, WallClock, find_checkpoint, log_writer_cfg, keep_checkpoint, runner_from_checkpoint
+from kfa.training_support import (INIT_FROM, WallClock, find_checkpoint, keep_checkpoint, learn_within_budget,
+                                  log_writer_cfg, resolve_init_from, runner_from_checkpoint)
+
+WARM_START = {"actor": True, "critic": True, "optimizer": False, "iteration": False}  # rsl-rl load_cfg of init_from
 
 
 class RslPpo:
@@ -29,6 +33,11 @@ class RslPpo:
         self.ctx = ctx
         self.runner = None
         self.actor = None
+        self.source = resolve_init_from(params.init_from) if params.init_from else None
+        if self.source is not None and self.source[1] == "onnx":
+            raise ConfigError(f"{INIT_FROM}: {self.source[0]}: rsl_ppo starts only from kfa rsl_ppo runs; an ONNX actor "
+                              f"(holosoma's FastSAC: LayerNorm, SiLU, tanh-squashed, a state-dependent σ) has no "
+                              f"rsl-rl MLPModel counterpart: use algo=fast_sac")
 
     def check_resume(self, path: Path) -> None:
         """Fail before anything is written if ``resume`` points at no checkpoint or at one whose
@@ -36,12 +45,33 @@ class RslPpo:
         runner_from_checkpoint(self, path)
 
     @staticmethod
-    def _load(runner, ckpt: Path) -> None:
+    def _load(runner, ckpt: Path, key: str = "resume", load_cfg: dict | None = None) -> None:
         try:
-            runner.load(str(ckpt))
+            runner.load(str(ckpt), load_cfg=load_cfg)
         except (RuntimeError, KeyError, ValueError) as exc:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-            raise ConfigError(f"resume: {ckpt} does not match this config's networks or observations ({first})") from None
+            raise ConfigError(f"{key}: {ckpt} does not match this config's networks or observations ({first})") from None
+
+    def check_init_from(self) -> None:
+        """Fail before anything is written if ``algo.init_from`` does not fit these networks."""
+        if self.source is None or self.ctx.resume is not None:
+            return
+        env = self.ctx.make_env(num_envs=1, training=True)
+        try:
+            with open(os.devnull, "w") as null, contextlib.redirect_stdout(null):
+                self._load(self.build_runner(env, log_dir=None), self.source[0], INIT_FROM, WARM_START)
+        finally:
+            env.close()
+
+    def provenance_record(self) -> dict[str, Any]:
+        """``init_from``: the checkpoint a warm start read (path, SHA-256)."""
+        if self.source is None:
+            return {}
+        import hashlib
+
+        file, kind = self.source
+        return {"init_from": {"path": str(file), "sha256": hashlib.sha256(file.read_bytes()).hexdigest(), "kind": kind,
+                              "given": str(self.p.init_from)}}
 
     def build_runner(self, env, log_dir: Path | None | str = "default") -> Any:
         from rsl_rl.runners import OnPolicyRunner
@@ -76,6 +106,8 @@ class RslPpo:
             runner = self.build_runner(env)
             if self.ctx.resume is not None:
                 self._load(runner, find_checkpoint(Path(self.ctx.resume)))
+            elif self.source is not None:
+                self._load(runner, self.source[0], INIT_FROM, WARM_START)
             elif self.p.init_std_joint_reach is not None:
                 self.set_initial_std(runner, env)
         start = 0 if runner.current_learning_iteration is None else runner.current_learning_iteration + 1
@@ -125,7 +157,7 @@ class RslPpo:
         iterations = ran["last"] + 1
         return {"iterations": iterations, "resumed_from": start if self.ctx.resume else None,
                 "total_env_steps": int(iterations * self.p.runner["num_steps_per_env"] * env.num_envs),
-                "train_time_s": round(clock.elapsed, 1)}
+                "train_time_s": round(clock.elapsed, 1), **self.provenance_record()}
 
     def load_checkpoint(self, path: Path) -> dict[str, Any]:
         """Prepare ``policy()`` from a checkpoint (file or run folder) without training (``kfa.eval``)."""

@@ -10,6 +10,11 @@ Budget: ``max_steps`` vectorised env steps (``max_steps · num_envs`` transition
 hold the actor, both critics and their targets, the three optimisers, log α, both normalisers,
 the update counters and the RNG states; ``save_replay`` adds ``train/replay_<step>.pt``.
 
+Warm start (``init_from``, ``kfa.fastsac.warm_start``): from a released ONNX the actor and its
+observation normaliser are imported (the critics start fresh, so ``critic_warmup_updates`` lets
+them learn before the actor moves); from a kfa checkpoint every network, both normalisers and α
+are loaded; the optimisers, counters and replay start fresh either way.
+
 C51 support: [``v_min``, ``v_max``], or with ``support_from_reward`` margin · (min(r, 0), max(r, 0)) /
 (1 − γ) over the rewards collected before the first update. ``C51/target_mass_v_min``/``_v_max`` in
 metrics.jsonl are the shares of target mass clipped at either end; above 5 % a one-line warning
@@ -45,6 +50,10 @@ class Params(LearnerConfig):
     save_replay: bool = False  # also write the replay buffer with each checkpoint (large; exact resume)
     support_from_reward: bool = False  # C51 support from the rewards before the first update, replacing v_min/v_max
     support_margin: float = ranged(1.5, ge=1)  # support_from_reward: margin · (min(r, 0), max(r, 0)) / (1 − γ)
+    init_from: Optional[str] = None  # warm start: a kfa fast_sac run folder or checkpoint .pt, or a holosoma FastSAC .onnx
+    init_log_std: Optional[float] = None  # an ONNX start's log σ (its log-σ head is not exported); null: the midpoint of [log_std_min, log_std_max]
+    init_normalizer_update: bool = False  # false: imported actor-observation statistics stay frozen; true: they keep updating
+    critic_warmup_updates: int = ranged(0, ge=0)  # the first N critic updates run with the actor and α frozen
 
     def __post_init__(self) -> None:  # single-field ranges are declared (kfa.ranges); these relate fields
         if self.v_min >= self.v_max:

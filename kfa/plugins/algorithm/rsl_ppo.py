@@ -20,6 +20,7 @@ class Params:
     # limit) / env.action_scale, instead of runner.actor.distribution_cfg.init_std for every joint;
     # 0.082 (e^-2.5) matches FastSAC's initial exploration (docs/recovery.md); null: rsl-rl's init_std
     init_std_joint_reach: Optional[float] = ranged(None, gt=0)
+    init_from: Optional[str] = None  # warm start: a kfa rsl_ppo run folder or checkpoint (actor, critic, normalisers; fresh optimiser and iteration count)
     runner: dict[str, Any] = ranged(factory=dict, paths=RUNNER_RANGES)
 
 

@@ -1,0 +1,139 @@
+"""Tables and plots of the fine-tuning study (run.sh): outputs/finetune/ → experiments/finetune/.
+
+    python experiments/finetune/collect.py [--root outputs/finetune] [--out experiments/finetune]
+
+Writes results.md (tracking and stand-up at the start, the middle and the end of each run; push
+sweeps), results.json, finetune.png (training return, episode length, success and stand-up over
+fine-tuning time) and runs/<run>_{metrics.json,train_curves.png} copies.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def point(metrics: dict, wall_s: float, step: int | None) -> dict:
+    rec = metrics.get("recovery") or {}
+    return {"wall_s": wall_s, "env_step": step, "successes": metrics["successes"], "num_trials": metrics["num_trials"],
+            "mean_tracked_s": metrics["mean_tracked_s"], "clip_s": metrics["clip_s"], "e_mpboe": metrics["e_mpboe"],
+            "stood": rec.get("stood"), "recovered": rec.get("recovered"), "recovery_trials": rec.get("num_trials")}
+
+
+def rows_of(run: Path) -> list[dict]:
+    path = run / "train" / "metrics.jsonl"
+    return [json.loads(x) for x in path.read_text().splitlines() if x.strip()] if path.is_file() else []
+
+
+def wall_at(rows: list[dict], step: int) -> float:
+    best = min(rows, key=lambda r: abs(r.get("iteration", 0) - step)) if rows else {}
+    return float(best.get("Perf/wall_time_s", float("nan")))
+
+
+def collect_run(run: Path, start: dict) -> dict:
+    rows = rows_of(run)
+    end = json.loads((run / "metrics.json").read_text())
+    points = [start]
+    for ev in sorted(run.glob("eval_[0-9]*")):
+        step = int(ev.name.split("_")[1])
+        if (ev / "metrics.json").is_file():
+            points.append(point(json.loads((ev / "metrics.json").read_text()), wall_at(rows, step), step))
+    b = end["budget"]
+    points.append(point(end, float(b.get("train_time_s", float("nan"))), int(b.get("env_steps", 0))))
+    push = run / "eval_push" / "push_sweep.json"
+    return {"run": run.name, "points": points, "budget": {k: b.get(k) for k in (
+        "env_steps", "total_env_steps", "gradient_updates", "actor_updates", "train_time_s", "c51_support")},
+        "init_from": b.get("init_from"), "curves": [{k: r.get(k) for k in (
+            "iteration", "Perf/wall_time_s", "Training/mean_reward", "Training/mean_episode_length",
+            "Policy/actor_frozen", "Loss/critic", "Policy/alpha")} for r in rows],
+        "push": json.loads(push.read_text())["per_magnitude"] if push.is_file() else None}
+
+
+def fmt(p: dict) -> str:
+    stood = f"{p['stood']}/{p['recovery_trials']}" if p["stood"] is not None else "–"
+    back = f"{p['recovered']}/{p['recovery_trials']}" if p["recovered"] is not None else "–"
+    where = "released" if p["env_step"] is None else f"{p['env_step']} steps, {p['wall_s'] / 60:.1f} min"
+    return (f"| {where} | {p['successes']}/{p['num_trials']} | {p['mean_tracked_s']:.2f} of {p['clip_s']:.1f} | "
+            f"{p['e_mpboe']:.1f} | {stood} | {back} |")
+
+
+def plot(results: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7))
+    for res in results:
+        c = [r for r in res["curves"] if r["Perf/wall_time_s"] is not None]
+        t = [r["Perf/wall_time_s"] / 60 for r in c]
+        ax[0, 0].plot(t, [r["Training/mean_reward"] for r in c], label=res["run"])
+        ax[0, 1].plot(t, [r["Training/mean_episode_length"] for r in c], label=res["run"])
+        pts = res["points"]
+        tt = [0.0 if p["env_step"] is None else p["wall_s"] / 60 for p in pts]
+        ax[1, 0].plot(tt, [p["successes"] / p["num_trials"] for p in pts], "o-", label=res["run"])
+        ax[1, 1].plot(tt, [(p["stood"] or 0) / max(p["recovery_trials"] or 1, 1) for p in pts], "o-", label=res["run"])
+    for a, title in zip(ax.flat, ("training return (last 100 episodes)", "training episode length (steps)",
+                                  "tracking success (share of trials)", "stood up (share of held-out states)")):
+        a.set_title(title)
+        a.set_xlabel("fine-tuning wall-clock (min, 2 cores)")
+        a.grid(alpha=0.3)
+    ax[1, 0].set_ylim(-0.05, 1.05)
+    ax[1, 1].set_ylim(-0.05, 1.05)
+    ax[0, 0].legend(fontsize=8)
+    fig.suptitle("released 969 policy fine-tuned by kfa's FastSAC (compute=cpu; kfa-measured)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--root", default=str(REPO / "outputs" / "finetune"))
+    ap.add_argument("--out", default=str(REPO / "experiments" / "finetune"))
+    args = ap.parse_args()
+    root, out = Path(args.root), Path(args.out)
+    (out / "runs").mkdir(parents=True, exist_ok=True)
+    released = json.loads((root / "released" / "metrics.json").read_text())
+    start = point(released, 0.0, None)
+    results = [collect_run(run, start) for run in sorted(root.glob("*_s[0-9]*")) if (run / "metrics.json").is_file()]
+    lines = ["# Fine-tuning the released 969 policy: results", "",
+             "Measured by kfa on 2 CPU cores (compute=cpu, `bash experiments/finetune/run.sh`). Tracking: 6 trials on "
+             "the reference baked into the policy; stand-up and return to tracking: the 16 held-out GRSI states. "
+             "'released' is the file itself (`+experiment=eval_onnx_policy`).", ""]
+    for res in results:
+        b = res["budget"]
+        lines += [f"## {res['run']}", "",
+                  f"{b['env_steps']} env steps ({b['total_env_steps']} transitions), {b['gradient_updates']} critic and "
+                  f"{b['actor_updates']} actor updates in {b['train_time_s'] / 60:.1f} min; C51 support "
+                  f"{[round(v, 1) for v in b['c51_support']]}", "",
+                  "| checkpoint | tracking | tracked s | E_mpboe | stood | back to tracking |",
+                  "| --- | --- | --- | --- | --- | --- |", *map(fmt, res["points"]), ""]
+        if res["push"]:
+            rel = root / "released_push" / "push_sweep.json"
+            before = {r["magnitude_mps"]: r for r in json.loads(rel.read_text())["per_magnitude"]} if rel.is_file() else {}
+            lines += ["| push (m/s) | released: success / recovered | fine-tuned: success / recovered |",
+                      "| --- | --- | --- |"]
+            for r in res["push"]:
+                b0 = before.get(r["magnitude_mps"])
+                was = f"{b0['successes']}/{b0['num_trials']} / {b0['recovered']}/{b0['num_trials']}" if b0 else "–"
+                lines.append(f"| {r['magnitude_mps']:g} | {was} | {r['successes']}/{r['num_trials']} / "
+                             f"{r['recovered']}/{r['num_trials']} |")
+            lines.append("")
+        for name in ("metrics.json", "train_curves.png"):
+            src = root / res["run"] / name
+            if src.is_file():
+                shutil.copy2(src, out / "runs" / f"{res['run']}_{name}")
+    (out / "results.md").write_text("\n".join(lines))
+    (out / "results.json").write_text(json.dumps({"released": start, "runs": results}, indent=2) + "\n")
+    if results:
+        plot(results, out / "finetune.png")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
