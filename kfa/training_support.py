@@ -44,6 +44,17 @@ def resolve_init_from(path: str | Path) -> tuple[Path, str]:
     raise ConfigError(f"{INIT_FROM}: {p}: expected a run folder, a checkpoint (.pt) or an ONNX policy (.onnx)")
 
 
+def init_from_record(source: tuple[Path, str] | None, given: Any, **how: Any) -> dict[str, Any]:
+    """``{"init_from": {path, sha256, kind, given, **how}}`` for provenance (empty without a warm start)."""
+    if source is None:
+        return {}
+    import hashlib
+
+    file, kind = source
+    return {"init_from": {"path": str(file), "sha256": hashlib.sha256(file.read_bytes()).hexdigest(), "kind": kind,
+                          "given": str(given), **how}}
+
+
 def runner_from_checkpoint(algo: Any, path: Path, **env_kwargs: Any) -> tuple[Path, Any]:
     """(checkpoint, rsl-rl runner with it loaded) for an rsl-rl algorithm plugin (``build_runner``,
     ``_load``), built on a one-env training env without writing anything; a checkpoint that does

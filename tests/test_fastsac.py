@@ -382,7 +382,8 @@ def test_bad_fast_sac_settings_fail_in_one_line_before_anything_is_written(tmp_p
 
 def _experiments() -> list[str]:
     names = sorted(p.stem for p in (REPO / "conf" / "experiment").glob("*.yaml"))
-    return [n for n in names if n != "eval_onnx_policy"]
+    # eval_onnx_policy trains nothing; finetune_969 is fast_sac already and needs algo.init_from (test_warm_start.py)
+    return [n for n in names if n not in ("eval_onnx_policy", "finetune_969")]
 
 
 @pytest.mark.parametrize("experiment", _experiments())

@@ -200,18 +200,24 @@ class FastSacLearner:
                 "updates": {"critic": self.critic_updates, "actor": self.actor_updates}}
 
     def load_state_dict(self, state: dict) -> None:
+        self.load_networks(state)
+        self.actor_opt.load_state_dict(state["actor_optimizer"])
+        self.critic_opt.load_state_dict(state["critic_optimizer"])
+        self.alpha_opt.load_state_dict(state["alpha_optimizer"])
+        self.critic_updates = int(state["updates"]["critic"])
+        self.actor_updates = int(state["updates"]["actor"])
+
+
+    def load_networks(self, state: dict) -> None:
+        """The actor, critics, targets, log α and both normalisers of a :meth:`state_dict` (a warm
+        start: optimisers and counters stay as they are)."""
         self.actor.load_state_dict(state["actor"])
         self.critics.load_state_dict(state["critics"])
         self.targets.load_state_dict(state["targets"])
         with torch.no_grad():
             self.log_alpha.copy_(state["log_alpha"].to(self.device))
-        self.actor_opt.load_state_dict(state["actor_optimizer"])
-        self.critic_opt.load_state_dict(state["critic_optimizer"])
-        self.alpha_opt.load_state_dict(state["alpha_optimizer"])
         self.obs_norm.load_state_dict(state["obs_normalizer"])
         self.critic_norm.load_state_dict(state["critic_obs_normalizer"])
-        self.critic_updates = int(state["updates"]["critic"])
-        self.actor_updates = int(state["updates"]["actor"])
 
 
 class PolicyModule(torch.nn.Module):

@@ -1,5 +1,5 @@
 """Warm starts for FastSAC (``algo.init_from``): a released holosoma/KungFuAthlete FastSAC ONNX
-imported into kfa's actor, or the networks of a kfa ``fast_sac`` checkpoint.
+imported into kfa's actor (a kfa ``fast_sac`` checkpoint loads through ``FastSacLearner.load_networks``).
 
 What a holosoma FastSAC ONNX holds (initialiser names under ``_wrapped_actor.actor.``):
 
@@ -219,15 +219,3 @@ def load_onnx_actor(learner: Any, actor: OnnxActor, env_action_scale: Any, init_
     if (actor.obs_divisor <= norm.eps).any():
         raise ConfigError(f"{KEY}: {actor.path}: the normaliser divides by std + ε ≤ kfa's ε {norm.eps:g} on some "
                           f"columns; kfa's normaliser cannot represent it")
-
-
-def load_checkpoint_networks(learner: Any, state: dict) -> None:
-    """Networks, normalisers and temperature of a kfa fast_sac checkpoint's learner state; the
-    optimisers and update counters start fresh."""
-    learner.actor.load_state_dict(state["actor"])
-    learner.critics.load_state_dict(state["critics"])
-    learner.targets.load_state_dict(state["targets"])
-    with torch.no_grad():
-        learner.log_alpha.copy_(state["log_alpha"].to(learner.device))
-    learner.obs_norm.load_state_dict(state["obs_normalizer"])
-    learner.critic_norm.load_state_dict(state["critic_obs_normalizer"])

@@ -20,7 +20,8 @@ from kfa.fastsac.c51 import support_from_rewards
 from kfa.fastsac.replay import ReplayBuffer
 from kfa.plugins.algorithm.fast_sac import Params
 from kfa.xp import to_numpy
-from kfa.training_support import WallClock, find_checkpoint, keep_checkpoint, make_log_writer, resolve_init_from
+from kfa.training_support import (WallClock, find_checkpoint, init_from_record, keep_checkpoint, make_log_writer,
+                                  resolve_init_from)
 
 log = logging.getLogger("kfa")
 ALGORITHM = "fast_sac"
@@ -156,7 +157,7 @@ class FastSac:
             return
         state = self._read_checkpoint(file, warm_start.KEY)["learner"]
         try:
-            warm_start.load_checkpoint_networks(learner, state)
+            learner.load_networks(state)
         except (RuntimeError, KeyError, ValueError) as exc:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
             raise ConfigError(f"{warm_start.KEY}: {file} does not match this config's networks or observations "
@@ -175,15 +176,9 @@ class FastSac:
 
     def provenance_record(self) -> dict[str, Any]:
         """``init_from``: the file a warm start read (path, SHA-256, kind) and how it was used."""
-        if self.source is None:
-            return {}
-        import hashlib
-
-        file, kind = self.source
-        return {"init_from": {"path": str(file), "sha256": hashlib.sha256(file.read_bytes()).hexdigest(), "kind": kind,
-                              "given": str(self.p.init_from), "critic_warmup_updates": self.p.critic_warmup_updates,
-                              "normalizer": "updating" if self.p.init_normalizer_update else "frozen",
-                              "init_log_std": self.p.init_log_std}}
+        return init_from_record(self.source, self.p.init_from, critic_warmup_updates=self.p.critic_warmup_updates,
+                                normalizer="updating" if self.p.init_normalizer_update else "frozen",
+                                init_log_std=self.p.init_log_std)
 
     # -- construction ---------------------------------------------------------------------------
     def _learner(self, env) -> FastSacLearner:

@@ -19,8 +19,8 @@ from tqdm import tqdm
 from kfa.errors import ConfigError
 from kfa.plugins.algorithm.rsl_ppo import Params
 from kfa.plugins.algorithm.rsl_progress import after_each_logged_iteration
-from kfa.training_support import (INIT_FROM, WallClock, find_checkpoint, keep_checkpoint, learn_within_budget,
-                                  log_writer_cfg, resolve_init_from, runner_from_checkpoint)
+from kfa.training_support import (INIT_FROM, WallClock, find_checkpoint, init_from_record, keep_checkpoint,
+                                  learn_within_budget, log_writer_cfg, resolve_init_from, runner_from_checkpoint)
 
 WARM_START = {"actor": True, "critic": True, "optimizer": False, "iteration": False}  # rsl-rl load_cfg of init_from
 
@@ -65,13 +65,7 @@ class RslPpo:
 
     def provenance_record(self) -> dict[str, Any]:
         """``init_from``: the checkpoint a warm start read (path, SHA-256)."""
-        if self.source is None:
-            return {}
-        import hashlib
-
-        file, kind = self.source
-        return {"init_from": {"path": str(file), "sha256": hashlib.sha256(file.read_bytes()).hexdigest(), "kind": kind,
-                              "given": str(self.p.init_from)}}
+        return init_from_record(self.source, self.p.init_from)
 
     def build_runner(self, env, log_dir: Path | None | str = "default") -> Any:
         from rsl_rl.runners import OnPolicyRunner

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from kfa.plugins.algorithm._fixed_policy import FixedPolicy
 from kfa.registry import register
 
 
@@ -17,17 +18,8 @@ class Params:
 
 
 @register("algorithm", "reference_replay", params=Params)
-class ReferenceReplay:
-    trains = False
+class ReferenceReplay(FixedPolicy):
+    """No training: send the reference joint angles as PD targets (a = (q̂ − q_default) / scale)."""
 
-    def __init__(self, params: Params, ctx: Any) -> None:
-        self.ctx = ctx
-
-    def train(self) -> dict[str, Any]:
-        return {}
-
-    def policy(self):
-        def act(env) -> np.ndarray:
-            return (env.state.ref_joint_pos - env.robot.default_joint_pos) / env.action_scale
-
-        return act
+    def action(self, env: Any) -> np.ndarray:
+        return (env.state.ref_joint_pos - env.robot.default_joint_pos) / env.action_scale

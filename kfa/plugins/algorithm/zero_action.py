@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from kfa.plugins.algorithm._fixed_policy import FixedPolicy
 from kfa.registry import register
 
 
@@ -17,17 +18,8 @@ class Params:
 
 
 @register("algorithm", "zero_action", params=Params)
-class ZeroAction:
-    trains = False
+class ZeroAction(FixedPolicy):
+    """No training: the action 0 at every step (PD targets at the default pose)."""
 
-    def __init__(self, params: Params, ctx: Any) -> None:
-        self.ctx = ctx
-
-    def train(self) -> dict[str, Any]:
-        return {}
-
-    def policy(self):
-        def act(env) -> np.ndarray:
-            return np.zeros((env.num_envs, env.num_actions))
-
-        return act
+    def action(self, env: Any) -> np.ndarray:
+        return np.zeros((env.num_envs, env.num_actions))
