@@ -5,7 +5,10 @@
 # holosoma's 154-d observation and the actor, normaliser and action scale imported from the file.
 # With motion.path null the run tracks the reference baked into the policy, which already carries
 # the authors' 2 s default-pose padding, so kfa adds none. The critics start from nothing: the first
-# algo.critic_warmup_updates updates train them with the actor frozen. Budget: 30 min wall-clock.
+# algo.critic_warmup_updates updates train them with the actor frozen, and the actor then moves at a
+# tenth of the authors' learning rate. Measured (experiments/finetune/README.md): the policy still
+# declines once the actor moves; these values only slow it (with 500 updates and 3e-4 it collapses
+# within 3 minutes). Budget: 30 min wall-clock.
 defaults:
   - kfa_authors_969
   - override /algo: fast_sac
@@ -20,7 +23,8 @@ motion:
   append_default_pose_s: 0.0
 algo:
   actor_hidden_dims: [512, 256, 128]  # the released actor's sizes
-  critic_warmup_updates: 500
+  critic_warmup_updates: 3000
+  actor_lr: 3.0e-5
   max_steps: 1000000  # the wall-clock budget ends the run
   max_time_s: 1800
   support_from_reward: true

@@ -91,6 +91,51 @@ def plot(results: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
+PROBES = {"warmup500_lr3e-4": "warm-up 500, actor lr 3e-4, C51 101 atoms on the reward-derived support",
+          "actor_lr_3e-5": "warm-up 500, actor lr 3e-5",
+          "atoms501_pm20": "warm-up 500, actor lr 3e-4, the authors' C51 support (501 atoms on [-20, 20])",
+          "warmup3000_lr3e-5": "warm-up 3000, actor lr 3e-5",
+          "gamma099_warmup1500_lr3e-5": "warm-up 1500, actor lr 3e-5, the authors' critic (gamma 0.99, tau 0.05, 501 atoms on [-20, 20])"}
+
+
+def probes(root: Path, out: Path) -> list[str]:
+    """The short diagnosis runs (outputs/finetune_probe/): return, episode length and the joint-limit
+    penalty over time; a table of where each stood when the actor started moving and at its end."""
+    found = {n: rows_of(root / n) for n in PROBES if rows_of(root / n)}
+    if not found:
+        return []
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(1, 3, figsize=(14, 5))
+    lines = ["| probe | return / episode length when the actor starts | at the end | joint-limit penalty (per s) at the end | "
+             "minutes |", "| --- | --- | --- | --- | --- |"]
+    for name, rows in found.items():
+        t = [r["Perf/wall_time_s"] / 60 for r in rows]
+        ax[0].plot(t, [r.get("Training/mean_reward") for r in rows], label=PROBES[name])
+        ax[1].plot(t, [r.get("Training/mean_episode_length") for r in rows])
+        ax[2].plot(t, [r.get("Episode_Reward/dof_position_limits") for r in rows])
+        first = next((r for r in rows if r.get("Policy/actor_frozen") == 0.0), rows[-1])
+        last = rows[-1]
+        lines.append(f"| {PROBES[name]} | {first.get('Training/mean_reward', float('nan')):.1f} / "
+                     f"{first.get('Training/mean_episode_length', float('nan')):.0f} | "
+                     f"{last.get('Training/mean_reward', float('nan')):.1f} / {last.get('Training/mean_episode_length', float('nan')):.0f}"
+                     f" | {last.get('Episode_Reward/dof_position_limits', float('nan')):.1f} | {t[-1]:.1f} |")
+    for a, title in zip(ax, ("training return", "training episode length (steps)", "dof_position_limits (per s)")):
+        a.set_title(title)
+        a.set_xlabel("wall-clock (min, 2 cores)")
+        a.grid(alpha=0.3)
+    fig.legend(*ax[0].get_legend_handles_labels(), loc="lower center", ncol=2, fontsize=8)
+    fig.suptitle("fine-tuning diagnosis: the released 969 policy's actor moves after the critic warm-up "
+                 "(kfa-measured, compute=cpu, seed 0)")
+    fig.tight_layout(rect=(0, 0.14, 1, 1))
+    fig.savefig(out / "probes.png", dpi=110)
+    plt.close(fig)
+    return ["## Diagnosis runs (outputs/finetune_probe/, seed 0)", "", *lines, ""]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--root", default=str(REPO / "outputs" / "finetune"))
@@ -128,6 +173,7 @@ def main() -> None:
             src = root / res["run"] / name
             if src.is_file():
                 shutil.copy2(src, out / "runs" / f"{res['run']}_{name}")
+    lines += probes(root.parent / "finetune_probe", out)
     (out / "results.md").write_text("\n".join(lines))
     (out / "results.json").write_text(json.dumps({"released": start, "runs": results}, indent=2) + "\n")
     if results:

@@ -20,7 +20,7 @@ declare -A V=(
 variants=("$@")
 [ ${#variants[@]} -eq 0 ] && variants=(finetune adapt_dr)
 root=$repo/outputs/finetune
-push="0,0.5,1,1.5"
+push="0,1,2,3"
 if [ ! -f "$root/released/metrics.json" ]; then
   rm -rf "$root/released"
   python -m kfa.run +experiment=eval_onnx_policy "algo.path=$policy" "hydra.run.dir=$root/released"
