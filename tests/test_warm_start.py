@@ -72,6 +72,28 @@ def test_a_frozen_actor_normaliser_keeps_its_statistics_while_the_critics_one_up
     assert int(learner.critic_norm.count) == 4 * 32
 
 
+def test_the_anchor_pulls_a_moved_actor_back_to_the_starting_actor_and_survives_a_checkpoint():
+    from kfa.fastsac.agent import FastSacLearner
+    from kfa.fastsac.config import LearnerConfig
+
+    cfg = LearnerConfig(actor_hidden_dims=[16], critic_hidden_dims=[16], num_atoms=11, anchor_weight=100.0, actor_lr=0.05)
+    learner = FastSacLearner(cfg, 5, 7, 3, torch.ones(3), torch.zeros(3))
+    obs = torch.randn(64, 5, generator=torch.Generator().manual_seed(1))
+    learner.set_anchor()
+    assert float(learner.anchor_distance(obs)) == 0.0
+    with torch.no_grad():
+        learner.actor.mean.bias.add_(0.5)  # the actor has moved away from where it started
+    moved = float(learner.anchor_distance(obs))
+    assert moved > 0.1
+    drawn = learner.normalize_batch(batch())
+    for _ in range(20):
+        stats = learner.update_actor({k: v[0] for k, v in drawn.items()})
+    assert float(learner.anchor_distance(obs)) < 0.5 * moved and "Policy/anchor_distance" in stats
+    restored = FastSacLearner(cfg, 5, 7, 3, torch.ones(3), torch.zeros(3))
+    restored.load_state_dict(learner.state_dict())
+    assert torch.allclose(restored.anchor_distance(obs), learner.anchor_distance(obs))
+
+
 def test_the_log_std_bias_gives_the_asked_initial_log_std():
     from kfa.fastsac.warm_start import log_std_bias
 

@@ -40,5 +40,6 @@ save_interval: ${compute.fast_sac.save_interval}
 init_from: null  # warm start: a kfa fast_sac run folder or checkpoint, or a holosoma FastSAC .onnx (docs/config.md#warm-start)
 init_log_std: null  # an ONNX start's log sigma for every joint (its log-sigma head is not exported); null: midpoint of [log_std_min, log_std_max] (-2.5)
 init_normalizer_update: false  # false: the imported actor-observation statistics stay frozen; true: they keep updating
+anchor_weight: 0.0  # warm starts: + anchor_weight * sum_j ((a - a_start) / scale_j)^2 in the actor loss (0: none; kfa's addition)
 critic_warmup_updates: 0  # the first N critic updates leave the actor and alpha frozen (critics of an ONNX start begin from nothing)
 save_replay: false  # write the replay buffer with each checkpoint (large; resume then repeats the same updates)

@@ -5,10 +5,11 @@
 # holosoma's 154-d observation and the actor, normaliser and action scale imported from the file.
 # With motion.path null the run tracks the reference baked into the policy, which already carries
 # the authors' 2 s default-pose padding, so kfa adds none. The critics start from nothing: the first
-# algo.critic_warmup_updates updates train them with the actor frozen, and the actor then moves at a
-# tenth of the authors' learning rate. Measured (experiments/finetune/README.md): the policy still
-# declines once the actor moves; these values only slow it (with 500 updates and 3e-4 it collapses
-# within 3 minutes). Budget: 30 min wall-clock.
+# algo.critic_warmup_updates updates train them with the actor frozen; the actor is then held near
+# the released one by algo.anchor_weight (kfa's addition). Measured (experiments/finetune/README.md):
+# without the anchor every setting tried declines within minutes of the actor moving; with it the
+# evaluation stays at the released policy's level after 7 minutes (a 30-minute run is not measured
+# yet). Budget: 30 min wall-clock.
 defaults:
   - kfa_authors_969
   - override /algo: fast_sac
@@ -23,8 +24,8 @@ motion:
   append_default_pose_s: 0.0
 algo:
   actor_hidden_dims: [512, 256, 128]  # the released actor's sizes
-  critic_warmup_updates: 3000
-  actor_lr: 3.0e-5
+  critic_warmup_updates: 500
+  anchor_weight: 10.0  # + 10 * sum_j ((a - a_released) / scale_j)^2 in the actor loss
   max_steps: 1000000  # the wall-clock budget ends the run
   max_time_s: 1800
   support_from_reward: true

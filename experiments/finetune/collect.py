@@ -95,7 +95,8 @@ PROBES = {"warmup500_lr3e-4": "warm-up 500, actor lr 3e-4, C51 101 atoms on the 
           "actor_lr_3e-5": "warm-up 500, actor lr 3e-5",
           "atoms501_pm20": "warm-up 500, actor lr 3e-4, the authors' C51 support (501 atoms on [-20, 20])",
           "warmup3000_lr3e-5": "warm-up 3000, actor lr 3e-5",
-          "gamma099_warmup1500_lr3e-5": "warm-up 1500, actor lr 3e-5, the authors' critic (gamma 0.99, tau 0.05, 501 atoms on [-20, 20])"}
+          "gamma099_warmup1500_lr3e-5": "warm-up 1500, actor lr 3e-5, the authors' critic (gamma 0.99, tau 0.05, 501 atoms on [-20, 20])",
+          "anchor10_warmup500_lr3e-4": "warm-up 500, actor lr 3e-4, anchor_weight 10"}
 
 
 def probes(root: Path, out: Path) -> list[str]:
@@ -133,7 +134,17 @@ def probes(root: Path, out: Path) -> list[str]:
     fig.tight_layout(rect=(0, 0.14, 1, 1))
     fig.savefig(out / "probes.png", dpi=110)
     plt.close(fig)
-    return ["## Diagnosis runs (outputs/finetune_probe/, seed 0)", "", *lines, ""]
+    evals = ["| probe | checkpoint (env step) | tracking | tracked s | E_mpboe | stood | back to tracking |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for name in found:
+        for ev in sorted((root / name).glob("eval_[0-9]*"), key=lambda p: int(p.name.split("_")[1])):
+            if (ev / "metrics.json").is_file():
+                p = point(json.loads((ev / "metrics.json").read_text()), 0.0, int(ev.name.split("_")[1]))
+                evals.append(f"| {PROBES[name]} | {p['env_step']} | {p['successes']}/{p['num_trials']} | "
+                             f"{p['mean_tracked_s']:.2f} | {p['e_mpboe']:.1f} | {p['stood']}/{p['recovery_trials']} | "
+                             f"{p['recovered']}/{p['recovery_trials']} |")
+    return ["## Diagnosis runs (outputs/finetune_probe/, seed 0)", "", *lines, "", "Full evaluations of their checkpoints "
+            "(`python -m kfa.eval CHECKPOINT eval.num_trials=6 eval.recovery_trials=16`):", "", *evals, ""]
 
 
 def main() -> None:

@@ -6,7 +6,9 @@ Semantics (holosoma's FastSAC, method.md §7):
   (s', a' ~ π(s')), with the soft reward r − γ·bootstrap·α·log π(a'|s'); no min over critics;
   bootstrap = 0 only on failures (time-outs bootstrap from the true final observation);
 * the critic loss is the cross-entropy Σ_i E_batch[−Σ_k p_target,k log p_i,k];
-* the actor minimises E[α·log π(a|s) − mean_i Q_i(s, a)] with a reparameterised a;
+* the actor minimises E[α·log π(a|s) − mean_i Q_i(s, a)] with a reparameterised a; after a warm
+  start with ``anchor_weight`` λ > 0 it adds λ·E[Σ_j ((μ_a − μ_a,start) / scale_j)²], the squared
+  distance (tanh units) of its deterministic action from the starting actor's (kfa's addition);
 * the temperature loss is −α·(log π(a'|s') + H_target) (α = exp(log α)); H_target = −ratio·|A|;
 * every target follows its critic by Polyak averaging with rate τ after each critic update.
 
@@ -55,6 +57,7 @@ class FastSacLearner:
         self.actor_updates = 0
         self.freeze_obs_norm = False  # a warm start's imported statistics stay as they are
         self.freeze_policy = False  # critic warm-up: critic updates only (no actor or α step)
+        self.anchor: SquashedGaussianActor | None = None  # the starting actor of a warm start (set_anchor)
 
     @property
     def alpha(self) -> torch.Tensor:
@@ -121,7 +124,20 @@ class FastSacLearner:
     def actor_loss(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
         actions, log_prob = self.actor.sample(batch["obs"])
         q = self.critics.mean_value(batch["critic_obs"], actions)
-        return (self.alpha.detach() * log_prob - q).mean(), log_prob
+        loss = (self.alpha.detach() * log_prob - q).mean()
+        if self.anchor is not None and self.cfg.anchor_weight > 0:
+            loss = loss + self.cfg.anchor_weight * self.anchor_distance(batch["obs"])
+        return loss, log_prob
+
+    def anchor_distance(self, obs: torch.Tensor) -> torch.Tensor:
+        """E_batch Σ_j ((a_j − a_start,j) / scale_j)² of the deterministic actions (tanh units)."""
+        with torch.no_grad():
+            start = self.anchor.deterministic(obs)
+        return (((self.actor.deterministic(obs) - start) / self.actor.action_scale) ** 2).sum(-1).mean()
+
+    def set_anchor(self) -> None:
+        """Keep a frozen copy of the current actor as the anchor of ``anchor_weight``."""
+        self.anchor = copy.deepcopy(self.actor).requires_grad_(False)
 
     def alpha_loss(self, log_prob: torch.Tensor) -> torch.Tensor:
         """Raises α when the policy's entropy (−log π) is below the target, lowers it above."""
@@ -158,7 +174,11 @@ class FastSacLearner:
             loss, log_prob = self.actor_loss(batch)
         self._step(self.actor_opt, loss, self.actor.parameters())
         self.actor_updates += 1
-        return {"actor_loss": loss.detach(), "entropy": -log_prob.detach().mean()}
+        stats = {"actor_loss": loss.detach(), "entropy": -log_prob.detach().mean()}
+        if self.anchor is not None:
+            with torch.no_grad():
+                stats["Policy/anchor_distance"] = self.anchor_distance(batch["obs"])
+        return stats
 
     def update_batches(self, drawn: dict[str, torch.Tensor], policy_frequency: int, critic_step=None,
                        actor_step=None) -> list[dict[str, torch.Tensor]]:
@@ -197,13 +217,17 @@ class FastSacLearner:
                 "actor_optimizer": self.actor_opt.state_dict(), "critic_optimizer": self.critic_opt.state_dict(),
                 "alpha_optimizer": self.alpha_opt.state_dict(), "obs_normalizer": self.obs_norm.state_dict(),
                 "critic_obs_normalizer": self.critic_norm.state_dict(),
-                "updates": {"critic": self.critic_updates, "actor": self.actor_updates}}
+                "updates": {"critic": self.critic_updates, "actor": self.actor_updates},
+                "anchor": self.anchor.state_dict() if self.anchor is not None else None}
 
     def load_state_dict(self, state: dict) -> None:
         self.load_networks(state)
         self.actor_opt.load_state_dict(state["actor_optimizer"])
         self.critic_opt.load_state_dict(state["critic_optimizer"])
         self.alpha_opt.load_state_dict(state["alpha_optimizer"])
+        if state.get("anchor") is not None:
+            self.set_anchor()
+            self.anchor.load_state_dict(state["anchor"])
         self.critic_updates = int(state["updates"]["critic"])
         self.actor_updates = int(state["updates"]["actor"])
 

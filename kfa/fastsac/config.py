@@ -31,4 +31,5 @@ class LearnerConfig:
     alpha_weight_decay: float = ranged(0.0, ge=0)  # AdamW's default (0.01) would pull log α toward 0 (α → 1)
     max_grad_norm: float = ranged(0.0, ge=0)  # 0: no clipping
     obs_normalization: bool = True
+    anchor_weight: float = ranged(0.0, ge=0)  # warm starts: weight of Σ_j ((a − a_start) / scale_j)² toward the starting actor
     amp: bool = False  # bf16 autocast (CUDA only; a no-op on CPU)

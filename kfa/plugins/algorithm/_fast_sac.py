@@ -177,6 +177,7 @@ class FastSac:
     def provenance_record(self) -> dict[str, Any]:
         """``init_from``: the file a warm start read (path, SHA-256, kind) and how it was used."""
         return init_from_record(self.source, self.p.init_from, critic_warmup_updates=self.p.critic_warmup_updates,
+                                anchor_weight=self.p.anchor_weight,
                                 normalizer="updating" if self.p.init_normalizer_update else "frozen",
                                 init_log_std=self.p.init_log_std)
 
@@ -266,6 +267,8 @@ class FastSac:
                      f"; the first {p.critic_warmup_updates} critic updates leave the actor frozen"
                      if p.critic_warmup_updates else "")
         learner.freeze_obs_norm = self.source is not None and not p.init_normalizer_update
+        if self.source is not None and ctx.resume is None and p.anchor_weight > 0:
+            learner.set_anchor()
         critics_loaded = ctx.resume is not None or (self.source is not None and self.source[1] == "checkpoint")
         per_env = max(1, p.batch_size // env.num_envs)
         critic_step, actor_step = learner.update_critics, learner.update_actor
