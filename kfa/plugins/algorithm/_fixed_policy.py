@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from typing import Any, Callable
 
 import numpy as np
 
 
-class FixedPolicy:
+class FixedPolicy(ABC):
     """An algorithm plugin whose policy is ``action(env) -> (N, J)`` in env action units."""
 
     trains = False
@@ -21,5 +22,6 @@ class FixedPolicy:
     def policy(self) -> Callable[[Any], np.ndarray]:
         return self.action
 
+    @abstractmethod
     def action(self, env: Any) -> np.ndarray:
-        raise NotImplementedError
+        """(N, J) actions for ``env``'s current state."""
