@@ -129,7 +129,7 @@ COMPOSITION = [
                                         "list yet (a plugin parameter left at its default), write "
                                         "+reward.terms.action_rate.joints=[a]"),
     ("algo=ppo2", "algo: unknown option 'ppo2' (did you mean 'rsl_ppo'?); known: ['fast_sac', 'onnx_policy', "
-                  "'reference_replay', 'rsl_ppo', 'rsl_sac']"),
+                  "'reference_replay', 'rsl_ppo', 'rsl_sac', 'zero_action']"),
     ("reward=kfa_paperr", "reward: unknown option 'kfa_paperr' (did you mean 'kfa_paper'?)"),
     ("env.num_envs=abc", "env.num_envs: expected an integer, got 'abc'"),
     ("eval.recovery_time_s=soon", "eval.recovery_time_s: expected a number, got 'soon'"),
