@@ -40,14 +40,12 @@ class RunContext:
             overrides["backend"] = backend or "mujoco"
         if num_envs is not None:
             overrides["num_envs"] = int(num_envs)
-        init_state = OmegaConf.to_container(cfg.init_state, resolve=True)
-        if init_scale is not None:  # a fraction of the configured init-state noise
-            init_state["scale"] = float(init_state.get("scale", 1.0)) * float(init_scale)
         randomise = training or bool(OmegaConf.select(cfg, "eval.domain_rand", default=False))
         env = TrackingEnv(self.robot, self.motion, env_config(cfg.env, **overrides), cfg.reward, cfg.termination,
-                          cfg.observation, cfg.sampler, init_state, seed=self.seed + seed_offset, training=training,
+                          cfg.observation, cfg.sampler, cfg.init_state, seed=self.seed + seed_offset, training=training,
                           recovery=recovery if recovery is not None else cfg.recovery, final_obs=final_obs,
-                          domain_rand=cfg.get("domain_rand") if randomise else None)
+                          domain_rand=cfg.get("domain_rand") if randomise else None,
+                          init_noise_scale=1.0 if init_scale is None else float(init_scale))
         if training and num_envs is None:
             self.training_env = env
             self._probe_reward_scale(env)

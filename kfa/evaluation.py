@@ -132,10 +132,7 @@ def _evaluate_tracking(make_env: Callable[..., Any], policy: Policy, cfg: EvalCo
         T = env.ref.num_frames
         last = T - 1 if cfg.max_frames is None else min(T - 1, cfg.start_frame + cfg.max_frames)
         t0 = np.full(n, cfg.start_frame)
-        scale = env.init_state.p.scale
-        env.init_state.p.scale = 0.0
-        env.reset(np.array([0]), t0[:1])
-        env.init_state.p.scale = scale
+        env.reset(np.array([0]), t0[:1], noise_scale=0.0)  # trial 0 exactly on the reference
         if n > 1:
             env.reset(np.arange(1, n), t0[1:])
         steps = last - cfg.start_frame
@@ -275,10 +272,7 @@ def evaluate_push(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig,
         if not pushes:
             return {"skipped": f"no eval.push.times_s within the evaluated clip ({steps * dt:.2f} s)",
                     "config": asdict(pc)}
-        scale = env.init_state.p.scale
-        env.init_state.p.scale = 0.0  # every trial exactly on the reference
-        env.reset(np.arange(n), np.full(n, cfg.start_frame))
-        env.init_state.p.scale = scale
+        env.reset(np.arange(n), np.full(n, cfg.start_frame), noise_scale=0.0)  # every trial exactly on the reference
         mag = np.repeat(mags, len(dirs))
         direction = np.deg2rad(np.tile(dirs, len(mags)))
         rows = np.arange(n)

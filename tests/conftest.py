@@ -89,10 +89,7 @@ def make_env(robot, default_motion):
 
 def exact_reset(env, t0):
     """Reset every environment exactly onto the reference frames ``t0`` (no noise)."""
-    scale = env.init_state.p.scale
-    env.init_state.p.scale = 0.0
-    env.reset(np.arange(env.num_envs), np.broadcast_to(np.asarray(t0), (env.num_envs,)).copy())
-    env.init_state.p.scale = scale
+    env.reset(np.arange(env.num_envs), np.broadcast_to(np.asarray(t0), (env.num_envs,)).copy(), noise_scale=0.0)
     return env.state
 
 

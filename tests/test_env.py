@@ -3,7 +3,7 @@ import pytest
 import torch
 
 from conftest import exact_reset
-from kfa.env.rsl_vecenv import RslVecEnv
+from kfa.plugins.algorithm._rsl_vecenv import RslVecEnv
 
 
 def test_step_shapes_and_finite_outputs(make_env):

@@ -245,6 +245,19 @@ def test_grsi_plugin_samples_uniformly_at_the_reference_xy_with_zero_velocity(ro
     assert (np.abs(counts - 200) < 5 * np.sqrt(200)).all()  # uniform: each state ≈ 200 times
 
 
+def test_init_state_grsi_trains_and_evaluates_end_to_end(generated, tmp_path):
+    """init_state=grsi (docs/grsi.md): every episode starts fallen, in training and in evaluation;
+    evaluation's noise factor is the env's argument, so a source without ``scale`` works too."""
+    from conftest import run_kfa
+
+    out = tmp_path / "run"
+    res = run_kfa(["+experiment=ablation_beyondmimic", "compute=smoke", "init_state=grsi",
+                   f"init_state.path={generated[0]}", "eval.video=false", f"hydra.run.dir={out}"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["num_trials"] >= 1 and metrics["successes"] == 0  # a fallen start is not tracking
+
+
 def test_posture_rule():
     roll = np.array([0.0, 0.0, 0.0, np.pi / 2, 0.0, np.pi])
     pitch = np.array([0.0, -np.pi / 2, np.pi / 2, 0.0, 0.2, 0.0])

@@ -175,7 +175,7 @@ def test_the_rsl_rl_adapter_passes_tensors_through(make_env):
     """rsl-rl's VecEnv on a warp env: actions, observations, rewards and episode lengths stay torch."""
     import torch
 
-    from kfa.env.rsl_vecenv import RslVecEnv
+    from kfa.plugins.algorithm._rsl_vecenv import RslVecEnv
 
     env = make_env(["+experiment=ablation_beyondmimic", "env.backend=mujoco_warp", f"env.device={DEVICE}"], num_envs=N)
     vec = RslVecEnv(env, device=DEVICE)

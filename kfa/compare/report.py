@@ -32,9 +32,11 @@ def definitions(s: Summary) -> str:
     """The legend under the table, naming only the columns it has."""
     pooled = "E_mpboe, Smooth, tracked (s)" + (" and contact phase" if s.has_contact else "")
     text = (f"{pooled}: mean ± standard deviation over the seeds (population std, ddof = 0; one seed: its value). "
-            f"Succ.{' and Recov.' if s.has_recovery else ''}: successes / trials summed over the seeds.")
+            f"Succ.{', Recov. and stood up' if s.has_recovery else ''}: successes / trials summed over the seeds.")
     if s.has_recovery:
-        text += " Recovery time: median over the recovered trials of all seeds."
+        text += (" Recov.: the held-out fallen trials back to tracking; stood up: those whose shoulders came within"
+                 " stand_epsilon of the reference height and stayed (— for runs that predate it). Recovery time: median over the"
+                 " recovered trials of all seeds.")
     if s.baseline is not None:
         text += f" Δ: row − baseline ({s.baseline}); shares in percentage points."
     return text + " Measured by kfa under each run's budget."
@@ -48,7 +50,7 @@ def _stat(s: Stat | None, digits: int) -> str:
 
 
 def _ratio(k: int | None, n: int | None) -> str:
-    return DASH if not n else f"{k}/{n}"
+    return DASH if not n or k is None else f"{k}/{n}"
 
 
 def _signed(v: float | None, digits: int, scale: float = 1.0, unit: str = "") -> str:
@@ -66,6 +68,7 @@ def _columns(s: Summary) -> list[tuple[str, Callable[[Row], str]]]:
     ]
     if s.has_recovery:
         cols += [("Recov.", lambda r: _ratio(r.recovered, r.recovery_trials)),
+                 ("stood up", lambda r: _ratio(r.stood, r.recovery_trials)),
                  ("recovery time (s)", lambda r: DASH if r.recovery_time_s is None else f"{r.recovery_time_s:.2f}")]
     if s.has_contact:
         cols.append(("contact phase", lambda r: _stat(r.stats.get("contact_phase"), 3)))
@@ -124,7 +127,7 @@ def to_csv(s: Summary) -> str:
     for col in ("e_mpboe", "smoothness", "tracked_s", "contact_phase"):
         header += [f"{col}_mean", f"{col}_std"]
     header += ["successes", "trials", "success_share", "success_std", "recovered", "recovery_trials",
-               "recovery_share", "recovery_std", "recovery_median_time_s",
+               "recovery_share", "recovery_std", "recovery_median_time_s", "stood",
                "delta_e_mpboe", "delta_smoothness", "delta_tracked_s", "delta_contact_phase",
                "delta_success_share", "delta_recovery_share", "baseline", "flags", "budget", "motion", "commit", "folders"]
     buf = io.StringIO()
@@ -136,7 +139,8 @@ def to_csv(s: Summary) -> str:
             st = r.stats.get(col)
             cells += [_num(st.mean if st else None), _num(st.std if st else None)]
         cells += [str(r.successes), str(r.trials), _num(r.success_share), _num(r.success_std), _num(r.recovered),
-                  _num(r.recovery_trials), _num(r.recovery_share), _num(r.recovery_std), _num(r.recovery_time_s)]
+                  _num(r.recovery_trials), _num(r.recovery_share), _num(r.recovery_std), _num(r.recovery_time_s),
+                  _num(r.stood)]
         cells += [_num(r.deltas.get(k)) for k in ("e_mpboe", "smoothness", "tracked_s", "contact_phase", "success", "recovery")]
         cells += [str(int(r.baseline)), "; ".join(r.flags), r.budget, r.motion, r.commit,
                   "; ".join(map(str, r.paths + r.missing))]

@@ -1,7 +1,7 @@
 """One row per group: seeds pooled, deltas against a baseline group, flags for unlike comparisons.
 
 E_mpboe, Smooth, tracked seconds and the contact phase are mean ± standard deviation over the
-group's seeds (population std, ddof = 0, as ``experiments/ablation/collect.py``); success and
+group's seeds (population std, ddof = 0); success and
 recovery are k/n summed over seeds; the recovery time is the median over every recovered trial of
 every seed. A group is flagged when its budget, motion or kfa commit differs from the reference
 group's (the baseline, else the value most groups share), and marked ``mixed`` when its own runs
@@ -46,6 +46,7 @@ class Row:
     trials: int = 0
     success_std: float | None = None  # std over seeds of the per-seed success share
     recovered: int | None = None
+    stood: int | None = None  # recovery trials that stood up (run metrics that record it)
     recovery_trials: int | None = None
     recovery_std: float | None = None
     recovery_time_s: float | None = None
@@ -145,6 +146,8 @@ def group_row(g: Group, props: dict[str, Callable[[Run], str]]) -> Row:
     recs = [m["recovery"] for m in ms if m.get("recovery")]
     if recs:
         row.recovered = int(sum(r["recovered"] for r in recs))
+        if all("stood" in r for r in recs):
+            row.stood = int(sum(r["stood"] for r in recs))
         row.recovery_trials = int(sum(r["num_trials"] for r in recs))
         row.recovery_std = float(np.std([r["recovered"] / max(r["num_trials"], 1) for r in recs]))
         row.recovery_time_s = _recovery_time(recs)

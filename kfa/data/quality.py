@@ -8,7 +8,7 @@ for a processed clip, the frames that ``fix-height`` put on the floor. The limit
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -48,9 +48,6 @@ class ClipQuality:
         moved = "not smoothed" if self.moved_frames is None else f"{self.moved_frames} frame(s) moved > 1 cm by smoothing"
         return (f"{self.label}; support frames within {1e3 * self.support_error:.1f} mm of the floor; "
                 f"penetration {1e3 * self.penetration:.1f} mm; {moved}")
-
-    def as_dict(self) -> dict:
-        return asdict(self)
 
 
 def moved_frames(before: BodyStates | BodyPoses, after: BodyStates | BodyPoses,

@@ -299,10 +299,6 @@ class EventManager:
         self.last_push[ids] = dv
         self.push_count[ids] += 1
 
-    def env_values(self, name: str) -> np.ndarray:
-        """(N, ...) the quantity ``name`` a model event sampled, for each environment's variant."""
-        return self.pool.values[name][self.variant]
-
     # -- called by the environment --------------------------------------------------------------
     def reset(self, ids: np.ndarray) -> None:
         """Episode starts of ``ids`` (before their state is placed): draw their model variants, run

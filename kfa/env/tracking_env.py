@@ -1,6 +1,6 @@
 """The G1 motion-tracking environment: N MuJoCo environments, one reference motion, and reward,
 termination and observation terms from the registry. Numpy in, numpy out; see
-``kfa.env.rsl_vecenv`` for the rsl-rl adapter.
+``kfa.plugins.algorithm._rsl_vecenv`` for the rsl-rl adapter.
 
 Per control step: actions → PD targets (default pose + scale·a) → ``decimation`` physics steps →
 one shared :class:`TrackingState` → terminations, time-outs, rewards → resets → observations.
@@ -110,8 +110,9 @@ class StepResult:
 class TrackingEnv:
     def __init__(self, robot, motion, env: EnvConfig, reward: Any, termination: Any, observation: Any,
                  sampler: Any, init_state: Any, seed: int = 0, training: bool = True, recovery: Any = None,
-                 final_obs: bool = False, domain_rand: Any = None) -> None:
-        """``final_obs``: also return, in ``step``'s ``info["final_obs"]``, the observation groups
+                 final_obs: bool = False, domain_rand: Any = None, init_noise_scale: float = 1.0) -> None:
+        """``init_noise_scale``: multiplies the init-state sources' noise at every automatic reset
+        (evaluation's ``eval.init_noise_scale``; 0: exactly on the reference). ``final_obs``: also return, in ``step``'s ``info["final_obs"]``, the observation groups
         before the automatic reset (rows of done environments; off-policy learners bootstrap
         time-outs from them). ``domain_rand``: a ``domain_rand`` config node (``num_variants``,
         ``events``); None or no events: no randomisation (``events`` is None)."""
@@ -148,6 +149,7 @@ class TrackingEnv:
         self.sampler = plugin.obj(params, self.ref.num_frames, 1.0 / self.dt, r_sampler, reference=self.ref)
         plugin, params = REGISTRY.named("init_state", to_dict(init_state), "init_state")
         self.init_state = plugin.obj(params, robot, self.ref, r_init)
+        self.init_noise_scale = float(init_noise_scale)
         self.recovery = recovery_config(recovery)
         self.fallen = fallen_source(self.recovery, robot, self.ref, r_fallen)
         self.start_mix = StartMix(self.recovery, training)
@@ -233,15 +235,17 @@ class TrackingEnv:
         p = self.cfg.start_at_frame_zero_prob
         return np.where(self._r_motion.random(n) < p, 0, t0) if p > 0 else t0
 
-    def _place(self, ids: np.ndarray, t0: np.ndarray | None) -> None:
-        """Put ``ids`` on sampled (or given) reference frames with the init-state source."""
+    def _place(self, ids: np.ndarray, t0: np.ndarray | None, noise_scale: float | None = None) -> None:
+        """Put ``ids`` on sampled (or given) reference frames with the init-state source, its noise
+        times ``noise_scale`` (default ``init_noise_scale``)."""
         t0 = self._start_frames(len(ids)) if t0 is None else np.asarray(t0, dtype=int)
-        qpos, qvel = self.init_state.sample(t0)
+        scale = self.init_noise_scale if noise_scale is None else float(noise_scale)
+        qpos, qvel = self.init_state.sample(t0, scale)
         fallen = np.zeros(len(ids), dtype=bool)
         if self.fallen is not None:
             fallen = self._r_start.random(len(ids)) >= self.start_mix.p
             if fallen.any():
-                qpos[fallen], qvel[fallen] = self.fallen.sample(t0[fallen])
+                qpos[fallen], qvel[fallen] = self.fallen.sample(t0[fallen], scale)
         self.set_episode_state(ids, t0, qpos, qvel, fallen)
 
     def _restart(self, ids: np.ndarray) -> np.ndarray:
@@ -254,7 +258,7 @@ class TrackingEnv:
         fallen = to_numpy(self.state.recovery_episode)[ids]
         tracking = ~fallen
         if tracking.any():
-            qpos, qvel = self.init_state.sample(t0[tracking])
+            qpos, qvel = self.init_state.sample(t0[tracking], self.init_noise_scale)
             self.set_episode_state(ids[tracking], t0[tracking], qpos, qvel, np.zeros(int(tracking.sum()), dtype=bool))
         if fallen.any():
             self.state.time_idx[ids[fallen]] = self.sim.to_device(t0[fallen])
@@ -271,23 +275,25 @@ class TrackingEnv:
         self.terminations.reset(ids)
 
     def reset(self, env_ids: np.ndarray | None = None, t0: np.ndarray | None = None,
-              states: tuple[np.ndarray, np.ndarray] | None = None) -> dict[str, np.ndarray]:
+              states: tuple[np.ndarray, np.ndarray] | None = None,
+              noise_scale: float | None = None) -> dict[str, np.ndarray]:
         """Start new episodes for ``env_ids`` (all by default) at sampled (or given) frames, from the
-        init-state sources or, with ``states`` = (qpos, qvel), from those fallen states."""
+        init-state sources (their noise times ``noise_scale``, default ``init_noise_scale``; 0:
+        exactly on the reference) or, with ``states`` = (qpos, qvel), from those fallen states."""
         ids = np.arange(self.num_envs) if env_ids is None else np.asarray(env_ids, dtype=int)
         if len(ids):
-            self._begin(ids, t0, states)
+            self._begin(ids, t0, states, noise_scale)
         self._refresh_state(None if env_ids is None or self.state.joint_pos is None else ids, placed=True)
         return self.observe()
 
     def _begin(self, ids: np.ndarray, t0: np.ndarray | None = None,
-               states: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+               states: tuple[np.ndarray, np.ndarray] | None = None, noise_scale: float | None = None) -> None:
         """New episodes for ``ids``: placed (see :meth:`reset`), step counter and actions zeroed;
         with domain randomisation, their model variants and reset events first."""
         if self.events is not None:
             self.events.reset(ids)
         if states is None:
-            self._place(ids, t0)
+            self._place(ids, t0, noise_scale)
         else:
             t0 = self._start_frames(len(ids)) if t0 is None else np.asarray(t0, dtype=int)
             self.set_episode_state(ids, t0, *states, np.ones(len(ids), dtype=bool))

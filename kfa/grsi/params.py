@@ -99,11 +99,6 @@ class GrsiParams:
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.metadata["affects_result"]}
 
 
-def field_help() -> dict[str, tuple[Any, str]]:
-    """Field name → (default, help text), in declaration order."""
-    return {f.name: (f.default, f.metadata["help"]) for f in dataclasses.fields(GrsiParams)}
-
-
 def params_from_config(generate: dict, num_states: int, seed: int, key: str) -> "GrsiParams":
     """:class:`GrsiParams` from a config node's ``generate`` overrides plus its size and seed;
     errors are one line naming ``key`` (e.g. ``init_state.generate.timeout: must be > 0``)."""

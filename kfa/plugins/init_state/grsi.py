@@ -45,8 +45,9 @@ class GrsiInitState:
         path = params.path if params.path else ensure_states(robot, grsi_params(params, key))
         self.states = load_states(path, robot)
 
-    def sample(self, t0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(qpos (n, nq), qvel (n, nv)) for reference frames t0 (n,)."""
+    def sample(self, t0: np.ndarray, noise_scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+        """(qpos (n, nq), qvel (n, nv)) for reference frames t0 (n,). The states carry no noise, so
+        ``noise_scale`` (the env's init-state noise factor) changes nothing."""
         idx = self.rng.integers(0, self.states.num_states, size=len(t0))
         qpos = self.states.qpos[idx].copy()
         qpos[:, 0:2] = self.ref.root_pos[t0, :2]

@@ -29,11 +29,13 @@ class ReferenceInitState:
         self.ref = reference
         self.rng = rng
 
-    def sample(self, t0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(qpos (n, nq), qvel (n, nv)) for reference frames t0."""
+    def sample(self, t0: np.ndarray, noise_scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+        """(qpos (n, nq), qvel (n, nv)) for reference frames t0, every range times ``scale`` and
+        ``noise_scale`` (the env's: evaluation's ``eval.init_noise_scale``, 0 for exact starts)."""
         p, ref, rob = self.p, self.ref, self.robot
         n = len(t0)
-        u = lambda r, *shape: self.rng.uniform(-1.0, 1.0, size=(n, *shape)) * np.asarray(r) * p.scale  # noqa: E731
+        k = p.scale * float(noise_scale)
+        u = lambda r, *shape: self.rng.uniform(-1.0, 1.0, size=(n, *shape)) * np.asarray(r) * k  # noqa: E731
         m = rob.model
         qpos = np.zeros((n, m.nq))
         qvel = np.zeros((n, m.nv))
