@@ -16,14 +16,20 @@ from kfa.geometry import axis_angle_to_quat, quat_apply, quat_mul
 from kfa.registry import REGISTRY
 
 NEW_TERMS = ["motion_center_of_mass", "motion_close_feet", "penalty_relative_root_orientation",
-             "penalty_relative_shoulder_height", "penalty_xy_root_movement_before_stand",
-             "penalty_action_rate_before_stand", "action_acceleration", "feet_slip_after_stand",
-             "penalty_xy_root_movement_after_stand", "root_feet_tracking_error"]
+             "penalty_relative_shoulder_height", "xy_root_movement", "action_acceleration",
+             "root_feet_tracking_error"]
 LEFT, RIGHT = "left_ankle_roll_link", "right_ankle_roll_link"
 EPS = 0.1  # recovery.stand_epsilon of the default config
 
 
 term = reward_term
+
+
+def gated(**entry):
+    """The reward entry ``entry`` (type, gate, stand_epsilon, plugin parameters) as the term
+    manager gives it with weight 1 and dt 1: state → (N,) gate masks × r."""
+    cfg = OmegaConf.create({"terms": {"x": {"weight": 1.0, **entry}}})
+    return lambda state: RewardManager(cfg, state.num_envs, 1.0, training=False).compute(state)
 
 
 @pytest.fixture
@@ -123,7 +129,7 @@ def test_relative_shoulder_height_sums_squared_height_errors(state):
     np.testing.assert_allclose(only_right, [0.0, 0.01, 0.0], atol=1e-12)
 
 
-# -- xy root movement before / after stand --------------------------------------------------------
+# -- xy root movement before / after stand: xy_root_movement behind the stand gates ---------------
 def moved_root(state):
     """Every root moved 0.05 m horizontally (and 0.2 m up) over the last control step."""
     state.prev_body_pos_w = state.body_pos_w.copy()
@@ -134,24 +140,54 @@ def test_xy_root_movement_before_stand_only_while_the_shoulders_are_more_than_ep
     moved_root(state)
     lower_shoulders(state, [EPS + 1e-3, EPS - 1e-3, 0.5])
     np.testing.assert_allclose(state.shoulder_gap, [EPS + 1e-3, EPS - 1e-3, 0.5], atol=1e-9)
-    np.testing.assert_allclose(term("penalty_xy_root_movement_before_stand")(state), [0.05, 0.0, 0.05], atol=1e-12)
-    np.testing.assert_allclose(term("penalty_xy_root_movement_before_stand", stand_epsilon=0.3)(state),
-                               [0.0, 0.0, 0.05], atol=1e-12)
+    np.testing.assert_allclose(term("xy_root_movement")(state), 0.05, atol=1e-12)
+    before = dict(type="xy_root_movement", gate="below_reference")
+    np.testing.assert_allclose(gated(**before)(state), [0.05, 0.0, 0.05], atol=1e-12)
+    np.testing.assert_allclose(gated(**before, stand_epsilon=0.3)(state), [0.0, 0.0, 0.05], atol=1e-12)
     # another body: the torso did not move
-    np.testing.assert_allclose(term("penalty_xy_root_movement_before_stand", body="torso_link")(state), 0.0)
+    np.testing.assert_allclose(gated(**before, body="torso_link")(state), 0.0)
 
 
 def test_xy_root_movement_after_stand_is_the_complement(state):
     moved_root(state)
     lower_shoulders(state, [EPS + 1e-3, EPS - 1e-3, -0.5])  # env 2: shoulders above the reference
-    after = term("penalty_xy_root_movement_after_stand")(state)
+    after = gated(type="xy_root_movement", gate="stood")(state)
     np.testing.assert_allclose(after, [0.0, 0.05, 0.05], atol=1e-12)
-    before = term("penalty_xy_root_movement_before_stand")(state)
+    before = gated(type="xy_root_movement", gate="below_reference")(state)
     np.testing.assert_allclose(before + after, 0.05, atol=1e-12)
     # the authors' ε = 0.01 m: stood = shoulders at most 1 cm below the reference (boundary included)
     state.shoulder_gap = np.array([0.01, 0.01 + 1e-6, 0.0])
-    np.testing.assert_allclose(term("penalty_xy_root_movement_after_stand", stand_epsilon=0.01)(state),
+    np.testing.assert_allclose(gated(type="xy_root_movement", gate="stood", stand_epsilon=0.01)(state),
                                [0.05, 0.0, 0.05], atol=1e-12)
+
+
+def test_a_gate_list_opens_only_where_every_gate_is_open(state):
+    moved_root(state)
+    lower_shoulders(state, [0.6, 0.3, 0.6])  # τ_h 0.5: envs 0 and 2 recovering; all more than ε low
+    state.recovering = np.array([True, False, True])
+    both = gated(type="xy_root_movement", gate=["recovering", "below_reference"], stand_epsilon=0.55)(state)
+    np.testing.assert_allclose(both, [0.05, 0.0, 0.05], atol=1e-12)
+    state.shoulder_gap = np.array([0.6, 0.6, 0.5])  # env 2: recovering, but within ε = 0.55
+    np.testing.assert_allclose(gated(type="xy_root_movement", gate=["recovering", "below_reference"],
+                                     stand_epsilon=0.55)(state), [0.05, 0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(gated(type="xy_root_movement", gate=["always"])(state), 0.05, atol=1e-12)
+
+
+@pytest.mark.parametrize("entry,expected", [
+    ({"gate": "standing"}, "reward.terms.x.gate: unknown gate 'standing'; expected one of ['always', 'recovering', "
+                           "'below_reference', 'stood']"),
+    ({"gate": ["recovering", "stod"]}, "reward.terms.x.gate: unknown gate 'stod'"),
+    ({"gate": []}, "reward.terms.x.gate: expected a gate or a list of gates"),
+    ({"gate": 3}, "reward.terms.x.gate: expected a gate or a list of gates"),
+    ({"stand_epsilon": 0.1}, "reward.terms.x.stand_epsilon: applies to the gates ['below_reference', 'stood']"),
+    ({"gate": "recovering", "stand_epsilon": 0.1}, "reward.terms.x.stand_epsilon: applies to the gates"),
+    ({"gate": "stood", "stand_epsilon": -0.1}, "reward.terms.x.stand_epsilon: must be >= 0"),
+    ({"gate": "stood", "stand_epsilon": "high"}, "reward.terms.x.stand_epsilon: expected a number"),
+])
+def test_bad_gates_are_one_line_naming_the_key(entry, expected):
+    with pytest.raises(ConfigError) as err:
+        build_terms("reward", {"x": {"type": "xy_root_movement", "weight": -1.0, **entry}}, "reward.terms")
+    assert str(err.value).startswith(expected) and "\n" not in str(err.value), str(err.value)
 
 
 # -- action terms ---------------------------------------------------------------------------------
@@ -161,9 +197,10 @@ def test_action_rate_before_stand(state):
     state.action = np.zeros((3, 29))
     state.action[:, knee] = 0.5
     lower_shoulders(state, [EPS + 1e-3, EPS - 1e-3, 0.5])
-    np.testing.assert_allclose(term("penalty_action_rate_before_stand")(state), [0.25, 0.0, 0.25], atol=1e-12)
-    np.testing.assert_allclose(term("penalty_action_rate_before_stand", joints=[".*_ankle_.*_joint"])(state), 0.0)
-    np.testing.assert_allclose(term("penalty_action_rate_before_stand", stand_epsilon=0.05)(state), 0.25)
+    before = dict(type="action_rate", gate="below_reference")
+    np.testing.assert_allclose(gated(**before)(state), [0.25, 0.0, 0.25], atol=1e-12)
+    np.testing.assert_allclose(gated(**before, joints=[".*_ankle_.*_joint"])(state), 0.0)
+    np.testing.assert_allclose(gated(**before, stand_epsilon=0.05)(state), 0.25)
 
 
 def test_action_acceleration_is_the_second_difference(state):
@@ -178,7 +215,7 @@ def test_action_acceleration_is_the_second_difference(state):
                                atol=1e-12)
 
 
-# -- feet_slip_after_stand ------------------------------------------------------------------------
+# -- feet slip after stand: feet_slip behind the stood gate --------------------------------------
 def test_feet_slip_after_stand_needs_a_loaded_foot_and_a_stood_robot(state):
     lf = state.body_index([LEFT])[0]
     c = state.contact_index([LEFT])[0]
@@ -189,13 +226,12 @@ def test_feet_slip_after_stand_needs_a_loaded_foot_and_a_stood_robot(state):
     f[:, c, 2] = [8.1, 7.9, 100.0]  # just above / just below 8 N / loaded
     state.contact_force_w = f
     lower_shoulders(state, [EPS - 1e-3, EPS - 1e-3, EPS + 1e-3])  # env 2 has not stood up
-    np.testing.assert_allclose(term("feet_slip_after_stand")(state), [np.sqrt(0.5), 0.0, 0.0], rtol=1e-9)
-    np.testing.assert_allclose(term("feet_slip_after_stand", threshold=5.0)(state),
-                               [np.sqrt(0.5), np.sqrt(0.5), 0.0], rtol=1e-9)
-    np.testing.assert_allclose(term("feet_slip_after_stand", stand_epsilon=0.2)(state),
-                               [np.sqrt(0.5), 0.0, np.sqrt(0.5)], rtol=1e-9)
+    after = dict(type="feet_slip", gate="stood")
+    np.testing.assert_allclose(gated(**after)(state), [np.sqrt(0.5), 0.0, 0.0], rtol=1e-9)
+    np.testing.assert_allclose(gated(**after, threshold=5.0)(state), [np.sqrt(0.5), np.sqrt(0.5), 0.0], rtol=1e-9)
+    np.testing.assert_allclose(gated(**after, stand_epsilon=0.2)(state), [np.sqrt(0.5), 0.0, np.sqrt(0.5)], rtol=1e-9)
     slip = term("feet_slip")(state)
-    np.testing.assert_allclose(term("feet_slip_after_stand")(state), slip * (state.shoulder_gap <= EPS))
+    np.testing.assert_allclose(gated(**after)(state), slip * (state.shoulder_gap <= EPS))
 
 
 # -- root_feet_tracking_error ---------------------------------------------------------------------
@@ -212,23 +248,27 @@ def test_root_feet_tracking_error(state):
 
 
 # -- the reward sets ------------------------------------------------------------------------------
-SETS = {  # term: (weight, gate) that each set must carry
-    "kfa_paper": {"motion_center_of_mass": (2.0, None), "motion_close_feet": (-1000.0, None),
-                  "penalty_relative_root_orientation": (-1.0, None), "feet_slip": (-2.0, None),
-                  "penalty_relative_shoulder_height": (-2.0, "recovering"),
-                  "penalty_xy_root_movement_before_stand": (-1.0, "recovering"),
-                  "penalty_action_rate_before_stand": (-2.0, "recovering"),
-                  "action_rate_ankle": (-20.0, None), "motion_relative_body_position": (4.0, None)},
-    "kfa_authors_969": {"penalty_relative_root_orientation": (-0.25, None), "action_acceleration": (-0.5, None),
-                        "feet_slip_after_stand": (-1.0, None), "penalty_xy_root_movement_after_stand": (-1.0, None),
-                        "penalty_relative_shoulder_height": (-2.0, None),
-                        "penalty_xy_root_movement_before_stand": (-1.0, None),
-                        "penalty_action_rate_before_stand": (-2.0, None), "dof_position_limits": (-100.0, None)},
-    "kfa_authors_0203": {"penalty_relative_root_orientation": (-0.5, None), "feet_slip": (-0.5, None),
-                         "root_feet_tracking_error": (-10.0, None), "motion_center_of_mass": (1.0, None),
-                         "action_rate_knee": (-0.5, None), "action_rate_ankle": (-0.5, None),
-                         "penalty_relative_shoulder_height": (-2.0, None),
-                         "penalty_action_rate_before_stand": (-2.0, None)},
+RC, BEFORE, STOOD = ("recovering",), ("below_reference",), ("stood",)
+SETS = {  # term: (weight, gates, stand_epsilon) that each set must carry
+    "kfa_paper": {"motion_center_of_mass": (2.0, None, None), "motion_close_feet": (-1000.0, None, None),
+                  "penalty_relative_root_orientation": (-1.0, None, None), "feet_slip": (-2.0, None, None),
+                  "penalty_relative_shoulder_height": (-2.0, RC, None),
+                  "penalty_xy_root_movement_before_stand": (-1.0, RC + BEFORE, None),
+                  "penalty_action_rate_before_stand": (-2.0, RC + BEFORE, None),
+                  "action_rate_ankle": (-20.0, None, None), "motion_relative_body_position": (4.0, None, None)},
+    "kfa_authors_969": {"penalty_relative_root_orientation": (-0.25, None, None),
+                        "action_acceleration": (-0.5, None, None),
+                        "feet_slip_after_stand": (-1.0, STOOD, 0.1),
+                        "penalty_xy_root_movement_after_stand": (-1.0, STOOD, 0.01),
+                        "penalty_relative_shoulder_height": (-2.0, None, None),
+                        "penalty_xy_root_movement_before_stand": (-1.0, BEFORE, 0.1),
+                        "penalty_action_rate_before_stand": (-2.0, BEFORE, 0.1),
+                        "dof_position_limits": (-100.0, None, None)},
+    "kfa_authors_0203": {"penalty_relative_root_orientation": (-0.5, None, None), "feet_slip": (-0.5, None, None),
+                         "root_feet_tracking_error": (-10.0, None, None), "motion_center_of_mass": (1.0, None, None),
+                         "action_rate_knee": (-0.5, None, None), "action_rate_ankle": (-0.5, None, None),
+                         "penalty_relative_shoulder_height": (-2.0, None, None),
+                         "penalty_action_rate_before_stand": (-2.0, BEFORE, 0.1)},
 }
 
 
@@ -236,9 +276,10 @@ SETS = {  # term: (weight, gate) that each set must carry
 def test_reward_sets_compose_build_and_give_finite_rewards(make_env, name):
     cfg = compose([f"reward={name}"])
     terms = {t.name: t for t in build_terms("reward", cfg.reward.terms, "reward.terms")}
-    for key, (weight, gate) in SETS[name].items():
+    for key, (weight, gate, eps) in SETS[name].items():
         assert terms[key].settings["weight"] == weight, (name, key)
         assert terms[key].settings.get("gate") == gate, (name, key)
+        assert terms[key].settings.get("stand_epsilon") == eps, (name, key)
     if name != "kfa_authors_969":
         assert "feet_slip_after_stand" not in terms and "action_acceleration" not in terms
     env = make_env([f"reward={name}"], num_envs=2)

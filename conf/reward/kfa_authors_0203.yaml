@@ -1,8 +1,9 @@
 # The reward set of the authors' released fast-punch policy 0203 (method.md §5, "What the authors
 # actually trained with"). Summed as weight·r·dt (dt = 0.02 s).
 # No term is gated by 1_rc (as in kfa_authors_969: the authors list the recovery terms as ordinary
-# terms); the "before stand" terms carry their own shoulder-height threshold ε = 0.1 m. Add
-# `gate: recovering` to reproduce the paper's 1_rc reading.
+# terms); the "before stand" terms are gated by their own shoulder-height threshold ε = 0.1 m
+# (`gate: below_reference`, `stand_epsilon`). Add `recovering` to their gate lists to reproduce the
+# paper's 1_rc reading.
 terms:
   motion_global_anchor_position: {weight: 1.0, std: 0.3}
   motion_global_anchor_orientation: {weight: 0.5, std: 0.4}
@@ -22,5 +23,5 @@ terms:
   penalty_relative_shoulder_height: {weight: -2.0}
   penalty_relative_root_orientation: {weight: -0.5}
   # the authors' code measures the drift of the anchor (torso_link), not the pelvis
-  penalty_xy_root_movement_before_stand: {weight: -1.0, stand_epsilon: 0.1, body: torso_link}
-  penalty_action_rate_before_stand: {weight: -2.0, stand_epsilon: 0.1}
+  penalty_xy_root_movement_before_stand: {type: xy_root_movement, weight: -1.0, gate: below_reference, stand_epsilon: 0.1, body: torso_link}
+  penalty_action_rate_before_stand: {type: action_rate, weight: -2.0, gate: below_reference, stand_epsilon: 0.1}

@@ -3,9 +3,10 @@
 # Summed as weight·r·dt (dt = 0.02 s).
 # No term is gated by 1_rc here: the authors' config lists the recovery terms as ordinary terms (no
 # gate or tag), so the shoulder-height and root-orientation penalties act in every step of every
-# episode; the "before stand" / "after stand" terms carry their own shoulder-height threshold ε
-# (their `threshold`): before = shoulders more than ε below the reference, after = at most ε.
-# (The paper's table instead gates r_rc by 1_rc: add `gate: recovering` to reproduce that.)
+# episode; the "before stand" / "after stand" terms are gated by their own shoulder-height
+# threshold ε (the authors' `threshold`; kfa's `stand_epsilon`): `gate: below_reference` = shoulders
+# more than ε below the reference, `gate: stood` = at most ε.
+# (The paper's table instead gates r_rc by 1_rc: add `recovering` to a term's gate list to reproduce that.)
 # The authors' stand test uses ‖Δz‖ over the two shoulders; kfa's is the mean gap (≈ ‖Δz‖/√2).
 terms:
   motion_global_anchor_position: {weight: 1.0, std: 0.3}
@@ -21,9 +22,9 @@ terms:
   penalty_relative_shoulder_height: {weight: -2.0}
   penalty_relative_root_orientation: {weight: -0.25}
   # the authors' code measures the drift of the anchor (torso_link), not the pelvis
-  penalty_xy_root_movement_before_stand: {weight: -1.0, stand_epsilon: 0.1, body: torso_link}
-  penalty_action_rate_before_stand: {weight: -2.0, stand_epsilon: 0.1}
+  penalty_xy_root_movement_before_stand: {type: xy_root_movement, weight: -1.0, gate: below_reference, stand_epsilon: 0.1, body: torso_link}
+  penalty_action_rate_before_stand: {type: action_rate, weight: -2.0, gate: below_reference, stand_epsilon: 0.1}
   # ε 0.1 m is the authors' value; their contact threshold is not in the config: 5 N, as in 0203
-  feet_slip_after_stand: {weight: -1.0, stand_epsilon: 0.1, threshold: 5.0}
+  feet_slip_after_stand: {type: feet_slip, weight: -1.0, gate: stood, stand_epsilon: 0.1, threshold: 5.0}
   # ε 0.01 m: penalise drift only once the shoulder height is tracked to within 1 cm
-  penalty_xy_root_movement_after_stand: {weight: -1.0, stand_epsilon: 0.01, body: torso_link}
+  penalty_xy_root_movement_after_stand: {type: xy_root_movement, weight: -1.0, gate: stood, stand_epsilon: 0.01, body: torso_link}

@@ -1,6 +1,7 @@
 # The KungFuAthlete paper's full reward table (method.md §5; kfa's default reward set): the tracking
 # rewards r_mt and penalties, and the recovery rewards r_rc. Each term: {type: plugin (default =
-# key), weight, gate (always | recovering = only while 1_rc | below_reference), plugin parameters}.
+# key), weight, gate (one or a list of: always | recovering = only while 1_rc | below_reference |
+# stood), stand_epsilon (ε of below_reference / stood; null: recovery.stand_epsilon), plugin parameters}.
 # Summed as weight·r·dt (dt = 0.02 s).
 # r_rc (penalty_relative_shoulder_height, penalty_xy_root_movement_before_stand,
 # penalty_action_rate_before_stand; the paper's -2 / -1 / -2) come from recovery_terms.yaml with

@@ -18,7 +18,7 @@ class RecoveryConfig:
     p_reference: float = ranged(1.0, ge=0, le=1)  # probability of a reference start; 1.0: tracking only, no recovery episodes
     fallen: Any = None  # init_state plugin node of the fallen starts, e.g. {name: grsi}
     shoulder_threshold: float = ranged(0.5, ge=0, unit="m")  # τ_h (m): 1_rc = |h_ref − h_robot| > τ_h, h = mean shoulder height (paper: 1.0)
-    stand_epsilon: float = ranged(0.1, ge=0, unit="m")  # ε (m): the below_reference gate fires while h_ref − h_robot > ε
+    stand_epsilon: float = ranged(0.1, ge=0, unit="m")  # ε (m) of the below_reference / stood gates (below_reference: h_ref − h_robot > ε) of terms that set none
     # target share of training env-steps in tracking episodes: p_reference (its start value) then
     # adapts every control step, p ← clip(p + share_gain · (target − this step's tracking share),
     # p_reference_min, p_reference_max); null: the paper's fixed p_reference

@@ -22,9 +22,10 @@ from kfa.geometry import quat_apply, quat_conj, quat_mul, yaw_quat
 from kfa.robot import match_joints
 from kfa.xp import asarray_like, namespace
 
-GATES = ("always", "recovering", "below_reference")
-"""Reward gates: every step; only while 1_rc; only while the shoulders are more than
-``stand_epsilon`` below the reference (shoulder_gap > ε)."""
+GATES = ("always", "recovering", "below_reference", "stood")
+"""Reward gates: every step; only while 1_rc; only while the shoulders are more than ε below the
+reference (shoulder_gap > ε, "before stand"); only once they are at most ε below it (shoulder_gap ≤ ε,
+"after stand"). ε is the term's ``stand_epsilon``, else the state's (``recovery.stand_epsilon``)."""
 
 
 @dataclass(eq=False)
@@ -41,7 +42,7 @@ class TrackingState:
     joint_limits: np.ndarray  # (J, 2)
     shoulder_bodies: tuple[str, ...] = ()  # robot.shoulder_bodies (on the B axis)
     shoulder_threshold: float = 0.5  # τ_h (m): 1_rc = |shoulder_gap| > τ_h
-    stand_epsilon: float = 0.1  # ε (m): the below_reference gate is shoulder_gap > ε
+    stand_epsilon: float = 0.1  # ε (m) of the below_reference / stood gates of terms that set none
     # robot
     joint_pos: np.ndarray = field(default=None)  # (N, J)
     joint_vel: np.ndarray = field(default=None)
@@ -131,15 +132,19 @@ class TrackingState:
         """Sorted joint indices matching any of the regular expressions ``patterns``."""
         return self._lookup("joint", tuple(patterns))
 
-    def gate(self, name: str) -> np.ndarray:
-        """(N,) float mask of the reward gate ``name`` (one of :data:`GATES`)."""
+    def gate(self, name: str, stand_epsilon: float | None = None) -> np.ndarray:
+        """(N,) float mask of the reward gate ``name`` (one of :data:`GATES`); ``stand_epsilon`` (m)
+        is ε of ``below_reference`` and ``stood`` (None: the state's)."""
         xp, gap = namespace(self.shoulder_gap), self.shoulder_gap
+        eps = self.stand_epsilon if stand_epsilon is None else float(stand_epsilon)
         if name == "always":
             return xp.ones_like(gap)
         if name == "recovering":
             return xp.astype(self.recovering, gap.dtype)
         if name == "below_reference":
-            return xp.astype(gap > self.stand_epsilon, gap.dtype)
+            return xp.astype(gap > eps, gap.dtype)
+        if name == "stood":
+            return xp.astype(gap <= eps, gap.dtype)
         raise ConfigError(f"unknown gate {name!r}; expected one of {list(GATES)}")
 
     def update_recovery(self, ids: np.ndarray | None = None) -> None:

@@ -1,8 +1,10 @@
 """Term managers: rewards, terminations and observations built from registry plugins.
 
 A term's config is ``{type: <plugin name, default = the key>, <manager keys>, <plugin params>}``;
-manager keys are ``weight``, ``gate`` (rewards: ``always``, ``recovering`` = only while 1_rc,
-``below_reference`` = only while the shoulders are more than ε below the reference) and
+manager keys are ``weight``, ``gate`` (rewards: one gate or a list, all of which must be open:
+``always``, ``recovering`` = only while 1_rc, ``below_reference`` = only while the shoulders are
+more than ε below the reference, ``stood`` = only once they are at most ε below it),
+``stand_epsilon`` (rewards: ε in m of those two gates; null = ``recovery.stand_epsilon``) and
 ``ramp_steps`` (rewards: in training, the weight grows linearly from 0 to its value over the first
 ``ramp_steps`` control steps; an rsl-rl iteration is ``num_steps_per_env`` of them),
 ``patience_s`` and ``patience_episodes`` (terminations: ``recovery`` = the patience applies only
@@ -27,12 +29,13 @@ from kfa.registry import REGISTRY
 from kfa.xp import asarray_like, namespace
 
 PATIENCE_EPISODES = ("all", "recovery")
-MANAGER_KEYS = {"reward": {"weight": float, "gate": str, "ramp_steps": int},
+MANAGER_KEYS = {"reward": {"weight": float, "gate": str, "stand_epsilon": float, "ramp_steps": int},
                 "termination": {"patience_s": float, "patience_episodes": str},
                 "observation": {"noise": float}}
 CHOICES = {"gate": GATES, "patience_episodes": PATIENCE_EPISODES}
-MANAGER_RANGES = {"weight": FINITE, "ramp_steps": Range(ge=0), "patience_s": Range(ge=0, unit="s"),
-                  "noise": Range(ge=0)}
+MANAGER_RANGES = {"weight": FINITE, "stand_epsilon": Range(ge=0, unit="m"), "ramp_steps": Range(ge=0),
+                  "patience_s": Range(ge=0, unit="s"), "noise": Range(ge=0)}
+EPSILON_GATES = ("below_reference", "stood")  # the gates stand_epsilon applies to
 
 
 @dataclass
@@ -114,6 +117,11 @@ def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Te
             if mk not in body:
                 continue
             value = body.pop(mk)
+            if mk == "gate":
+                settings[mk] = parse_gates(value, f"{tkey}.{mk}")
+                continue
+            if mk == "stand_epsilon" and value is None:  # the state's ε
+                continue
             if mk in CHOICES:
                 if value not in CHOICES[mk]:
                     raise ConfigError(f"{tkey}.{mk}: unknown {mk} {value!r}; expected one of {list(CHOICES[mk])}")
@@ -125,13 +133,30 @@ def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Te
             settings[mk] = typ(value)
         if kind == "reward" and "weight" not in settings:
             raise ConfigError(f"{tkey}: missing 'weight'")
+        if "stand_epsilon" in settings and not set(settings.get("gate", ())) & set(EPSILON_GATES):
+            raise ConfigError(f"{tkey}.stand_epsilon: applies to the gates {list(EPSILON_GATES)}, and the term's gate "
+                              f"is {list(settings.get('gate', ('always',)))}; add one (e.g. gate: below_reference) or "
+                              f"remove stand_epsilon")
         known = ("type", *MANAGER_KEYS[kind])
         out.append(Term(name, plugin.obj, plugin.make_params(body, tkey, known), settings, tkey, kind))
     return out
 
 
+def parse_gates(value: Any, key: str) -> tuple[str, ...]:
+    """A reward's ``gate`` (one name or a list of names from :data:`GATES`) as the tuple of gates
+    that must all be open; ``always`` adds none."""
+    names = [value] if isinstance(value, str) else value
+    if not isinstance(names, (list, tuple)) or not names or not all(isinstance(g, str) for g in names):
+        raise ConfigError(f"{key}: expected a gate or a list of gates from {list(GATES)}, got {value!r}")
+    for g in names:
+        if g not in GATES:
+            raise ConfigError(f"{key}: unknown gate {g!r}; expected one of {list(GATES)}")
+    return tuple(dict.fromkeys(g for g in names if g != "always"))
+
+
 class RewardManager:
-    """Σ_terms weight · ramp · gate · r_term · dt, with per-term episode sums for logging. ``ramp``
+    """Σ_terms weight · ramp · gates · r_term · dt, with per-term episode sums for logging (gates: the
+    product of the term's gate masks, ε its ``stand_epsilon``). ``ramp``
     is min(1, steps so far / ``ramp_steps``) for terms that set ``ramp_steps`` when ``training``,
     else 1."""
 
@@ -160,9 +185,8 @@ class RewardManager:
         parts = {}
         for t in self.terms:
             r = self.weight(t) * xp.astype(t(state, deferred), like.dtype) * self.dt
-            gate = t.settings.get("gate", "always")
-            if gate != "always":
-                r = r * state.gate(gate)
+            for gate in t.settings.get("gate", ()):
+                r = r * state.gate(gate, t.settings.get("stand_epsilon"))
             total += r
             self.episode_sums[t.name] += r
             if probing:
