@@ -9,7 +9,6 @@ Run folder contents: ``.hydra/`` (Hydra: config, overrides), ``resolved_config.y
 from __future__ import annotations
 
 import hashlib
-import json
 import logging
 import random
 import warnings
@@ -26,7 +25,8 @@ from kfa.env.recovery import recovery_config
 from kfa.evaluation import EvalConfig, evaluate, format_table, plot_tracking
 from kfa.evaluation_recovery import check_recovery_seed, evaluate_recovery, heldout_states
 from kfa.motion.default_motion import SHIPPED as DEFAULT_MOTION
-from kfa.motion.io import atomic_write, load_motion, resolve_motion_path
+from kfa.files import atomic_write, write_json
+from kfa.motion.io import load_motion, resolve_motion_path
 from kfa.motion.padding import pad_default_pose
 from kfa.provenance import provenance
 from kfa.registry import REGISTRY, validate_params
@@ -40,10 +40,6 @@ def seed_everything(seed: int) -> None:
     random.seed(seed)
     np.random.seed(seed)
     torch.manual_seed(seed)
-
-
-def write_json(path: Path, data: Any) -> None:
-    atomic_write(path, lambda tmp: tmp.write_text(json.dumps(data, indent=2) + "\n"))
 
 
 def write_video(ctx: RunContext, path: Path, robot_qpos: np.ndarray, ref_qpos: np.ndarray) -> None:

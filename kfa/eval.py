@@ -77,7 +77,7 @@ def compose_onnx(policy: Path, overrides: list[str]) -> DictConfig:
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
 
-    from kfa.run_dirs import register_resolvers
+    from kfa.resolvers import register_resolvers
     from kfa.schema import register_schema
 
     register_schema()
@@ -221,14 +221,12 @@ def _check_push_times(ctx) -> None:
 
 def write_push_sweep(metrics: dict[str, Any], out: Path, title: str) -> None:
     """``push_sweep.json`` (per magnitude: success and recovery k/n, shares) and ``push_sweep.png``."""
-    import json
-
     from kfa.evaluation import plot_push
-    from kfa.motion.io import atomic_write
+    from kfa.files import atomic_write, write_json
 
     push = metrics["push"]
     summary = {k: push[k] for k in ("times_s", "directions_deg", "window_s", "clip_s", "per_magnitude", "definitions")}
-    atomic_write(out / "push_sweep.json", lambda tmp: tmp.write_text(json.dumps(summary, indent=2) + "\n"))
+    write_json(out / "push_sweep.json", summary)
     atomic_write(out / "push_sweep.png", lambda tmp: plot_push(push, tmp, title))
 
 

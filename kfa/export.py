@@ -36,7 +36,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from kfa.errors import KfaError
-from kfa.motion.io import atomic_write
+from kfa.files import atomic_write
 
 KFA_ACTIONS = "kfa_actions"
 OPSET = 17

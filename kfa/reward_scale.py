@@ -17,7 +17,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from kfa.motion.io import atomic_write
+from kfa.files import atomic_write
 from kfa.xp import to_numpy
 
 log = logging.getLogger("kfa")

@@ -15,7 +15,8 @@ from omegaconf import DictConfig
 
 from kfa.config_files import register_config_sources, warn_search_path_problems
 from kfa.errors import KfaError
-from kfa.run_dirs import record_for_job, register_resolvers, remove_created
+from kfa.resolvers import register_resolvers
+from kfa.run_dirs import record_for_job, remove_created
 from kfa.schema import register_schema
 
 register_schema()

@@ -33,7 +33,8 @@ from pathlib import Path
 from typing import Any
 
 from kfa.compose_errors import CONFIG_NAME, explain, make_hydra
-from kfa.sweep_job import SWEEP, STATUS, JobState, job_state, now_iso, one_line, read_json, write_json
+from kfa.files import write_json
+from kfa.sweep_job import SWEEP, STATUS, JobState, job_state, now_iso, one_line, read_json
 
 BASIC_SWEEPER = "hydra._internal.core_plugins.basic_sweeper.BasicSweeper"
 
@@ -137,7 +138,7 @@ def preflight(argv: list[str]) -> list[str]:
         return argv
     if args.help or args.hydra_help or args.cfg or args.info or args.shell_completion:
         return argv
-    from kfa.run_dirs import register_resolvers
+    from kfa.resolvers import register_resolvers
     from kfa.schema import register_schema
 
     register_schema()

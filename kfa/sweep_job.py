@@ -41,6 +41,7 @@ from typing import Any, Callable
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from kfa.errors import KfaError
+from kfa.files import atomic_write, write_json
 
 STATUS = "status.json"
 ERROR = "error.txt"
@@ -60,12 +61,6 @@ def read_json(path: Path) -> dict[str, Any]:
         return data if isinstance(data, dict) else {}
     except (OSError, ValueError):
         return {}
-
-
-def write_json(path: Path, data: Any) -> None:
-    from kfa.motion.io import atomic_write
-
-    atomic_write(Path(path), lambda tmp: tmp.write_text(json.dumps(data, indent=2) + "\n"))
 
 
 def checkpoint_number(path: Path) -> int:
@@ -169,8 +164,6 @@ def truncate_jsonl(path: Path, last_iteration: int) -> None:
             continue  # a row cut off by the kill
         if it is None or int(it) <= last_iteration:
             kept.append(line)
-    from kfa.motion.io import atomic_write
-
     atomic_write(path, lambda tmp: tmp.write_text("".join(f"{x}\n" for x in kept)))
 
 
@@ -244,8 +237,6 @@ def _run_job(cfg: DictConfig, job_dir: Path, sweep_dir: Path, num: int, override
                 raise
             run_from_copy(job_cfg, job_dir, state.checkpoint, run)
         if job_cfg is not cfg:  # the job's config is the sweep's, not "resume from myself"
-            from kfa.motion.io import atomic_write
-
             atomic_write(job_dir / "resolved_config.yaml", lambda tmp: OmegaConf.save(cfg, tmp, resolve=True))
     except KeyboardInterrupt:
         status.update(status="interrupted", reason="interrupted (Ctrl-C)", ended=now_iso())
@@ -254,8 +245,6 @@ def _run_job(cfg: DictConfig, job_dir: Path, sweep_dir: Path, num: int, override
     except (Exception, SystemExit) as exc:
         reason = one_line(exc)
         tb = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
-        from kfa.motion.io import atomic_write
-
         atomic_write(job_dir / ERROR, lambda tmp: tmp.write_text(f"{reason}\n{tb}"))
         status.update(status="failed", reason=reason, ended=now_iso())
         write_json(job_dir / STATUS, status)

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from kfa.data.__main__ import main
-from kfa.data.ground import ground_heights
+from kfa.motion.ground import ground_heights
 from kfa.data.height import HeightParams, fix_height
 from kfa.data.pipeline import ProcessOptions, process_clip
 from kfa.data.smoothing import SmoothParams, contact_cuts, contact_offset, smooth

@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from kfa.data.ground import ground_heights
+from kfa.motion.ground import ground_heights
 from kfa.data.height import HeightParams, fix_height
 from kfa.data.smoothing import smooth
 from kfa.data.synthetic import TruthClip, corrupt, jump_clip, squat_clip

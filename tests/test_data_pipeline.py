@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from kfa.data.__main__ import main
-from kfa.data.ground import ground_heights
+from kfa.motion.ground import ground_heights
 from kfa.data.pipeline import ProcessOptions, process_clip
 from kfa.data.smoothing import SmoothParams
 from kfa.data.synthetic import corrupt, sway_clip

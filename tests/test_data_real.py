@@ -57,7 +57,7 @@ def test_process_both(capsys, tmp_path, robot):
         assert low > -0.1
     assert main(["classify", str(out), "--quiet"]) == 0
     assert "2 Ground, 0 Jump" in capsys.readouterr().out
-    from kfa.data.ground import ground_heights
+    from kfa.motion.ground import ground_heights
     from kfa.motion.io import load_motion
 
     m = load_motion(out / SINGLE.name, robot)

@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from kfa.data.ground import ground_heights
+from kfa.motion.ground import ground_heights
 from kfa.data.smoothing import SmoothParams, adaptive_window, smooth, split_points
 from kfa.geometry import axis_angle_to_quat, quat_angle, quat_mul
 from kfa.motion.motion import Motion

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from kfa.data.classify import ContactParams, airborne_mask, classify_heights
-from kfa.data.ground import ground_heights
+from kfa.motion.ground import ground_heights
 from kfa.data.stats import clip_stats, group_table, markdown, to_csv
 from kfa.data.synthetic import corrupt, jump_clip, squat_clip
 from kfa.geometry import axis_angle_to_quat

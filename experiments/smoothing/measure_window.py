@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from kfa.data.ground import ground_heights
+from kfa.motion.ground import ground_heights
 from kfa.data.pipeline import fix_clip, get_robot, load_clip
 from kfa.data.smoothing import SmoothParams, smooth
 from kfa.data.synthetic import corrupt, fast_clip, jump_clip

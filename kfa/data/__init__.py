@@ -3,7 +3,7 @@
 dataset statistics. See docs/data.md."""
 
 from kfa.data.classify import Classification, ContactParams, airborne_mask, classify_heights
-from kfa.data.ground import GroundHeights, ground_heights
+from kfa.motion.ground import GroundHeights, ground_heights
 from kfa.data.height import HeightParams, HeightResult, fix_height
 from kfa.data.smoothing import SmoothParams, adaptive_window, smooth
 from kfa.data.stats import ClipStats, clip_stats, group_table

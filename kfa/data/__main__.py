@@ -21,7 +21,7 @@ from kfa.cli import run_cli
 from kfa.data.batch import default_jobs, process_dir, run_many
 from kfa.data.classify import FLOOR_MODES, SUPPORT_MODES, ContactParams
 from kfa.data.height import FLOOR_TREND_WARN, GROUND_AT, LANDING, TAU_MODES, HeightParams, HeightResult, floor_trend_message
-from kfa.data.ground import GROUND_MODES, ground_heights
+from kfa.motion.ground import GROUND_MODES, ground_heights
 from kfa.data.pipeline import (FORMATS, ProcessOptions, check_output, classify_clip, fix_clip, get_robot,
                                find_motion_files, load_clip, stats_clip, write_clip, written_fps)
 from kfa.data.quality import PENETRATION_LIMIT, smoothing_quality

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import binary_opening, grey_opening, label, median_filter
 
-from kfa.data.ground import GroundHeights
+from kfa.motion.ground import GroundHeights
 
 SUPPORT_MODES = ("any", "feet")
 FLOOR_MODES = ("local", "flat")

@@ -23,7 +23,7 @@ import numpy as np
 from scipy.signal import find_peaks
 
 from kfa.data.classify import ContactParams, airborne_mask
-from kfa.data.ground import GROUND_MODES, GroundHeights
+from kfa.motion.ground import GROUND_MODES, GroundHeights
 from kfa.motion.motion import Motion
 
 TAU_MODES = ("abs", "signed", "none")

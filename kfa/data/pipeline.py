@@ -8,7 +8,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from kfa.data.classify import Classification, ContactParams, classify_heights
-from kfa.data.ground import GroundHeights, ground_heights
+from kfa.motion.ground import GroundHeights, ground_heights
 from kfa.data.height import HeightParams, HeightResult, fix_height, floor_trend_message
 from kfa.data.quality import ClipQuality, smoothed_quality
 from kfa.data.smoothing import SmoothParams, smooth_clip

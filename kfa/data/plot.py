@@ -10,7 +10,7 @@ import numpy as np
 
 from kfa.data.classify import airborne_runs
 from kfa.data.height import HeightResult
-from kfa.motion.io import atomic_write
+from kfa.files import atomic_write
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure

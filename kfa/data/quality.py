@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kfa.data.classify import ContactParams, airborne_mask, classify_heights
-from kfa.data.ground import GroundHeights, ground_heights
+from kfa.motion.ground import GroundHeights, ground_heights
 from kfa.motion.kinematics import BodyPoses, BodyStates, body_poses
 from kfa.motion.motion import Motion
 

@@ -91,7 +91,7 @@ def clips_csv(clips: list[ClipStats]) -> str:
 
 def write_text(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` atomically."""
-    from kfa.motion.io import atomic_write
+    from kfa.files import atomic_write
 
     atomic_write(Path(path), lambda tmp: tmp.write_text(text))
 

@@ -13,7 +13,7 @@ import numpy as np
 from kfa.grsi.info import POSTURES, posture
 from kfa.grsi.poses import inspect_poses
 from kfa.grsi.store import SOURCE_NAMES, GrsiStates
-from kfa.motion.io import atomic_write
+from kfa.files import atomic_write
 
 
 # RGB in 0..1 per posture (kfa.grsi.info.POSTURES): blue and orange stay apart for colour-blind readers

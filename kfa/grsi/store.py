@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from kfa.errors import KfaError
-from kfa.motion.io import atomic_write
+from kfa.files import atomic_write
 
 FORMAT = "kfa.grsi/1"
 GENERATOR = 2  # 2: every state settled (recombined ones re-settled until settled) and rest-checked

@@ -6,8 +6,6 @@ reorders them to the robot and optionally resamples.
 
 from __future__ import annotations
 
-import os
-import tempfile
 import zipfile
 import zlib
 from pathlib import Path
@@ -16,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from kfa.errors import MotionFileError, missing_file
+from kfa.files import atomic_write
 from kfa.motion.motion import Motion
 from kfa.registry import REGISTRY
 
@@ -108,22 +107,6 @@ def load_motion(path: str | Path, robot=None, fmt: str = "auto", fps: float | No
     if fps is not None:
         motion = motion.resample(fps)
     return motion
-
-
-def atomic_write(path: Path, write: Any) -> None:
-    """Call ``write(tmp_path)`` then rename onto ``path``, so no half-written file is ever left."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def save_motion(motion: Motion, path: str | Path, fmt: str, robot=None) -> None:

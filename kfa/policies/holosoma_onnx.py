@@ -34,7 +34,7 @@ import numpy as np
 from kfa.errors import KfaError, MotionFileError
 from kfa.geometry import mat_first_two_columns, quat_apply, quat_apply_inv, quat_conj, quat_mul, quat_normalize
 from kfa.motion.convention import xyzw_to_wxyz
-from kfa.motion.io import atomic_write
+from kfa.files import atomic_write
 from kfa.motion.motion import Motion
 
 INPUTS = ("obs", "time_step")

@@ -220,7 +220,7 @@ class FastSac:
     # -- checkpoints ----------------------------------------------------------------------------
     def _save(self, learner: FastSacLearner, replay: ReplayBuffer, step: int, sampler: torch.Generator,
               train_dir: Path) -> Path:
-        from kfa.motion.io import atomic_write
+        from kfa.files import atomic_write
 
         state = {"algorithm": ALGORITHM, "step": step, "learner": learner.state_dict(),
                  "rng": {"torch": torch.get_rng_state(), "replay": sampler.get_state()},
