@@ -123,25 +123,83 @@ def evaluate(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig, seed
     return result
 
 
+class TrialMeter:
+    """The failure test of method.md §9 and the metrics up to the failure, for a batch of trials
+    stepped together: E_mpboe (``e_ori`` / ``e_count``), smoothness and the loop step of each
+    trial's first failure (``failed_at``, −1 while it tracks)."""
+
+    def __init__(self, n: int, cfg: EvalConfig) -> None:
+        self.cfg = cfg
+        self.failed_at = np.full(n, -1)
+        self.e_ori = np.zeros(n)
+        self.e_count = np.zeros(n)
+        self.smooth = np.zeros(n)
+        self.prev_a: np.ndarray | None = None
+
+    def step(self, k: int, s: Any, diverged: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Test loop step ``k``'s state ``s`` (``diverged``: (N,) simulations reset as non-finite) and
+        accumulate. Returns (alive before this step, bad, counted = alive and not bad, the largest
+        tracked-body position error in m)."""
+        cfg = self.cfg
+        alive = self.failed_at < 0
+        pos_err = np.linalg.norm(s.ref_body_pos_rel - s.body_pos_w, axis=-1).max(axis=-1)
+        ori_err = quat_angle(s.ref_body_quat_rel[:, s.anchor], s.body_quat_w[:, s.anchor])
+        bad = (pos_err > cfg.body_pos_threshold) | (ori_err > cfg.ori_threshold) | diverged
+        count = alive & ~bad
+        self.e_ori += np.where(count, _root_relative_angle(s).mean(axis=-1), 0.0)
+        self.e_count += count
+        if self.prev_a is not None:
+            self.smooth += np.where(count, np.linalg.norm(s.action - self.prev_a, axis=-1), 0.0)
+        self.prev_a = s.action.copy()
+        self.failed_at = np.where(alive & bad, k, self.failed_at)
+        return alive, bad, count, pos_err
+
+    def all_failed(self) -> bool:
+        return bool((self.failed_at >= 0).all())
+
+    def e_mpboe(self, i: int) -> float:
+        """Trial ``i``'s E_mpboe (1e-2 rad) up to its failure."""
+        return float(100.0 * self.e_ori[i] / max(self.e_count[i], 1))
+
+    def smoothness(self, i: int) -> float:
+        """Trial ``i``'s mean ‖a_t − a_{t−1}‖₂ up to its failure."""
+        return float(self.smooth[i] / max(self.e_count[i] - 1, 1))
+
+
+TRACKING_DEFINITIONS = {
+    "e_mpboe": "mean geodesic angle of tracked-body orientations relative to the pelvis (the pelvis itself excluded), robot vs reference, x100 (1e-2 rad), up to the failure",
+    "smoothness": "mean ||a_t - a_{t-1}||_2 over consecutive control steps, policy-action units, up to the failure",
+    "recovery_s": "with continue_after_failure: time from the first failure to the first later frame that passes the failure test again (null: no failure or no recovery)",
+    "success": "fraction of trials that reach the end of the clip with every tracked body within body_pos_threshold of the re-anchored reference and the anchor orientation within ori_threshold",
+    **CONTACT_DEFINITIONS,
+}
+
+
+def _evaluated_steps(cfg: EvalConfig, num_frames: int) -> int:
+    """Control steps from ``start_frame`` to the last evaluated frame (the clip's end or ``max_frames``)."""
+    last = num_frames - 1 if cfg.max_frames is None else min(num_frames - 1, cfg.start_frame + cfg.max_frames)
+    return last - cfg.start_frame
+
+
+def _start_tracking_trials(env: Any, cfg: EvalConfig) -> None:
+    """Trial 0 exactly on the reference at ``start_frame``, the others with the env's init noise."""
+    n = env.num_envs
+    t0 = np.full(n, cfg.start_frame)
+    env.reset(np.array([0]), t0[:1], noise_scale=0.0)
+    if n > 1:
+        env.reset(np.arange(1, n), t0[1:])
+
+
 def _evaluate_tracking(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig,
                        progress: bool = True, on_step: Callable[[Any, np.ndarray], None] | None = None) -> dict[str, Any]:
     env = make_env(cfg.num_trials, cfg.init_noise_scale)
     try:
-        meter = ContactBodyMeter(env.robot, env, cfg.contact_force_threshold, cfg.contact_height_threshold)
+        contact = ContactBodyMeter(env.robot, env, cfg.contact_force_threshold, cfg.contact_height_threshold)
         n = env.num_envs
-        T = env.ref.num_frames
-        last = T - 1 if cfg.max_frames is None else min(T - 1, cfg.start_frame + cfg.max_frames)
-        t0 = np.full(n, cfg.start_frame)
-        env.reset(np.array([0]), t0[:1], noise_scale=0.0)  # trial 0 exactly on the reference
-        if n > 1:
-            env.reset(np.arange(1, n), t0[1:])
-        steps = last - cfg.start_frame
-        failed_at = np.full(n, -1)
+        steps = _evaluated_steps(cfg, env.ref.num_frames)
+        _start_tracking_trials(env, cfg)
+        meter = TrialMeter(n, cfg)
         recovered_at = np.full(n, -1)
-        e_ori = np.zeros(n)
-        e_count = np.zeros(n)
-        smooth = np.zeros(n)
-        prev_a = None
         bad_frames = np.zeros(n)
         pos_err_trace = np.zeros((steps, n))
         trial0_qpos = [env.sim.qpos[0].copy()]
@@ -151,78 +209,76 @@ def _evaluate_tracking(make_env: Callable[..., Any], policy: Policy, cfg: EvalCo
             s = env.state
             trial0_qpos.append(env.sim.qpos[0].copy())
             trial0_frames.append(int(s.time_idx[0]))
-            alive = failed_at < 0
-            pos_err = np.linalg.norm(s.ref_body_pos_rel - s.body_pos_w, axis=-1).max(axis=-1)
-            ori_err = quat_angle(s.ref_body_quat_rel[:, s.anchor], s.body_quat_w[:, s.anchor])
-            bad = (pos_err > cfg.body_pos_threshold) | (ori_err > cfg.ori_threshold) | diverged
+            alive, bad, count, pos_err = meter.step(k, s, diverged)
             pos_err_trace[k] = np.where(diverged, np.nan, pos_err)
             bad_frames += bad
-            ang = _root_relative_angle(s).mean(axis=-1)
-            count = alive & ~bad
-            meter.add(s, count)
+            contact.add(s, count)
             if on_step is not None:
                 on_step(s, count)
-            e_ori += np.where(count, ang, 0.0)
-            e_count += count
-            if prev_a is not None:
-                smooth += np.where(count, np.linalg.norm(s.action - prev_a, axis=-1), 0.0)
-            prev_a = s.action.copy()
             recovered_at = np.where(~alive & (recovered_at < 0) & ~bad, k, recovered_at)
-            failed_at = np.where(alive & bad, k, failed_at)
-            if not cfg.continue_after_failure and (failed_at >= 0).all():
+            if not cfg.continue_after_failure and meter.all_failed():
                 pos_err_trace = pos_err_trace[: k + 1]
                 break
             env.observe()
-        drift = np.linalg.norm(env.state.ref_body_pos_w[:, env.state.anchor, :2] - env.state.body_pos_w[:, env.state.anchor, :2], axis=-1)
-        frames_ok = np.where(failed_at < 0, steps, failed_at)
-        trials = []
-        cont = cfg.continue_after_failure
-        for i in range(n):
-            trials.append({
-                "trial": i,
-                "success": bool(failed_at[i] < 0),
-                # loop step k tests the state at reference frame start_frame + k + 1
-                "failed_at_frame": int(cfg.start_frame + failed_at[i] + 1) if failed_at[i] >= 0 else None,
-                "tracked_s": float(frames_ok[i] * env.dt),
-                "e_mpboe": float(100.0 * e_ori[i] / max(e_count[i], 1)),
-                "smoothness": float(smooth[i] / max(e_count[i] - 1, 1)),
-                "bad_frames": int(bad_frames[i]) if cont else None,
-                "recovery_s": float((recovered_at[i] - failed_at[i]) * env.dt)
-                if cont and failed_at[i] >= 0 and recovered_at[i] >= 0 else None,
-                "final_xy_drift_m": float(drift[i]),
-                "contact_phase": meter.trial(i),
-            })
-        ok = np.array([t["success"] for t in trials])
-        rec = [t["recovery_s"] for t in trials if t["recovery_s"] is not None]
-        contact, body_err = meter.summary()
-        return {
-            "success": float(ok.mean()),
-            "successes": int(ok.sum()),
-            "num_trials": n,
-            "e_mpboe": float(np.mean([t["e_mpboe"] for t in trials])),
-            "smoothness": float(np.mean([t["smoothness"] for t in trials])),
-            "mean_tracked_s": float(np.mean([t["tracked_s"] for t in trials])),
-            "clip_frames": int(steps + 1),
-            "clip_s": float(steps * env.dt),
-            "recovered": len(rec) if cont else None,
-            "mean_recovery_s": float(np.mean(rec)) if rec else None,
-            "contact_phase": contact,
-            "body_pos_error_m": body_err,
-            "trials": trials,
-            "config": asdict(cfg),
-            "definitions": {
-                "e_mpboe": "mean geodesic angle of tracked-body orientations relative to the pelvis (the pelvis itself excluded), robot vs reference, x100 (1e-2 rad), up to the failure",
-                "smoothness": "mean ||a_t - a_{t-1}||_2 over consecutive control steps, policy-action units, up to the failure",
-                "recovery_s": "with continue_after_failure: time from the first failure to the first later frame that passes the failure test again (null: no failure or no recovery)",
-                "success": "fraction of trials that reach the end of the clip with every tracked body within body_pos_threshold of the re-anchored reference and the anchor orientation within ori_threshold",
-                **CONTACT_DEFINITIONS,
-            },
-            "_pos_err_trace": pos_err_trace,
-            "_trial0_qpos": np.array(trial0_qpos),
-            "_trial0_ref_qpos": env.ref.qpos(env.robot)[np.array(trial0_frames)],
-        }
+        s = env.state
+        drift = np.linalg.norm(s.ref_body_pos_w[:, s.anchor, :2] - s.body_pos_w[:, s.anchor, :2], axis=-1)
+        trials = _tracking_trials(meter, contact, cfg, steps, env.dt, recovered_at, bad_frames, drift)
+        result = _tracking_summary(trials, contact, cfg, steps, env.dt)
+        result.update({"_pos_err_trace": pos_err_trace, "_trial0_qpos": np.array(trial0_qpos),
+                       "_trial0_ref_qpos": env.ref.qpos(env.robot)[np.array(trial0_frames)]})
+        return result
     finally:
         env.close()
+
+
+def _tracking_trials(meter: TrialMeter, contact: ContactBodyMeter, cfg: EvalConfig, steps: int, dt: float,
+                     recovered_at: np.ndarray, bad_frames: np.ndarray, drift: np.ndarray) -> list[dict[str, Any]]:
+    """One record per tracking trial (see ``TRACKING_DEFINITIONS``)."""
+    failed_at = meter.failed_at
+    frames_ok = np.where(failed_at < 0, steps, failed_at)
+    cont = cfg.continue_after_failure
+    trials = []
+    for i in range(len(failed_at)):
+        trials.append({
+            "trial": i,
+            "success": bool(failed_at[i] < 0),
+            # loop step k tests the state at reference frame start_frame + k + 1
+            "failed_at_frame": int(cfg.start_frame + failed_at[i] + 1) if failed_at[i] >= 0 else None,
+            "tracked_s": float(frames_ok[i] * dt),
+            "e_mpboe": meter.e_mpboe(i),
+            "smoothness": meter.smoothness(i),
+            "bad_frames": int(bad_frames[i]) if cont else None,
+            "recovery_s": float((recovered_at[i] - failed_at[i]) * dt)
+            if cont and failed_at[i] >= 0 and recovered_at[i] >= 0 else None,
+            "final_xy_drift_m": float(drift[i]),
+            "contact_phase": contact.trial(i),
+        })
+    return trials
+
+
+def _tracking_summary(trials: list[dict[str, Any]], contact: ContactBodyMeter, cfg: EvalConfig, steps: int,
+                      dt: float) -> dict[str, Any]:
+    """The tracking result: the trials pooled, the trials themselves, the config and the definitions."""
+    ok = np.array([t["success"] for t in trials])
+    rec = [t["recovery_s"] for t in trials if t["recovery_s"] is not None]
+    phase, body_err = contact.summary()
+    return {
+        "success": float(ok.mean()),
+        "successes": int(ok.sum()),
+        "num_trials": len(trials),
+        "e_mpboe": float(np.mean([t["e_mpboe"] for t in trials])),
+        "smoothness": float(np.mean([t["smoothness"] for t in trials])),
+        "mean_tracked_s": float(np.mean([t["tracked_s"] for t in trials])),
+        "clip_frames": int(steps + 1),
+        "clip_s": float(steps * dt),
+        "recovered": len(rec) if cfg.continue_after_failure else None,
+        "mean_recovery_s": float(np.mean(rec)) if rec else None,
+        "contact_phase": phase,
+        "body_pos_error_m": body_err,
+        "trials": trials,
+        "config": asdict(cfg),
+        "definitions": dict(TRACKING_DEFINITIONS),
+    }
 
 
 def _heading(quat_wxyz: np.ndarray) -> np.ndarray:
@@ -239,6 +295,14 @@ def push_steps(cfg: EvalConfig, dt: float, steps: int) -> tuple[list[int], list[
         k = int(round(t / dt))
         (kept if k < steps else skipped).append(k if k < steps else t)
     return sorted(set(kept)), skipped
+
+
+PUSH_DEFINITIONS = {
+    "push": "magnitude m/s added to the root (pelvis) horizontal velocity, world frame, in direction_deg from the robot's heading (0 forward, 90 left), before the control step at each push time; every trial starts exactly on the reference at eval.start_frame",
+    "success": "the trial reaches the end of the evaluated clip without a failure (the tracking failure test)",
+    "recovered": "no failure before the first push and none within window_s after a push (a window cut by the end of the clip counts up to the end)",
+    "peak_pos_error_m": "largest tracked-body position error (m, vs the re-anchored reference) inside the push windows, up to a failure",
+}
 
 
 def evaluate_push(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig,
@@ -262,9 +326,7 @@ def evaluate_push(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig,
     env = make_env(n, 0.0)
     try:
         dt = env.dt
-        T = env.ref.num_frames
-        last = T - 1 if cfg.max_frames is None else min(T - 1, cfg.start_frame + cfg.max_frames)
-        steps = last - cfg.start_frame
+        steps = _evaluated_steps(cfg, env.ref.num_frames)
         pushes, skipped = push_steps(cfg, dt, steps)
         if skipped:
             warnings.warn(f"eval.push.times_s: {skipped} s not within the evaluated clip ({steps * dt:.2f} s); "
@@ -275,84 +337,89 @@ def evaluate_push(make_env: Callable[..., Any], policy: Policy, cfg: EvalConfig,
         env.reset(np.arange(n), np.full(n, cfg.start_frame), noise_scale=0.0)  # every trial exactly on the reference
         mag = np.repeat(mags, len(dirs))
         direction = np.deg2rad(np.tile(dirs, len(mags)))
-        rows = np.arange(n)
         window = max(1, int(round(pc.window_s / dt)))
-        first, end = pushes[0], pushes[-1] + window
-        failed_at = np.full(n, -1)
-        e_ori, e_count, smooth, peak = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
-        in_window = np.zeros(steps, dtype=bool)
-        for k in pushes:
-            in_window[k:k + window] = True
-        prev_a = None
-        adr = env.sim.root_qpos_adr + 3
-        for k in tqdm(range(steps), desc="push trials", disable=not progress, leave=False):
-            if k in pushes:
-                h = _heading(env.sim.qpos[:, adr:adr + 4]) + direction
-                dv = mag[:, None] * np.stack([np.cos(h), np.sin(h), np.zeros(n)], axis=-1)
-                env.sim.add_root_velocity(rows, dv)
-            diverged = env.advance(policy(env))
-            s = env.state
-            alive = failed_at < 0
-            pos_err = np.linalg.norm(s.ref_body_pos_rel - s.body_pos_w, axis=-1).max(axis=-1)
-            ori_err = quat_angle(s.ref_body_quat_rel[:, s.anchor], s.body_quat_w[:, s.anchor])
-            bad = (pos_err > cfg.body_pos_threshold) | (ori_err > cfg.ori_threshold) | diverged
-            count = alive & ~bad
-            e_ori += np.where(count, _root_relative_angle(s).mean(axis=-1), 0.0)
-            e_count += count
-            if prev_a is not None:
-                smooth += np.where(count, np.linalg.norm(s.action - prev_a, axis=-1), 0.0)
-            prev_a = s.action.copy()
-            if in_window[k]:
-                peak = np.where(alive, np.maximum(peak, np.where(diverged, np.inf, pos_err)), peak)
-            failed_at = np.where(alive & bad, k, failed_at)
-            if (failed_at >= 0).all():
-                break
-            env.observe()
-        ok = failed_at < 0
-        recovered = ok | (failed_at >= end)
-        trials = []
-        for i in range(n):
-            f = int(failed_at[i])
-            trials.append({
-                "trial": i,
-                "magnitude_mps": float(mag[i]),
-                "direction_deg": float(np.rad2deg(direction[i])),
-                "success": bool(ok[i]),
-                "recovered": bool(recovered[i]),
-                "failed_before_push": bool(0 <= f < first),
-                "failed_at_s": float((f + 1) * dt) if f >= 0 else None,
-                "failed_after_push_s": float((f + 1 - first) * dt) if f >= first else None,
-                "tracked_s": float((f if f >= 0 else steps) * dt),
-                "e_mpboe": float(100.0 * e_ori[i] / max(e_count[i], 1)),
-                "smoothness": float(smooth[i] / max(e_count[i] - 1, 1)),
-                "peak_pos_error_m": float(peak[i]) if np.isfinite(peak[i]) else None,
-            })
-        per_mag = []
-        for m in mags:
-            sel = [t for t in trials if t["magnitude_mps"] == float(m)]
-            peaks = [t["peak_pos_error_m"] for t in sel if t["peak_pos_error_m"] is not None]
-            k_ok, k_rec = sum(t["success"] for t in sel), sum(t["recovered"] for t in sel)
-            per_mag.append({"magnitude_mps": float(m), "successes": int(k_ok), "recovered": int(k_rec),
-                            "num_trials": len(sel), "success": k_ok / len(sel), "recovery": k_rec / len(sel),
-                            "mean_tracked_s": float(np.mean([t["tracked_s"] for t in sel])),
-                            "mean_peak_pos_error_m": float(np.mean(peaks)) if peaks else None})
+        meter, peak = _run_push_trials(env, policy, cfg, steps, pushes, window, mag, direction, progress)
+        trials = _push_trials(meter, peak, steps, dt, pushes, window, mag, direction)
         return {
             "times_s": [float(k * dt) for k in pushes],
             "directions_deg": [float(d) for d in dirs],
             "window_s": float(window * dt),
             "clip_s": float(steps * dt),
-            "per_magnitude": per_mag,
+            "per_magnitude": _per_magnitude(trials, mags),
             "trials": trials,
             "config": asdict(pc),
-            "definitions": {
-                "push": "magnitude m/s added to the root (pelvis) horizontal velocity, world frame, in direction_deg from the robot's heading (0 forward, 90 left), before the control step at each push time; every trial starts exactly on the reference at eval.start_frame",
-                "success": "the trial reaches the end of the evaluated clip without a failure (the tracking failure test)",
-                "recovered": "no failure before the first push and none within window_s after a push (a window cut by the end of the clip counts up to the end)",
-                "peak_pos_error_m": "largest tracked-body position error (m, vs the re-anchored reference) inside the push windows, up to a failure",
-            },
+            "definitions": dict(PUSH_DEFINITIONS),
         }
     finally:
         env.close()
+
+
+def _run_push_trials(env: Any, policy: Policy, cfg: EvalConfig, steps: int, pushes: list[int], window: int,
+                     mag: np.ndarray, direction: np.ndarray, progress: bool) -> tuple[TrialMeter, np.ndarray]:
+    """Step the push trials to the end (or until all failed): the trial meter and each trial's peak
+    body position error inside the push windows (inf: diverged there)."""
+    n = env.num_envs
+    rows = np.arange(n)
+    meter = TrialMeter(n, cfg)
+    peak = np.zeros(n)
+    in_window = np.zeros(steps, dtype=bool)
+    for k in pushes:
+        in_window[k:k + window] = True
+    adr = env.sim.root_qpos_adr + 3
+    for k in tqdm(range(steps), desc="push trials", disable=not progress, leave=False):
+        if k in pushes:
+            h = _heading(env.sim.qpos[:, adr:adr + 4]) + direction
+            dv = mag[:, None] * np.stack([np.cos(h), np.sin(h), np.zeros(n)], axis=-1)
+            env.sim.add_root_velocity(rows, dv)
+        diverged = env.advance(policy(env))
+        alive, _, _, pos_err = meter.step(k, env.state, diverged)
+        if in_window[k]:
+            peak = np.where(alive, np.maximum(peak, np.where(diverged, np.inf, pos_err)), peak)
+        if meter.all_failed():
+            break
+        env.observe()
+    return meter, peak
+
+
+def _push_trials(meter: TrialMeter, peak: np.ndarray, steps: int, dt: float, pushes: list[int], window: int,
+                 mag: np.ndarray, direction: np.ndarray) -> list[dict[str, Any]]:
+    """One record per push trial (see ``PUSH_DEFINITIONS``)."""
+    failed_at = meter.failed_at
+    first, end = pushes[0], pushes[-1] + window
+    ok = failed_at < 0
+    recovered = ok | (failed_at >= end)
+    trials = []
+    for i in range(len(failed_at)):
+        f = int(failed_at[i])
+        trials.append({
+            "trial": i,
+            "magnitude_mps": float(mag[i]),
+            "direction_deg": float(np.rad2deg(direction[i])),
+            "success": bool(ok[i]),
+            "recovered": bool(recovered[i]),
+            "failed_before_push": bool(0 <= f < first),
+            "failed_at_s": float((f + 1) * dt) if f >= 0 else None,
+            "failed_after_push_s": float((f + 1 - first) * dt) if f >= first else None,
+            "tracked_s": float((f if f >= 0 else steps) * dt),
+            "e_mpboe": meter.e_mpboe(i),
+            "smoothness": meter.smoothness(i),
+            "peak_pos_error_m": float(peak[i]) if np.isfinite(peak[i]) else None,
+        })
+    return trials
+
+
+def _per_magnitude(trials: list[dict[str, Any]], mags: np.ndarray) -> list[dict[str, Any]]:
+    """Success and recovery k/n, mean tracked time and peak error of each push magnitude."""
+    per_mag = []
+    for m in mags:
+        sel = [t for t in trials if t["magnitude_mps"] == float(m)]
+        peaks = [t["peak_pos_error_m"] for t in sel if t["peak_pos_error_m"] is not None]
+        k_ok, k_rec = sum(t["success"] for t in sel), sum(t["recovered"] for t in sel)
+        per_mag.append({"magnitude_mps": float(m), "successes": int(k_ok), "recovered": int(k_rec),
+                        "num_trials": len(sel), "success": k_ok / len(sel), "recovery": k_rec / len(sel),
+                        "mean_tracked_s": float(np.mean([t["tracked_s"] for t in sel])),
+                        "mean_peak_pos_error_m": float(np.mean(peaks)) if peaks else None})
+    return per_mag
 
 
 def plot_push(push: dict[str, Any], path, title: str) -> None:
