@@ -246,21 +246,7 @@ class FastSac:
                               env.obs["critic"].shape[1], env.num_actions, device=dev)
         start = 0
         if ctx.resume is not None:
-            ckpt_path = find_checkpoint(Path(ctx.resume))
-            ckpt = self._read_checkpoint(ckpt_path)
-            self._restore(learner, ckpt, ckpt_path)
-            start = int(ckpt["step"])
-            torch.set_rng_state(ckpt["rng"]["torch"])
-            sampler.set_state(ckpt["rng"]["replay"])
-            replay_file = ckpt_path.with_name(f"replay_{start}.pt")
-            if replay_file.is_file():
-                replay.load_state_dict(torch.load(replay_file, map_location=dev, weights_only=False))
-            log.info("resume: %s at env step %d (%s)", ckpt_path, start,
-                     "with its replay buffer" if replay_file.is_file() else "replay buffer refilled from scratch")
-            if start >= p.max_steps:
-                keep_checkpoint(ckpt_path, train_dir)
-                log.warning("resume: %s is at env step %d, already at algo.max_steps=%d; nothing to train, "
-                            "evaluating that checkpoint (copied to train/)", ckpt_path, start, p.max_steps)
+            start = self._resume(learner, replay, sampler, train_dir)
         elif self.source is not None:
             self._warm_start(learner, env)
             log.info("%s: %s (%s)%s", warm_start.KEY, self.source[0], self.source[1],
@@ -286,18 +272,7 @@ class FastSac:
         step = start
         try:
             while step < p.max_steps and not clock.spent:
-                obs_a, obs_c = to_t(env.obs["policy"]), to_t(env.obs["critic"])
-                actions = learner.act(obs_a)
-                res = env.step(actions if env.xp is not np else actions.cpu().numpy().astype(np.float64))
-                next_a, next_c = to_t(res.obs["policy"]), to_t(res.obs["critic"])
-                truncated = to_t(res.truncated)
-                if "final_obs" in res.info:  # time-outs bootstrap from the true final observation
-                    t = truncated[:, None]
-                    next_a = torch.where(t, to_t(res.info["final_obs"]["policy"]), next_a)
-                    next_c = torch.where(t, to_t(res.info["final_obs"]["critic"]), next_c)
-                replay.add(obs=obs_a, critic_obs=obs_c, actions=actions, rewards=to_t(res.reward).float(),
-                           next_obs=next_a, next_critic_obs=next_c, terminated=to_t(res.terminated), truncated=truncated)
-                stats.add(to_numpy(res.reward), to_numpy(res.terminated | res.truncated), res.info)
+                self._collect(env, learner, replay, stats, to_t)
                 step += 1
                 if replay.added > p.learning_starts:  # also after a resume that refilled the replay
                     if p.support_from_reward and learner.critic_updates == 0 and not critics_loaded:
@@ -338,6 +313,45 @@ class FastSac:
                 "total_env_steps": int(step * env.num_envs), "gradient_updates": learner.critic_updates,
                 "actor_updates": learner.actor_updates, "c51_support": list(learner.support_range),
                 "train_time_s": round(clock.elapsed, 1), **self.provenance_record()}
+
+    def _resume(self, learner: FastSacLearner, replay: ReplayBuffer, sampler: torch.Generator,
+                train_dir: Path) -> int:
+        """Restore networks, optimisers, RNG states and (when saved) the replay buffer from the
+        ``resume`` checkpoint; returns its env step."""
+        p = self.p
+        ckpt_path = find_checkpoint(Path(self.ctx.resume))
+        ckpt = self._read_checkpoint(ckpt_path)
+        self._restore(learner, ckpt, ckpt_path)
+        start = int(ckpt["step"])
+        torch.set_rng_state(ckpt["rng"]["torch"])
+        sampler.set_state(ckpt["rng"]["replay"])
+        replay_file = ckpt_path.with_name(f"replay_{start}.pt")
+        if replay_file.is_file():
+            replay.load_state_dict(torch.load(replay_file, map_location=torch.device(p.device), weights_only=False))
+        log.info("resume: %s at env step %d (%s)", ckpt_path, start,
+                 "with its replay buffer" if replay_file.is_file() else "replay buffer refilled from scratch")
+        if start >= p.max_steps:
+            keep_checkpoint(ckpt_path, train_dir)
+            log.warning("resume: %s is at env step %d, already at algo.max_steps=%d; nothing to train, "
+                        "evaluating that checkpoint (copied to train/)", ckpt_path, start, p.max_steps)
+        return start
+
+    @staticmethod
+    def _collect(env: Any, learner: FastSacLearner, replay: ReplayBuffer, stats: "_EpisodeStats", to_t) -> None:
+        """One env step of the exploring actor into the replay buffer (time-outs bootstrap from the
+        true final observation) and the episode statistics."""
+        obs_a, obs_c = to_t(env.obs["policy"]), to_t(env.obs["critic"])
+        actions = learner.act(obs_a)
+        res = env.step(actions if env.xp is not np else actions.cpu().numpy().astype(np.float64))
+        next_a, next_c = to_t(res.obs["policy"]), to_t(res.obs["critic"])
+        truncated = to_t(res.truncated)
+        if "final_obs" in res.info:
+            t = truncated[:, None]
+            next_a = torch.where(t, to_t(res.info["final_obs"]["policy"]), next_a)
+            next_c = torch.where(t, to_t(res.info["final_obs"]["critic"]), next_c)
+        replay.add(obs=obs_a, critic_obs=obs_c, actions=actions, rewards=to_t(res.reward).float(),
+                   next_obs=next_a, next_critic_obs=next_c, terminated=to_t(res.terminated), truncated=truncated)
+        stats.add(to_numpy(res.reward), to_numpy(res.terminated | res.truncated), res.info)
 
     def _support_from_replay(self, learner: FastSacLearner, replay: ReplayBuffer) -> None:
         """``support_from_reward``: the critics' support from the rewards stored so far."""
