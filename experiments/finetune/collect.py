@@ -147,6 +147,44 @@ def probes(root: Path, out: Path) -> list[str]:
             "(`python -m kfa.eval CHECKPOINT eval.num_trials=6 eval.recovery_trials=16`):", "", *evals, ""]
 
 
+def training_windows(res: dict) -> tuple[dict, dict]:
+    """Mean training return and episode length (last-100-episode values of the log) over two windows:
+    the second half of the critic warm-up (actor frozen: the released policy with exploration noise)
+    and the last third of the run."""
+    rows = [r for r in res["curves"] if r.get("Training/mean_reward") is not None]
+    frozen = [r for r in rows if r.get("Policy/actor_frozen") == 1.0]
+    frozen = frozen[len(frozen) // 2:]
+    late = rows[-max(1, len(rows) // 3):]
+
+    def mean(sel: list[dict]) -> dict:
+        if not sel:
+            return {}
+        return {k: sum(r[k] for r in sel) / len(sel) for k in ("Training/mean_reward", "Training/mean_episode_length")}
+
+    return mean(frozen), mean(late)
+
+
+def summary(results: list[dict]) -> list[str]:
+    """One row per run: the target's numbers (tracking, stood, back at every evaluated point) and
+    whether training return and episode length held (:func:`training_windows`)."""
+    lines = ["## Summary", "",
+             "| run | minutes | env steps | tracking (start / mid / end) | stood (start / mid / end) | "
+             "back to tracking (start / mid / end) | training return: warm-up → last third | episode length: warm-up → last third |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for res in results:
+        pts, b = res["points"], res["budget"]
+        first, last = training_windows(res)
+        track = " / ".join(f"{p['successes']}/{p['num_trials']}" for p in pts)
+        stood = " / ".join(f"{p['stood']}/{p['recovery_trials']}" for p in pts)
+        back = " / ".join(f"{p['recovered']}/{p['recovery_trials']}" for p in pts)
+        ret = (f"{first['Training/mean_reward']:.1f} → {last['Training/mean_reward']:.1f}" if first and last else "–")
+        eplen = (f"{first['Training/mean_episode_length']:.0f} → {last['Training/mean_episode_length']:.0f}"
+                 if first and last else "–")
+        lines.append(f"| {res['run']} | {b['train_time_s'] / 60:.1f} | {b['env_steps']} | {track} | {stood} | {back} | "
+                     f"{ret} | {eplen} |")
+    return lines + [""]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--root", default=str(REPO / "outputs" / "finetune"))
@@ -160,7 +198,7 @@ def main() -> None:
     lines = ["# Fine-tuning the released 969 policy: results", "",
              "Measured by kfa on 2 CPU cores (compute=cpu, `bash experiments/finetune/run.sh`). Tracking: 6 trials on "
              "the reference baked into the policy; stand-up and return to tracking: the 16 held-out GRSI states. "
-             "'released' is the file itself (`+experiment=eval_onnx_policy`).", ""]
+             "'released' is the file itself (`+experiment=eval_onnx_policy`).", "", *summary(results)]
     for res in results:
         b = res["budget"]
         lines += [f"## {res['run']}", "",
