@@ -34,15 +34,39 @@ def wall_at(rows: list[dict], step: int) -> float:
     return float(best.get("Perf/wall_time_s", float("nan")))
 
 
+def evals_of(run: Path) -> dict[int, dict]:
+    """Checkpoint evaluations ``eval_<step>/metrics.json`` of a run, by env step."""
+    return {int(ev.name.split("_")[1]): json.loads((ev / "metrics.json").read_text())
+            for ev in run.glob("eval_[0-9]*") if (ev / "metrics.json").is_file()}
+
+
+def budget_from_log(rows: list[dict]) -> dict:
+    """A run's budget from its training log (a run whose own final evaluation did not complete)."""
+    last = rows[-1]
+    return {"env_steps": int(last["iteration"]), "total_env_steps": int(last["Perf/total_env_steps"]),
+            "gradient_updates": int(last["Perf/gradient_updates"]), "actor_updates": None,
+            "train_time_s": float(last["Perf/wall_time_s"]), "c51_support": None}
+
+
+def complete(run: Path) -> bool:
+    """The run's own evaluation finished, or its final checkpoint was evaluated (``eval_<last step>``)."""
+    rows = rows_of(run)
+    return (run / "metrics.json").is_file() or bool(rows and int(rows[-1]["iteration"]) in evals_of(run))
+
+
 def collect_run(run: Path, start: dict) -> dict:
     rows = rows_of(run)
-    end = json.loads((run / "metrics.json").read_text())
+    evals = evals_of(run)
+    if (run / "metrics.json").is_file():
+        end = json.loads((run / "metrics.json").read_text())
+        b = end["budget"]
+    else:  # the final checkpoint re-evaluated with kfa.eval
+        b = budget_from_log(rows)
+        end = evals.pop(b["env_steps"])
+        end["budget"] = b
     points = [start]
-    for ev in sorted(run.glob("eval_[0-9]*")):
-        step = int(ev.name.split("_")[1])
-        if (ev / "metrics.json").is_file():
-            points.append(point(json.loads((ev / "metrics.json").read_text()), wall_at(rows, step), step))
-    b = end["budget"]
+    for step in sorted(evals):
+        points.append(point(evals[step], wall_at(rows, step), step))
     points.append(point(end, float(b.get("train_time_s", float("nan"))), int(b.get("env_steps", 0))))
     push = run / "eval_push" / "push_sweep.json"
     return {"run": run.name, "points": points, "budget": {k: b.get(k) for k in (
@@ -194,17 +218,19 @@ def main() -> None:
     (out / "runs").mkdir(parents=True, exist_ok=True)
     released = json.loads((root / "released" / "metrics.json").read_text())
     start = point(released, 0.0, None)
-    results = [collect_run(run, start) for run in sorted(root.glob("*_s[0-9]*")) if (run / "metrics.json").is_file()]
+    results = [collect_run(run, start) for run in sorted(root.glob("*_s[0-9]*")) if complete(run)]
     lines = ["# Fine-tuning the released 969 policy: results", "",
              "Measured by kfa on 2 CPU cores (compute=cpu, `bash experiments/finetune/run.sh`). Tracking: 6 trials on "
              "the reference baked into the policy; stand-up and return to tracking: the 16 held-out GRSI states. "
              "'released' is the file itself (`+experiment=eval_onnx_policy`).", "", *summary(results)]
     for res in results:
         b = res["budget"]
+        actor = f" and {b['actor_updates']} actor" if b.get("actor_updates") is not None else ""
+        support = (f"; C51 support {[round(v, 1) for v in b['c51_support']]}" if b.get("c51_support") else
+                   "; its own final evaluation did not complete, the final checkpoint was evaluated with kfa.eval")
         lines += [f"## {res['run']}", "",
-                  f"{b['env_steps']} env steps ({b['total_env_steps']} transitions), {b['gradient_updates']} critic and "
-                  f"{b['actor_updates']} actor updates in {b['train_time_s'] / 60:.1f} min; C51 support "
-                  f"{[round(v, 1) for v in b['c51_support']]}", "",
+                  f"{b['env_steps']} env steps ({b['total_env_steps']} transitions), {b['gradient_updates']} critic"
+                  f"{actor} updates in {b['train_time_s'] / 60:.1f} min{support}", "",
                   "| checkpoint | tracking | tracked s | E_mpboe | stood | back to tracking |",
                   "| --- | --- | --- | --- | --- | --- |", *map(fmt, res["points"]), ""]
         if res["push"]:

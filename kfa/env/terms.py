@@ -111,6 +111,8 @@ def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Te
         if not isinstance(body, dict):
             raise ConfigError(f"{tkey}: expected a mapping of parameters, got {body!r}")
         body = dict(body)
+        if kind == "reward":
+            body = legacy_stand_term(name, body)
         plugin = REGISTRY.get(kind, str(body.pop("type", name)), key=tkey)
         settings = {}
         for mk, typ in MANAGER_KEYS[kind].items():
@@ -139,6 +141,30 @@ def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Te
                               f"remove stand_epsilon")
         known = ("type", *MANAGER_KEYS[kind])
         out.append(Term(name, plugin.obj, plugin.make_params(body, tkey, known), settings, tkey, kind))
+    return out
+
+
+# reward plugins of kfa before the stand gates moved into the manager: (the plain term, its gate).
+# Runs recorded with them (resolved_config.yaml) evaluate and resume unchanged.
+LEGACY_STAND_TERMS = {"penalty_action_rate_before_stand": ("action_rate", "below_reference"),
+                      "penalty_xy_root_movement_before_stand": ("xy_root_movement", "below_reference"),
+                      "penalty_xy_root_movement_after_stand": ("xy_root_movement", "stood"),
+                      "feet_slip_after_stand": ("feet_slip", "stood")}
+
+
+def legacy_stand_term(name: str, body: dict) -> dict:
+    """A reward entry naming a former before/after-stand plugin (its ``type``, or its key without
+    one) as the plain term behind the stand gate, its ``stand_epsilon`` parameter as the manager's."""
+    legacy = str(body.get("type", name))
+    if legacy not in LEGACY_STAND_TERMS or legacy in REGISTRY.names("reward"):
+        return body
+    plain, gate = LEGACY_STAND_TERMS[legacy]
+    out = {k: v for k, v in body.items() if k not in ("type", "gate", "stand_epsilon")}
+    gates = body.get("gate", "always")
+    gates = [gates] if isinstance(gates, str) else list(gates)
+    out.update(type=plain, gate=[g for g in gates if g != "always"] + [gate])
+    if body.get("stand_epsilon") is not None:
+        out["stand_epsilon"] = body["stand_epsilon"]
     return out
 
 
