@@ -7,9 +7,9 @@
 # the authors' 2 s default-pose padding, so kfa adds none. The critics start from nothing: the first
 # algo.critic_warmup_updates updates train them with the actor frozen; the actor is then held near
 # the released one by algo.anchor_weight (kfa's addition). Measured (experiments/finetune/README.md):
-# without the anchor every setting tried declines within minutes of the actor moving; with it the
-# evaluation stays at the released policy's level after 7 minutes (a 30-minute run is not measured
-# yet). Budget: 30 min wall-clock.
+# without the anchor every setting tried declines within minutes of the actor moving; with it,
+# seeds 0-2 over 30 minutes each keep tracking 6/6 and stand-up >= 15/16 at the start, middle and
+# end. Budget: 30 min wall-clock.
 defaults:
   - kfa_authors_969
   - override /algo: fast_sac

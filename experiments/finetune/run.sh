@@ -39,7 +39,7 @@ for seed in $seeds; do
       # shellcheck disable=SC2086
       python -m kfa.run ${V[$v]} "algo.init_from=$policy" "seed=$seed" algo.save_interval=500 "hydra.run.dir=$out"
     fi
-    ckpts=($(ls "$out"/train/model_*.pt | sort -t_ -k2 -n))
+    ckpts=($(ls "$out"/train/model_*.pt | sort -V))
     mid=${ckpts[$(( ${#ckpts[@]} / 2 ))]}
     step=$(basename "$mid" .pt); step=${step#model_}
     [ -f "$out/eval_$step/metrics.json" ] || { rm -rf "$out/eval_$step"; python -m kfa.eval "$mid" eval.video=false --out "$out/eval_$step"; }
