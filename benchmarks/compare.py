@@ -49,7 +49,7 @@ def composed_templates() -> list[tuple[dict, dict, dict | None]]:
     from omegaconf import OmegaConf
 
     from kfa.provenance import provenance
-    from kfa.schema import register_schema
+    from kfa.launch.schema import register_schema
 
     register_schema()
     prov, configs, out = provenance(), {}, []

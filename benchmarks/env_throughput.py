@@ -35,11 +35,11 @@ def build(num_envs: int, threads: int, experiment: str, domain_rand: str = "none
           device: str = "cpu"):
     from hydra import compose, initialize_config_module
 
-    from kfa.context import RunContext
+    from kfa.launch.context import RunContext
     from kfa.motion import load_motion
     from kfa.motion.default_motion import SHIPPED
     from kfa.robot import robot_from_config
-    from kfa.schema import register_schema
+    from kfa.launch.schema import register_schema
 
     register_schema()
     with initialize_config_module(version_base="1.3", config_module="kfa.conf"):

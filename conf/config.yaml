@@ -26,7 +26,7 @@ hydra:
   callbacks:
     # on bad input, remove only what this run created (never a folder that existed before)
     kfa_run_dir_guard:
-      _target_: kfa.run_dirs.RunDirGuard
+      _target_: kfa.launch.run_dirs.RunDirGuard
   run:
     # variants get their own folders: outputs/ablation_beyondmimic/<date>_algo=reference_replay
     dir: outputs/${run_name}/${now:%Y-%m-%d_%H-%M-%S}${kfa_suffix:${hydra.job.override_dirname}}

@@ -60,7 +60,7 @@ def compose(overrides: list[str] | None = None):
     from hydra import compose as hydra_compose
     from hydra import initialize_config_module
 
-    from kfa.schema import register_schema
+    from kfa.launch.schema import register_schema
 
     register_schema()
     with initialize_config_module(version_base="1.3", config_module="kfa.conf"):

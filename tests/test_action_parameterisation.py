@@ -9,7 +9,7 @@ from conftest import compose
 
 
 def _ppo(cfg, robot, motion, run_dir):
-    from kfa.context import RunContext
+    from kfa.launch.context import RunContext
     from kfa.registry import REGISTRY
 
     ctx = RunContext(cfg=cfg, robot=robot, motion=motion, run_dir=run_dir, seed=0)

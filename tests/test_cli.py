@@ -195,7 +195,7 @@ def test_variants_get_their_own_clean_folder_names(tmp_path):
 
 
 def test_folder_suffix_is_clean_and_bounded():
-    from kfa.resolvers import MAX_SUFFIX, folder_suffix
+    from kfa.launch.resolvers import MAX_SUFFIX, folder_suffix
 
     assert folder_suffix("") == ""
     assert folder_suffix("algo=reference_replay__seed=1") == "_algo=reference_replay__seed=1"

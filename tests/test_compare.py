@@ -168,7 +168,7 @@ def test_runs_without_metrics_are_listed_as_missing(copy, tmp_path, capsys):
     assert rows_of(tmp_path)["kfa"]["missing_runs"] == "1" and rows_of(tmp_path)["kfa"]["seed_list"] == "0 1"
     res = compare_cli(copy, "--out", tmp_path / "again", "--baseline", "kfa_crashed")
     assert res.returncode == 2 and "--baseline kfa_crashed: the group has no metrics.json" in res.stderr
-    # a sweep job that failed left error.txt (kfa.sweep_job): listed as failed, with its one-line reason
+    # a sweep job that failed left error.txt (kfa.launch.sweep_job): listed as failed, with its one-line reason
     (crashed / "error.txt").write_text("KfaError: /no/clip.npz: no such motion file\nTraceback (most recent call last):\n")
     assert main([str(copy), "--out", str(tmp_path / "third")]) == 0
     out = capsys.readouterr().out

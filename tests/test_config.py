@@ -6,7 +6,7 @@ from omegaconf.errors import ValidationError
 
 from conftest import compose
 from kfa.errors import ConfigError
-from kfa.schema import validate_config
+from kfa.launch.schema import validate_config
 
 EXPERIMENTS = sorted(p.stem for p in (Path(__file__).resolve().parents[1] / "conf" / "experiment").glob("*.yaml"))
 

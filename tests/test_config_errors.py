@@ -14,7 +14,7 @@ from omegaconf import OmegaConf
 from conftest import REPO, compose, run_kfa
 from kfa.errors import ConfigError
 from kfa.ranges import Range, is_number, recording
-from kfa.schema import validate_config
+from kfa.launch.schema import validate_config
 
 # every experiment, and every option of the groups that experiments do not pick themselves
 CONFIGS = [
@@ -142,7 +142,7 @@ COMPOSITION = [
 @pytest.mark.parametrize("override,expected", COMPOSITION, ids=[c[0] for c in COMPOSITION])
 def test_composition_errors_are_one_kfa_line(capsys, override, expected):
     import kfa.run  # noqa: F401  (registers kfa's schema, resolvers and config sources, as the command does)
-    from kfa.compose_errors import check_composition
+    from kfa.launch.compose_errors import check_composition
 
     with pytest.raises(SystemExit) as code:
         check_composition(["+experiment=ablation_beyondmimic", override])
@@ -153,7 +153,7 @@ def test_composition_errors_are_one_kfa_line(capsys, override, expected):
 
 def test_a_good_command_line_passes_the_composition_check(capsys):
     import kfa.run  # noqa: F401
-    from kfa.compose_errors import check_composition
+    from kfa.launch.compose_errors import check_composition
 
     check_composition(["+experiment=kfa", "env.num_envs=4", "reward.terms.action_rate.weight=-0.5"])
     assert capsys.readouterr().err == ""

@@ -259,8 +259,8 @@ def test_the_same_seed_gives_the_same_randomisation(dr_env):
 
 
 def test_kfa_authors_composes_and_evaluation_envs_are_not_randomised(robot, default_motion):
-    from kfa.context import RunContext
-    from kfa.schema import validate_config
+    from kfa.launch.context import RunContext
+    from kfa.launch.schema import validate_config
 
     cfg = compose(["compute=smoke", "domain_rand=kfa_authors"])
     validate_config(cfg)
@@ -294,7 +294,7 @@ def test_kfa_authors_composes_and_evaluation_envs_are_not_randomised(robot, defa
     ("domain_rand.num_variants=0", "domain_rand.num_variants", ">= 1"),
 ])
 def test_bad_domain_rand_input_is_one_line_naming_the_key(override, key, message):
-    from kfa.schema import validate_config
+    from kfa.launch.schema import validate_config
 
     with pytest.raises(ConfigError) as err:
         validate_config(compose(["compute=smoke", "domain_rand=kfa_authors", override]))

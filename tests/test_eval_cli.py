@@ -86,7 +86,7 @@ def test_an_exported_onnx_policy(run, tmp_path):
 ])
 def test_bad_targets_and_overrides_fail_in_one_line_and_write_nothing(run, tmp_path, args, message, capsys,
                                                                      monkeypatch):
-    from kfa.eval import main
+    from kfa.launch.eval import main
 
     monkeypatch.chdir(tmp_path)
     before = sorted(p.name for p in run.parent.iterdir())
@@ -102,7 +102,7 @@ def test_the_reward_report_counts_the_evaluated_steps_and_pays_a_motionless_robo
     holds exactly the tracked seconds of the trials, the action-rate terms pay 0 to constant actions,
     and a term present in both sets with the same settings pays the same."""
     from conftest import run_kfa
-    from kfa.eval import main
+    from kfa.launch.eval import main
 
     run = tmp_path / "zero"
     res = run_kfa(["+experiment=kfa", "algo=zero_action", "compute=smoke", "eval.video=false",

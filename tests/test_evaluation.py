@@ -3,7 +3,8 @@ import json
 import numpy as np
 import pytest
 
-from kfa.evaluation import EvalConfig, evaluate, format_table
+from kfa.evaluation.config import EvalConfig
+from kfa.evaluation.protocol import evaluate, format_table
 from kfa.motion.motion import Motion
 
 
@@ -80,7 +81,7 @@ def test_recovery_time_is_measured_after_the_first_failure(make_env, robot):
 
 def test_e_mpboe_term_is_the_mean_angle_over_non_root_bodies(make_env):
     from conftest import exact_reset
-    from kfa.evaluation import _root_relative_angle
+    from kfa.evaluation.meter import _root_relative_angle
     from kfa.geometry import axis_angle_to_quat, quat_mul
 
     s = exact_reset(make_env(num_envs=1, training=False), 30)

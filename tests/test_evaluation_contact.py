@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from conftest import exact_reset
-from kfa.evaluation import EvalConfig, evaluate, format_table
-from kfa.evaluation_contact import ContactBodyMeter, reference_foot_contact
+from kfa.evaluation.config import EvalConfig
+from kfa.evaluation.protocol import evaluate, format_table
+from kfa.evaluation.contact import ContactBodyMeter, reference_foot_contact
 
 LIFTED, PLANTED = 440, 300  # default motion: the right foot is up in frames 387..493 (single-leg balance)
 

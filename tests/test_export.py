@@ -1,4 +1,4 @@
-"""policy.onnx (kfa.export): the file contract, the generated URDF, the observation set
+"""policy.onnx (kfa.training.export): the file contract, the generated URDF, the observation set
 holosoma_wbt, onnx_policy on kfa's own files, and the native ↔ ONNX round trip."""
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ def _actor(env, seed: int = 0):
 
 
 def _export(tmp_path, make_env, overrides=(), name="policy.onnx"):
-    from kfa.export import export_policy
+    from kfa.training.export import export_policy
 
     cfg = compose(["compute=smoke", *overrides])
     env = make_env(list(overrides), num_envs=1, training=False)
@@ -122,7 +122,7 @@ def test_exported_file_keeps_holosomas_contract_and_kfas_metadata(tmp_path, make
 
 
 def test_export_rejects_a_module_that_breaks_the_contract(tmp_path, make_env):
-    from kfa.export import ExportError, export_policy
+    from kfa.training.export import ExportError, export_policy
 
     env = make_env(num_envs=1, training=False)
     cfg = compose(["compute=smoke"])
@@ -159,7 +159,7 @@ def _urdf_fk(urdf: str, root_pos, root_quat_wxyz, q: dict[str, float]) -> dict[s
 
 
 def test_generated_urdf_has_mujocos_kinematics_and_inertials(robot):
-    from kfa.urdf import robot_urdf
+    from kfa.training.urdf import robot_urdf
 
     text = robot_urdf(robot)
     tree = ET.fromstring(text)
@@ -194,7 +194,7 @@ def test_generated_urdf_has_mujocos_kinematics_and_inertials(robot):
 def test_pinocchio_reads_the_urdf_like_holosomas_inference(robot):
     """holosoma's WBT inference builds a pinocchio model from robot_urdf for the torso orientation."""
     pin = pytest.importorskip("pinocchio")
-    from kfa.urdf import robot_urdf
+    from kfa.training.urdf import robot_urdf
 
     model = pin.buildModelFromXML(robot_urdf(robot), pin.JointModelFreeFlyer())
     data = model.createData()
@@ -287,7 +287,7 @@ def test_round_trip_native_and_onnx_metrics_are_equal(tmp_path, algo):
 
 
 def _onnx_setup(tmp_path, path: Path, *extra: str):
-    from kfa.app import setup
+    from kfa.launch.app import setup
 
     cfg = compose(["+experiment=eval_onnx_policy", "compute=smoke", f"algo.path={path}", *extra])
     return setup(cfg, tmp_path / "run", progress=False)
@@ -355,7 +355,7 @@ def test_missing_recorded_motion_falls_back_to_the_baked_reference(tmp_path, mak
 
 
 def test_app_exports_only_for_algorithms_with_onnx_module_and_a_bad_module_only_warns(tmp_path):
-    from kfa.app import setup, write_policy_onnx
+    from kfa.launch.app import setup, write_policy_onnx
 
     ctx, _ = setup(compose(["+experiment=ablation_beyondmimic", "compute=smoke"]), tmp_path / "run", progress=False)
 

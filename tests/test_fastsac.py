@@ -390,7 +390,7 @@ def _experiments() -> list[str]:
 def test_every_experiment_runs_with_fast_sac_as_one_override(experiment, tmp_path):
     from conftest import compose
 
-    from kfa.app import setup
+    from kfa.launch.app import setup
 
     cfg = compose([f"+experiment={experiment}", "algo=fast_sac", "compute=smoke"])
     ctx, algo = setup(cfg, tmp_path / "run", progress=False)

@@ -29,7 +29,7 @@ def test_padding_runs_from_the_default_pose_to_the_clip_and_back(robot, default_
 
 
 def test_the_padding_config_reaches_the_run(tmp_path):
-    from kfa.app import setup
+    from kfa.launch.app import setup
 
     cfg = compose(["compute=smoke", "motion.prepend_default_pose_s=2.0", "motion.append_default_pose_s=2.0"])
     ctx, _ = setup(cfg, tmp_path / "run")

@@ -12,7 +12,8 @@ import pytest
 
 from conftest import REPO, SHARED, compose, exact_reset, run_kfa, shared_motion
 from kfa.errors import ConfigError, MotionFileError
-from kfa.evaluation import EvalConfig, evaluate
+from kfa.evaluation.config import EvalConfig
+from kfa.evaluation.protocol import evaluate
 from kfa.motion.convention import G1_JOINT_ORDER
 from kfa.policies.holosoma_onnx import (PolicyFileError, extract_motion, load_policy, obs_dim, policy_robot,
                                         write_extracted_motion)
@@ -193,7 +194,7 @@ def test_gain_differences_warn_and_the_policy_gains_are_used(tmp_path, robot):
 
 
 def test_plugin_requires_a_path_and_writes_npz_only(tmp_path, policy_file):
-    from kfa.app import setup
+    from kfa.launch.app import setup
 
     cfg = compose(["+experiment=eval_onnx_policy", "compute=smoke"])
     with pytest.raises(ConfigError, match=r"algo.path: missing"):
@@ -223,7 +224,7 @@ def test_extracted_motion_equals_the_shared_qpos(robot, tmp_path):
 
 
 def test_released_policy_tracks_the_whole_clip(tmp_path):
-    from kfa.app import setup
+    from kfa.launch.app import setup
 
     cfg = compose(["+experiment=eval_onnx_policy", f"algo.path={shipped_policy()}", "eval.num_trials=2"])
     with warnings.catch_warnings():

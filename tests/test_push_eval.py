@@ -8,7 +8,9 @@ import json
 import pytest
 
 from kfa.errors import ConfigError
-from kfa.evaluation import EvalConfig, PushEvalConfig, evaluate, format_table, plot_push
+from kfa.evaluation.config import EvalConfig, PushEvalConfig
+from kfa.evaluation.protocol import evaluate, format_table
+from kfa.evaluation.push import plot_push
 
 
 def replay(env):
@@ -92,7 +94,7 @@ def test_push_config_composes_with_hydra():
 
 @pytest.mark.parametrize("sweep", ["a,b", "0,-1", ","])
 def test_bad_push_sweep_is_one_line(sweep, tmp_path, capsys, monkeypatch):
-    from kfa.eval import main
+    from kfa.launch.eval import main
 
     monkeypatch.chdir(tmp_path)
     code = main([str(tmp_path), "--push-sweep", sweep])

@@ -39,7 +39,7 @@ def test_tracking_only_has_no_recovery_episodes(make_env):
     ("reward.terms.action_rate.weight=true", "reward.terms.action_rate.weight: expected a number, got True"),
 ])
 def test_bad_recovery_settings_are_one_line_errors(override, expected):
-    from kfa.schema import validate_config
+    from kfa.launch.schema import validate_config
 
     with pytest.raises(ConfigError) as exc:
         validate_config(compose(["+experiment=ablation_beyondmimic", "termination=kfa_paper", override]))

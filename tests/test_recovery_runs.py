@@ -92,7 +92,7 @@ def _policy_replay(env):
 
 
 def _eval_cfg(**kw):
-    from kfa.evaluation import EvalConfig
+    from kfa.evaluation.config import EvalConfig
 
     return EvalConfig(**kw)
 
@@ -100,7 +100,7 @@ def _eval_cfg(**kw):
 def test_recovery_trials_on_real_physics(make_env, robot):
     """A robot started on the standing reference counts as recovered at the first step; a fallen
     one held by PD on the reference stays down."""
-    from kfa.evaluation_recovery import evaluate_recovery
+    from kfa.evaluation.recovery import evaluate_recovery
 
     env = make_env(num_envs=1)
     standing = env.ref.qpos(robot)[0].copy()

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import REPO, run_kfa
-from kfa.reward_scale import RewardScaleProbe
+from kfa.training.reward_scale import RewardScaleProbe
 
 
 def test_the_probe_averages_per_second_by_kind_and_flags_what_dominates():

@@ -102,7 +102,7 @@ def test_same_seed_same_evaluation_numbers(trained, tmp_path):
 
 @pytest.mark.slow
 def test_exported_policy_onnx_evaluates_like_the_native_policy(trained, tmp_path):
-    """The run's policy.onnx (kfa.export, from onnx_module) through algo=onnx_policy with the same
+    """The run's policy.onnx (kfa.training.export, from onnx_module) through algo=onnx_policy with the same
     motion and seed: the tracking trials equal the native SAC policy's."""
     assert (trained / "policy.onnx").is_file()
     back = tmp_path / "onnx"
@@ -135,7 +135,7 @@ def test_policy_onnx_module_and_final_observations(tmp_path):
     observation to the same actions as ``policy()``, (b) evaluation actions are deterministic and
     inside the squashed range, (c) the replay holds the true pre-reset observation as the next
     observation of a finished episode, not the reset one."""
-    from kfa.app import seed_everything, setup
+    from kfa.launch.app import seed_everything, setup
 
     torch.set_num_threads(1)
     seed_everything(0)

@@ -254,7 +254,7 @@ def test_job_output_prefixes_lines_and_restores_the_console_after_each_job(monke
     import io
     import logging
 
-    from kfa.sweep_output import prefixed_output
+    from kfa.launch.sweep_output import prefixed_output
 
     out = io.StringIO()
     monkeypatch.setattr(sys, "stdout", out)

@@ -1,6 +1,6 @@
 """Shared training helpers: keeping a resumed checkpoint."""
 
-from kfa.training_support import keep_checkpoint
+from kfa.training.checkpoints import keep_checkpoint
 
 
 def test_keep_checkpoint_copies_once_and_tolerates_its_own_folder(tmp_path):
@@ -20,7 +20,7 @@ def test_a_logged_iteration_is_on_disk_before_the_next_one_starts(tmp_path):
     """kfa's loops call flush_row once an iteration is logged, so a kill loses no row."""
     import json
 
-    from kfa.log_writers import JsonlLogWriter
+    from kfa.training.log_writers import JsonlLogWriter
 
     w = JsonlLogWriter(str(tmp_path))
     w.add_scalar("a", 1.0, 0)
@@ -39,7 +39,7 @@ def test_training_curves_before_any_episode_ended_keep_integer_ticks_and_say_so(
     """FastSAC's first rows (compute=smoke) log losses but no episode yet."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    from kfa.training_plot import training_figure
+    from kfa.training.curves import training_figure
 
     rows = [{"iteration": it, "Perf/total_env_steps": 8.0 * it} for it in (5, 10, 15, 20)]
     fig = training_figure(rows, "fast_sac")
@@ -60,7 +60,7 @@ def test_training_curves_have_integer_ticks_a_legend_beside_them_and_a_colour_pe
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.colors import to_hex
 
-    from kfa.training_plot import LEGEND_FONTSIZE, plot_training, read_metrics, training_figure
+    from kfa.training.curves import LEGEND_FONTSIZE, plot_training, read_metrics, training_figure
 
     data = Path(__file__).parent / "data" / "kfa_smoke_train_metrics.jsonl"
     rows = read_metrics(data)
@@ -92,7 +92,7 @@ def test_training_curves_have_integer_ticks_a_legend_beside_them_and_a_colour_pe
 
 
 def test_training_curves_split_episode_length_and_step_share_by_kind():
-    from kfa.training_plot import training_figure
+    from kfa.training.curves import training_figure
 
     rows = [{"iteration": it, "Episode/length_s": 1.0 + it, "Episode/length_s/tracking": 0.4 + it,
              "Episode/length_s/recovery": 2.0 + it, "Episode/step_share/tracking": 0.1 * it,

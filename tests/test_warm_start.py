@@ -25,7 +25,7 @@ def released() -> Path:
 
 
 def setup_run(overrides: list[str], tmp_path: Path):
-    from kfa.app import setup
+    from kfa.launch.app import setup
 
     return setup(compose(overrides), tmp_path / "run", progress=False)
 
@@ -211,7 +211,7 @@ def test_the_imported_actor_gives_onnxruntime_s_actions_on_1000_recorded_observa
 def test_a_zero_update_run_from_the_released_policy_evaluates_as_the_file_does(tmp_path):
     """``kfa.eval`` of a run started from the 969 ONNX that never updated reproduces
     ``eval_onnx_policy``'s tracking and recovery numbers for that file."""
-    from kfa.eval import main as eval_main
+    from kfa.launch.eval import main as eval_main
 
     path = released()
     same_eval = ["eval.num_trials=2", "eval.recovery_trials=4", "eval.video=false", "eval.plot=false", "seed=0"]

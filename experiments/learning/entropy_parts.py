@@ -16,7 +16,7 @@ import numpy as np
 import torch
 from omegaconf import OmegaConf
 
-from kfa.app import setup
+from kfa.launch.app import setup
 
 
 def main() -> None:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from kfa.training_plot import plot_training, read_metrics
+from kfa.training.curves import plot_training, read_metrics
 
 REPO = Path(__file__).resolve().parents[2]
 

@@ -30,7 +30,7 @@ def compose(overrides: list[str]):
     from hydra import compose as hydra_compose
     from hydra import initialize_config_module
 
-    from kfa.schema import register_schema
+    from kfa.launch.schema import register_schema
 
     register_schema()
     with initialize_config_module(version_base="1.3", config_module="kfa.conf"):
@@ -82,7 +82,7 @@ def rollout(ctx, policy, sets: dict, qpos: np.ndarray, seconds: float) -> dict:
 
 
 def context(overrides: list[str], run_dir: Path):
-    from kfa.app import setup
+    from kfa.launch.app import setup
 
     cfg = compose(overrides)
     ctx, algo = setup(cfg, run_dir, progress=False)
@@ -97,9 +97,9 @@ def main() -> None:
     ap.add_argument("--out", default=str(REPO / "experiments" / "recovery"))
     args = ap.parse_args()
 
-    from kfa.evaluation_recovery import heldout_states
+    from kfa.evaluation.recovery import heldout_states
     from kfa.env.recovery import recovery_config
-    from kfa.evaluation import EvalConfig
+    from kfa.evaluation.config import EvalConfig
     from kfa.registry import validate_params
 
     out = Path(args.out)

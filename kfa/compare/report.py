@@ -20,7 +20,7 @@ DASH = "—"
 
 
 def failure_reason(folder: Path) -> str | None:
-    """The one-line reason a sweep job recorded in ``error.txt`` (kfa.sweep_job), if it failed."""
+    """The one-line reason a sweep job recorded in ``error.txt`` (kfa.launch.sweep_job), if it failed."""
     err = Path(folder) / "error.txt"
     if not err.is_file():
         return None

@@ -192,7 +192,7 @@ class RewardManager:
         self.training = training
         self.steps = 0  # compute() calls so far: the ramps' clock
         self.episode_sums = {t.name: np.zeros(num_envs) for t in self.terms}
-        self.probe: Any = None  # a kfa.reward_scale.RewardScaleProbe while it measures
+        self.probe: Any = None  # a kfa.training.reward_scale.RewardScaleProbe while it measures
         self.probe_metrics: dict[str, float] | None = None  # its metrics, on the step that completed it
 
     def weights(self) -> dict[str, float]:

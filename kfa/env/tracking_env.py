@@ -360,7 +360,7 @@ class TrackingEnv:
         ids = np.flatnonzero(to_numpy(done))
         if len(ids):
             info["log"] = self._episode_log(ids, truncated, diverged, motion_end)
-        if self.rewards.probe_metrics:  # the reward-scale report just completed (kfa.reward_scale)
+        if self.rewards.probe_metrics:  # the reward-scale report just completed (kfa.training.reward_scale)
             info.setdefault("log", {}).update(self.rewards.probe_metrics)
         moved = np.union1d(ids, replaced)
         kept = np.setdiff1d(restart_ids, moved)

@@ -24,7 +24,7 @@ import torch
 
 from kfa.errors import ConfigError
 
-from kfa.training_support import INIT_FROM as KEY
+from kfa.training.checkpoints import INIT_FROM as KEY
 PREFIX = "_wrapped_actor.actor."
 SCALE_RTOL = 1e-3  # the authors' action scale is the joint reach rounded to 4 digits
 NORMALIZER_PRIOR_COUNT = 1_000_000  # samples an ONNX's statistics count for when they keep updating

@@ -3,7 +3,7 @@
 The file contract, checked by :func:`load_policy` (J = number of joints in ``dof_names``):
 
 * inputs ``obs`` (B, 5J + 9) and ``time_step`` (B, 1), float32; B is 1 or dynamic. A file with
-  metadata ``obs_layout`` ([[term, width], ...], kfa's export: :mod:`kfa.export`) has
+  metadata ``obs_layout`` ([[term, width], ...], kfa's export: :mod:`kfa.training.export`) has
   ``obs`` (B, Σ width) instead.
 * outputs ``actions`` (B, J): PD target = the policy's default pose + 1.0 · action (rad);
   the baked reference at ``time_step``: ``joint_pos`` (B, J) rad, ``joint_vel`` (B, J) rad/s,

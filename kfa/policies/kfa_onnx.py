@@ -1,4 +1,4 @@
-"""kfa's own ``policy.onnx`` files (kfa.export) run back inside kfa.
+"""kfa's own ``policy.onnx`` files (kfa.training.export) run back inside kfa.
 
 Such a file has metadata ``obs_layout`` ([[term, width], ...] of observation group ``policy``)
 and ``kfa_config`` (the resolved training config). The observation is rebuilt with kfa's own
@@ -22,7 +22,7 @@ import numpy as np
 from kfa.errors import KfaError
 from kfa.policies.holosoma_onnx import HolosomaPolicy, PolicyFileError, extract_motion
 
-KFA_ACTIONS = "kfa_actions"  # kfa.export's extra output: actions in the training env's units
+KFA_ACTIONS = "kfa_actions"  # kfa.training.export's extra output: actions in the training env's units
 
 
 def _meta(policy: HolosomaPolicy, key: str, default: Any = None) -> Any:
@@ -36,7 +36,7 @@ def _meta(policy: HolosomaPolicy, key: str, default: Any = None) -> Any:
 
 
 def is_kfa_export(policy: HolosomaPolicy) -> bool:
-    """True for files written by kfa.export (they carry ``obs_layout``)."""
+    """True for files written by kfa.training.export (they carry ``obs_layout``)."""
     return policy.obs_layout is not None
 
 

@@ -20,8 +20,9 @@ from kfa.fastsac.c51 import support_from_rewards
 from kfa.fastsac.replay import ReplayBuffer
 from kfa.plugins.algorithm.fast_sac import Params
 from kfa.xp import to_numpy
-from kfa.training_support import (WallClock, find_checkpoint, init_from_record, keep_checkpoint, make_log_writer,
-                                  resolve_init_from)
+from kfa.training.budget import WallClock
+from kfa.training.checkpoints import find_checkpoint, init_from_record, keep_checkpoint, resolve_init_from
+from kfa.training.log_writers import make_log_writer
 
 log = logging.getLogger("kfa")
 ALGORITHM = "fast_sac"

@@ -20,8 +20,9 @@ from tqdm import tqdm
 
 from kfa.errors import ConfigError
 from kfa.plugins.algorithm._rsl_progress import after_each_logged_iteration
-from kfa.training_support import (WallClock, find_checkpoint, keep_checkpoint, learn_within_budget, log_writer_cfg,
-                                  runner_from_checkpoint)
+from kfa.training.budget import WallClock, learn_within_budget
+from kfa.training.checkpoints import find_checkpoint, keep_checkpoint, runner_from_checkpoint
+from kfa.training.log_writers import log_writer_cfg
 
 log = logging.getLogger("kfa")
 

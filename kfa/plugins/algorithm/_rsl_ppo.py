@@ -14,7 +14,7 @@ import torch
 from kfa.errors import ConfigError
 from kfa.plugins.algorithm._rsl_base import RslAlgorithm
 from kfa.plugins.algorithm.rsl_ppo import Params
-from kfa.training_support import INIT_FROM, init_from_record, resolve_init_from
+from kfa.training.checkpoints import INIT_FROM, init_from_record, resolve_init_from
 
 WARM_START = {"actor": True, "critic": True, "optimizer": False, "iteration": False}  # rsl-rl load_cfg of init_from
 

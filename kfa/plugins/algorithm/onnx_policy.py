@@ -1,5 +1,5 @@
 """No training: run a holosoma whole-body-tracking ONNX policy (kfa.policies.holosoma_onnx): a
-released file (154-d holosoma observation) or kfa's own ``policy.onnx`` (kfa.export; observation
+released file (154-d holosoma observation) or kfa's own ``policy.onnx`` (kfa.training.export; observation
 rebuilt from its metadata ``obs_layout`` with kfa's terms, kfa.policies.kfa_onnx).
 
 The run's robot is replaced by a copy with the policy's PD gains (``use_policy_gains``). With

@@ -7,7 +7,7 @@ Hydra callback (:class:`RunDirGuard`, registered in ``conf/config.yaml``) record
 ``on_run_start`` / ``on_multirun_start``. For sweeps the record is a file ``.kfa_sweep.json`` in the
 sweep folder, so jobs in other processes (joblib, SLURM) can read it; a sweep whose every job
 failed on bad input leaves no sweep folder behind. The same callback starts the sweep's record of
-its jobs, ``sweep.json`` (``kfa.sweep.start_invocation``).
+its jobs, ``sweep.json`` (``kfa.launch.sweep.start_invocation``).
 """
 
 from __future__ import annotations
@@ -111,9 +111,9 @@ class RunDirGuard(Callback):
         tmp = Path(rec.path) / f"{SWEEP_RECORD}.tmp"
         tmp.write_text(json.dumps(rec.__dict__))
         os.replace(tmp, Path(rec.path) / SWEEP_RECORD)
-        from kfa.sweep import start_invocation
+        from kfa.launch.sweep import start_invocation
 
-        start_invocation(rec.path)  # sweep.json: the jobs and this run of the command (kfa.sweep)
+        start_invocation(rec.path)  # sweep.json: the jobs and this run of the command (kfa.launch.sweep)
 
         atexit.register(finish_sweep, rec.path)  # also when a failed job ends the sweep early
 

@@ -17,37 +17,14 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import OmegaConf
 
-from kfa.errors import ConfigError
 
 WINDOWS = {
     "tracking": "tracking trials, from the start up to each trial's first failure",
     "recovery": "recovery trials, from the fallen start until the shoulders first come within stand_epsilon of the "
                 "reference height, at most eval.recovery_time_s",
 }
-
-
-def reward_sets(names: list[str], run_reward: DictConfig) -> dict[str, dict]:
-    """{name: reward config} for ``names`` (``run``: the run's own ``reward``; others composed from
-    ``conf/reward/``); one line for an unknown set, naming the known ones."""
-    from importlib.resources import files
-
-    from hydra import compose, initialize_config_module
-
-    from kfa.schema import register_schema
-
-    known = sorted(p.name[:-5] for p in files("kfa.conf").joinpath("reward").iterdir() if p.name.endswith(".yaml"))
-    unknown = [n for n in names if n != "run" and n not in known]
-    if unknown:
-        raise ConfigError(f"--reward-report: unknown reward set {unknown[0]!r}; known: {['run', *known]}")
-    out = {}
-    register_schema()
-    with initialize_config_module(version_base="1.3", config_module="kfa.conf"):
-        for name in names:
-            cfg = run_reward if name == "run" else compose("config", overrides=[f"reward={name}"]).reward
-            out[name] = OmegaConf.to_container(cfg, resolve=True)
-    return out
 
 
 class RewardMeter:

@@ -107,7 +107,7 @@ def _unparsable(overrides: list[str]) -> str | None:
 
 
 def make_hydra(args: Any) -> Any:
-    """Hydra's own composer for kfa's app (``kfa/run.py``'s config path and search path), from the
+    """Hydra's own composer for kfa's app (``kfa/launch/run.py``'s config path and search path), from the
     parsed command line ``args`` (``--config-path``, ``--config-dir``)."""
     from hydra._internal.hydra import Hydra
     from hydra._internal.utils import create_automatic_config_search_path
@@ -141,7 +141,7 @@ def node_keys(compose: Callable[[list[str]], Any], overrides: list[str]) -> Call
 
 
 def check_composition(argv: list[str]) -> None:
-    """Compose the single run that ``argv`` asks for (sweeps are checked by kfa.sweep's pre-flight);
+    """Compose the single run that ``argv`` asks for (sweeps are checked by kfa.launch.sweep's pre-flight);
     on a composition error print ``kfa: error: <key>: <problem>`` and exit 2. The caller has
     registered kfa's schema, resolvers and config sources (``kfa.run`` does on import)."""
     if os.environ.get("HYDRA_FULL_ERROR") == "1":

@@ -1,14 +1,20 @@
-"""rsl-rl ``LogWriter`` backends: a JSON-lines file (always) and Weights & Biases (``logger=wandb``)."""
+"""rsl-rl ``LogWriter`` backends: a JSON-lines file (always) and Weights & Biases (``logger=wandb``), and the
+writer that ``logger=`` selects."""
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import time
 from pathlib import Path
 from typing import Any
 
+from omegaconf import OmegaConf
 from rsl_rl.utils.log_writer import LogWriter
+
+from kfa.errors import ConfigError
+from kfa.training.checkpoints import find_checkpoint
 
 
 class JsonlLogWriter(LogWriter):
@@ -122,3 +128,28 @@ def finish_wandb(metrics: dict[str, Any], images: dict[str, Path]) -> None:
     if logged:
         run.log(logged)
     run.finish()
+
+
+def log_writer_cfg(ctx: Any) -> dict[str, Any]:
+    """rsl-rl ``logger`` entry (a ``kfa.training.log_writers`` class and its arguments) for ``ctx.cfg.logger``."""
+    lg = OmegaConf.to_container(ctx.cfg.logger, resolve=True)
+    name = lg.pop("name")
+    if name == "none":
+        return {"class_name": "kfa.training.log_writers:JsonlLogWriter"}
+    if name == "tensorboard":
+        return {"class_name": "kfa.training.log_writers:TensorboardLogWriter"}
+    if name == "wandb":
+        resumed = find_checkpoint(Path(ctx.resume)).parent if ctx.resume is not None else None
+        if resumed is not None and resumed.name == "train":
+            resumed = resumed.parent
+        return {"class_name": "kfa.training.log_writers:WandbLogWriter", "run_name": ctx.cfg.run_name,
+                "run_dir": str(ctx.run_dir), "resume_from": str(resumed) if resumed else None,
+                "config": OmegaConf.to_container(ctx.cfg, resolve=True), **lg}
+    raise ConfigError(f"logger.name: unknown logger {name!r}; known: ['none', 'tensorboard', 'wandb']")
+
+
+def make_log_writer(ctx: Any, log_dir: Path) -> Any:
+    """The log writer instance itself (for kfa's own training loops)."""
+    cfg = log_writer_cfg(ctx)
+    module, cls = cfg.pop("class_name").split(":")
+    return getattr(importlib.import_module(module), cls)(str(log_dir), **cfg)

@@ -19,7 +19,7 @@ folder: the first line is the one-line reason, then the traceback. The job is ma
 in ``status.json`` and returns normally, so the launcher (basic, joblib, submitit) goes on with
 the other jobs. ``status.json`` (written by the job itself, atomically) holds ``job``, ``status``
 (``running``, ``done``, ``skipped``, ``failed``, ``interrupted``), ``reason``, ``overrides``,
-``invocation`` (which run of the sweep command wrote it; see ``kfa.sweep``), ``attempt``,
+``invocation`` (which run of the sweep command wrote it; see ``kfa.launch.sweep``), ``attempt``,
 ``resumed_from`` and times.
 """
 
@@ -186,7 +186,7 @@ def run_job(cfg: DictConfig, job_dir: Path, sweep_dir: Path, num: int, overrides
     returns the job's status and never raises, except on Ctrl-C (KeyboardInterrupt), which stops
     the sweep (the job is marked ``interrupted`` and continues on the next run). Each line the
     job prints starts with :func:`job_prefix` (jobs of a parallel launcher share the console)."""
-    from kfa.sweep_output import prefixed_output
+    from kfa.launch.sweep_output import prefixed_output
 
     with prefixed_output(job_prefix(num, sweep_dir)):
         return _run_job(cfg, job_dir, sweep_dir, num, overrides, run)

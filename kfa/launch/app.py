@@ -3,7 +3,7 @@
 Run folder contents: ``.hydra/`` (Hydra: config, overrides), ``resolved_config.yaml``,
 ``provenance.json`` (git commit, package versions), ``train/`` (checkpoints ``model_<it>.pt``,
 ``metrics.jsonl``, rsl-rl's ``console.log`` and git diffs), ``policy.onnx`` (algorithms with
-``onnx_module``; kfa.export), ``metrics.json``, ``eval_table.md``, ``eval_tracking.png`` and Hydra's job log.
+``onnx_module``; kfa.training.export), ``metrics.json``, ``eval_table.md``, ``eval_tracking.png`` and Hydra's job log.
 """
 
 from __future__ import annotations
@@ -19,11 +19,13 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 
-from kfa.context import RunContext
+from kfa.launch.context import RunContext
 from kfa.errors import ConfigError, KfaError
 from kfa.env.recovery import recovery_config
-from kfa.evaluation import EvalConfig, evaluate, format_table, plot_tracking
-from kfa.evaluation_recovery import check_recovery_seed, evaluate_recovery, heldout_states
+from kfa.evaluation.config import EvalConfig
+from kfa.evaluation.protocol import evaluate, format_table
+from kfa.evaluation.tracking import plot_tracking
+from kfa.evaluation.recovery import check_recovery_seed, evaluate_recovery, heldout_states
 from kfa.motion.default_motion import SHIPPED as DEFAULT_MOTION
 from kfa.files import atomic_write, write_json
 from kfa.motion.io import load_motion, resolve_motion_path
@@ -31,7 +33,7 @@ from kfa.motion.padding import pad_default_pose
 from kfa.provenance import provenance
 from kfa.registry import REGISTRY, validate_params
 from kfa.robot import robot_from_config
-from kfa.schema import validate_config
+from kfa.launch.schema import validate_config
 
 log = logging.getLogger("kfa")
 
@@ -45,7 +47,7 @@ def seed_everything(seed: int) -> None:
 def write_video(ctx: RunContext, path: Path, robot_qpos: np.ndarray, ref_qpos: np.ndarray) -> None:
     """GIF of evaluation trial 0 beside its reference; a machine without OpenGL only warns."""
     try:
-        from kfa.render import render_side_by_side
+        from kfa.evaluation.render import render_side_by_side
 
         fps = 1.0 / (float(ctx.cfg.env.physics_dt) * int(ctx.cfg.env.decimation))
         atomic_write(path, lambda tmp: render_side_by_side(ctx.robot.model, robot_qpos, ref_qpos, tmp, fps=fps))
@@ -103,7 +105,7 @@ def effective_budget(cfg: DictConfig) -> dict[str, Any]:
 
 def write_reward_report(run_dir: Path, meters: dict[str, Any], title: str) -> None:
     """``reward_report.json`` and ``reward_report.md`` from the evaluation's reward meters."""
-    from kfa.evaluation_rewards import format_report
+    from kfa.evaluation.rewards import format_report
 
     report = {"sets": list(next(iter(meters.values())).managers), "windows": {w: m.result() for w, m in meters.items()}}
     write_json(run_dir / "reward_report.json", report)
@@ -114,7 +116,7 @@ def write_training_curves(ctx: RunContext, run_dir: Path) -> None:
     """``train_curves.png`` from ``train/metrics.jsonl`` when the algorithm logged one."""
     jsonl = run_dir / "train" / "metrics.jsonl"
     if jsonl.is_file():
-        from kfa.training_plot import plot_training
+        from kfa.training.curves import plot_training
 
         atomic_write(run_dir / "train_curves.png",
                      lambda tmp: plot_training(jsonl, tmp, f"{ctx.cfg.run_name}: {ctx.cfg.algo.name} training"))
@@ -127,7 +129,7 @@ def write_sampler_state(ctx: RunContext, run_dir: Path) -> None:
         return
     snap = snapshot()
     write_json(run_dir / "sampler.json", snap)
-    from kfa.sampler_plot import plot_sampler
+    from kfa.training.sampler_plot import plot_sampler
 
     dt = float(ctx.cfg.env.physics_dt) * int(ctx.cfg.env.decimation)
     atomic_write(run_dir / "sampler_weights.png",
@@ -135,12 +137,12 @@ def write_sampler_state(ctx: RunContext, run_dir: Path) -> None:
 
 
 def write_policy_onnx(ctx: RunContext, algo: Any, run_dir: Path) -> Path | None:
-    """``policy.onnx`` (kfa.export) when the algorithm offers ``onnx_module()``; a failed export
+    """``policy.onnx`` (kfa.training.export) when the algorithm offers ``onnx_module()``; a failed export
     only warns (never lose the trained run's evaluation over it)."""
     make = getattr(algo, "onnx_module", None)
     if make is None:
         return None
-    from kfa.export import export_policy
+    from kfa.training.export import export_policy
 
     env = ctx.make_env(num_envs=1, training=False)
     try:
@@ -241,14 +243,14 @@ def evaluate_and_write(ctx: RunContext, algo: Any, heldout: Any, run_dir: Path, 
                        reward_sets: dict[str, dict] | None = None) -> dict[str, Any]:
     """Tracking and recovery evaluation of ``algo.policy()``; writes ``metrics.json`` (with
     ``extra`` merged in), ``eval_table.md``, the plots and GIFs into ``run_dir``. ``reward_sets``
-    ({name: reward config}) adds ``reward_report.md``/``.json`` (kfa.evaluation_rewards)."""
+    ({name: reward config}) adds ``reward_report.md``/``.json`` (kfa.evaluation.rewards)."""
     cfg, progress = ctx.cfg, ctx.progress
     eval_cfg: EvalConfig = validate_params(EvalConfig, cfg.eval, "eval")
     tracking_only = {**OmegaConf.to_container(cfg.recovery, resolve=True), "p_reference": 1.0, "fallen": None}
     dt = float(cfg.env.physics_dt) * int(cfg.env.decimation)
     meters = {}
     if reward_sets:
-        from kfa.evaluation_rewards import RewardMeter
+        from kfa.evaluation.rewards import RewardMeter
 
         meters["tracking"] = RewardMeter(reward_sets, eval_cfg.num_trials, dt)
         if heldout is not None:
@@ -294,7 +296,7 @@ def evaluate_and_write(ctx: RunContext, algo: Any, heldout: Any, run_dir: Path, 
         if recovery_video is not None:
             write_video(ctx, run_dir / "eval_recovery.gif", *recovery_video)
     if cfg.logger.get("name") == "wandb":
-        from kfa.log_writers import finish_wandb
+        from kfa.training.log_writers import finish_wandb
 
         finish_wandb(metrics, {"tracking": run_dir / "eval_tracking.png", "training": run_dir / "train_curves.png",
                                "sampler": run_dir / "sampler_weights.png"})

@@ -3,12 +3,12 @@
 1. Pre-flight (:func:`preflight`, called by ``kfa.run`` before Hydra's own main): the sweep is
    expanded with Hydra's basic sweeper (``hydra.sweeper.params`` and the command line, cartesian
    product, the same job numbers), every job's config is composed as the launcher composes it
-   (``load_sweep_config``) and checked as a run checks itself (``kfa.app.setup``: schema and
+   (``load_sweep_config``) and checked as a run checks itself (``kfa.launch.app.setup``: schema and
    plugin parameters, motion and policy files, resume targets, devices, the one-environment
    probe). Bad input: one line per bad job (``kfa: error: job <n> (<override>): <error>``), exit
    status 2, nothing runs and nothing is written. ``+dry_run=true`` prints the job list and the
    result of the checks, and runs nothing.
-2. Each job runs isolated (:mod:`kfa.sweep_job`): a failure writes ``error.txt`` and
+2. Each job runs isolated (:mod:`kfa.launch.sweep_job`): a failure writes ``error.txt`` and
    ``status.json`` into its folder and the other jobs run; at the end :func:`report` prints jobs
    done, failed and skipped, each failed job's folder and reason, and the exit status is 1 if a
    job failed.
@@ -32,9 +32,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from kfa.compose_errors import CONFIG_NAME, explain, make_hydra
+from kfa.launch.compose_errors import CONFIG_NAME, explain, make_hydra
 from kfa.files import write_json
-from kfa.sweep_job import SWEEP, STATUS, JobState, job_state, now_iso, one_line, read_json
+from kfa.launch.sweep_job import SWEEP, STATUS, JobState, job_state, now_iso, one_line, read_json
 
 BASIC_SWEEPER = "hydra._internal.core_plugins.basic_sweeper.BasicSweeper"
 
@@ -74,7 +74,7 @@ def _fail(msg: str) -> None:
 
 
 def compose_error(exc: BaseException, overrides: list[str] | tuple[str, ...] = ()) -> str:
-    """Hydra's composition error as kfa's one line (``<key>: <problem>``, kfa.compose_errors)."""
+    """Hydra's composition error as kfa's one line (``<key>: <problem>``, kfa.launch.compose_errors)."""
     return explain(exc, list(overrides), lambda node: [])
 
 
@@ -138,8 +138,8 @@ def preflight(argv: list[str]) -> list[str]:
         return argv
     if args.help or args.hydra_help or args.cfg or args.info or args.shell_completion:
         return argv
-    from kfa.resolvers import register_resolvers
-    from kfa.schema import register_schema
+    from kfa.launch.resolvers import register_resolvers
+    from kfa.launch.schema import register_schema
 
     register_schema()
     register_resolvers()
@@ -259,12 +259,12 @@ def _expand(hydra: Any, master: Any, plan: Plan) -> list[Any]:
 
 
 def _validate(plan: Plan, configs: list[Any]) -> None:
-    """``kfa.app.setup`` for each job that will run (as it will run: a job that continues is
+    """``kfa.launch.app.setup`` for each job that will run (as it will run: a job that continues is
     checked with its checkpoint as ``resume``)."""
     from hydra.core.hydra_config import HydraConfig
     from omegaconf import open_dict, read_write
 
-    from kfa.app import setup
+    from kfa.launch.app import setup
     from kfa.errors import KfaError
 
     root = Path(plan.sweep_dir)
@@ -348,7 +348,7 @@ def _dry_single(hydra: Any, config_name: str, overrides: list[str]) -> None:
     from hydra.types import RunMode
     from omegaconf import OmegaConf, open_dict, read_write
 
-    from kfa.app import setup
+    from kfa.launch.app import setup
     from kfa.errors import KfaError
 
     try:

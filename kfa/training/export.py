@@ -14,7 +14,7 @@ default pose + env.action_scale · action), observation normalisation inside. Th
   trip for kfa; other readers ignore it).
 * metadata, every value JSON: holosoma's ``dof_names``, ``kp`` (N·m/rad), ``kd`` (N·m·s/rad),
   ``experiment_config`` (``robot.init_state.default_joint_angles``, ``simulator.config.sim``
-  fps and control_decimation), ``robot_urdf`` (kfa's kinematics, :mod:`kfa.urdf`); kfa's
+  fps and control_decimation), ``robot_urdf`` (kfa's kinematics, :mod:`kfa.training.urdf`); kfa's
   ``default_joint_pos`` (J,) rad, ``action_scale`` (J,), ``obs_layout`` [[term, width], ...] of
   group ``policy``, ``reference_frames`` (T of the baked table), ``kfa_motion`` (path, null =
   kfa's shipped default; sha256; format), ``kfa_config`` (the resolved run config),
@@ -79,7 +79,7 @@ def _motion_record(cfg: DictConfig) -> dict[str, Any]:
 def policy_metadata(env, cfg: DictConfig, algorithm_name: str) -> dict[str, Any]:
     """The metadata of ``policy.onnx`` for a policy trained in ``env`` under ``cfg`` (plain values)."""
     import kfa
-    from kfa.urdf import robot_urdf
+    from kfa.training.urdf import robot_urdf
 
     robot = env.robot
     names = list(robot.joint_names)

@@ -19,7 +19,7 @@ from kfa.env.recovery import RecoveryConfig, recovery_config
 from kfa.env.terms import build_terms
 from kfa.env.tracking_env import EnvConfig, env_config
 from kfa.errors import ConfigError
-from kfa.evaluation import EvalConfig
+from kfa.evaluation.config import EvalConfig
 from kfa.ranges import Range, check_value, ranged
 from kfa.registry import REGISTRY, validate_params
 from kfa.robot import RobotConfig, robot_config

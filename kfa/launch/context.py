@@ -9,7 +9,7 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 
 from kfa.env.tracking_env import TrackingEnv, env_config
-from kfa.reward_scale import RewardScaleProbe, report_writer
+from kfa.training.reward_scale import RewardScaleProbe, report_writer
 
 
 @dataclass
@@ -53,7 +53,7 @@ class RunContext:
 
     def _probe_reward_scale(self, env: TrackingEnv) -> None:
         """Measure the reward scale over the first iteration of the first training env made
-        (kfa.reward_scale): ``reward_scale.md`` in the run folder and ``RewardScale/*`` in its log."""
+        (kfa.training.reward_scale): ``reward_scale.md`` in the run folder and ``RewardScale/*`` in its log."""
         if self.reward_scale is not None or self.run_dir is None:
             return
         steps = int(OmegaConf.select(self.cfg, "compute.num_steps_per_env", default=24) or 24)

@@ -1,0 +1,86 @@
+"""Checkpoints every training algorithm shares: finding them, warm starts (``algo.init_from``), resuming."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+from kfa.errors import ConfigError
+
+
+INIT_FROM = "algo.init_from"
+
+
+
+def find_checkpoint(path: Path) -> Path:
+    """A checkpoint file, or the newest ``model_<it>.pt`` of a run folder (or its ``train/``)."""
+    path = Path(path)
+    if path.is_file():
+        return path
+    for d in (path / "train", path):
+        ckpts = sorted(d.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1])) if d.is_dir() else []
+        if ckpts:
+            return ckpts[-1]
+    raise ConfigError(f"resume: no checkpoint file or run folder with model_*.pt at {path}")
+
+
+
+def resolve_init_from(path: str | Path) -> tuple[Path, str]:
+    """(file, kind) for ``algo.init_from``: kind ``onnx`` for a ``.onnx`` file, ``checkpoint`` for a
+    ``.pt`` file or the newest ``model_<step>.pt`` of a run folder."""
+    p = Path(str(path)).expanduser()
+    if not p.exists():
+        raise ConfigError(f"{INIT_FROM}: {p}: no such file or run folder (expected a kfa run folder, a checkpoint .pt "
+                          f"or a holosoma FastSAC .onnx)")
+    if p.is_dir():
+        try:
+            return find_checkpoint(p).resolve(), "checkpoint"
+        except ConfigError:
+            raise ConfigError(f"{INIT_FROM}: {p}: a folder without model_*.pt checkpoints (in it or in train/)") from None
+    if p.suffix.lower() == ".onnx":
+        return p.resolve(), "onnx"
+    if p.suffix.lower() == ".pt":
+        return p.resolve(), "checkpoint"
+    raise ConfigError(f"{INIT_FROM}: {p}: expected a run folder, a checkpoint (.pt) or an ONNX policy (.onnx)")
+
+
+
+def init_from_record(source: tuple[Path, str] | None, given: Any, **how: Any) -> dict[str, Any]:
+    """``{"init_from": {path, sha256, kind, given, **how}}`` for provenance (empty without a warm start)."""
+    if source is None:
+        return {}
+    import hashlib
+
+    file, kind = source
+    return {"init_from": {"path": str(file), "sha256": hashlib.sha256(file.read_bytes()).hexdigest(), "kind": kind,
+                          "given": str(given), **how}}
+
+
+
+def runner_from_checkpoint(algo: Any, path: Path, **env_kwargs: Any) -> tuple[Path, Any]:
+    """(checkpoint, rsl-rl runner with it loaded) for an rsl-rl algorithm plugin (``build_runner``,
+    ``_load``), built on a one-env training env without writing anything; a checkpoint that does
+    not fit raises the plugin's one-line ConfigError."""
+    import contextlib
+
+    ckpt = find_checkpoint(Path(path))
+    env = algo.ctx.make_env(num_envs=1, training=True, **env_kwargs)
+    try:
+        with open(os.devnull, "w") as null, contextlib.redirect_stdout(null):
+            runner = algo.build_runner(env, log_dir=None)
+            algo._load(runner, ckpt)
+    finally:
+        env.close()
+    return ckpt, runner
+
+
+
+def keep_checkpoint(ckpt: Path, train_dir: Path) -> None:
+    """Copy a resumed checkpoint into ``train_dir`` (a run with nothing left to train evaluates it)
+    unless it is already there (resuming from the run's own folder)."""
+    import shutil
+
+    target = Path(train_dir) / Path(ckpt).name
+    if not (target.exists() and target.resolve() == Path(ckpt).resolve()):
+        shutil.copy2(ckpt, target)
