@@ -4,14 +4,15 @@ subcommand, and turn a :class:`~kfa.errors.KfaError` into one line on stderr wit
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from typing import Callable
+
+from kfa.errors import KfaError
 
 
 def run_cli(build_parser: Callable[[], argparse.ArgumentParser], argv: list[str] | None, prog: str) -> int:
     """Parse ``argv`` with the parser ``build_parser`` makes and call the chosen ``func(args)``."""
-    from kfa.errors import KfaError
-
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
@@ -19,7 +20,5 @@ def run_cli(build_parser: Callable[[], argparse.ArgumentParser], argv: list[str]
         print(f"{prog}: error: {exc}".replace("\n", " "), file=sys.stderr)
         return 2
     except BrokenPipeError:  # `... | head` closed the pipe: stop quietly, as Unix tools do
-        import os
-
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0

@@ -1,5 +1,7 @@
 """User-facing errors: one line that names the file or config key and what was expected."""
 
+from pathlib import Path
+
 
 class KfaError(Exception):
     """An error caused by user input (a file, a config key, an override).
@@ -33,7 +35,5 @@ class PluginError(KfaError):
 
 def missing_file(path, what: str) -> str:
     """``<path>: no such <what>``, naming the working directory a relative path was read against."""
-    from pathlib import Path
-
     where = "" if Path(path).is_absolute() else f" (relative to the working directory {Path.cwd()})"
     return f"{path}: no such {what}{where}"

@@ -8,6 +8,7 @@ import subprocess
 from pathlib import Path
 from typing import Any
 
+import kfa
 from kfa import DISTRIBUTION
 
 PACKAGES = (DISTRIBUTION, "mujoco", "torch", "rsl-rl-lib", "hydra-core", "omegaconf", "numpy", "scipy", "tensordict",
@@ -28,8 +29,6 @@ def git_commit(path: Path) -> dict[str, Any]:
 
 
 def provenance() -> dict[str, Any]:
-    import kfa
-
     versions = {}
     for p in PACKAGES:
         try:

@@ -10,11 +10,13 @@ import math
 import re
 from dataclasses import dataclass, field
 from functools import cached_property
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import mujoco
 import numpy as np
+from omegaconf import OmegaConf
 
 from kfa.errors import ConfigError
 from kfa.ranges import check_ranges, ranged
@@ -186,8 +188,6 @@ def set_pd_gains(m: mujoco.MjModel, kp: np.ndarray, kd: np.ndarray, effort: np.n
 
 def robot_config(cfg: Any) -> RobotConfig:
     """A checked RobotConfig (declared ranges of gains and poses) from a config node or a dict."""
-    from omegaconf import OmegaConf
-
     d = OmegaConf.to_container(cfg, resolve=True) if not isinstance(cfg, dict) else dict(cfg)
     try:
         d["actuators"] = {k: ActuatorGroup(**v) for k, v in (d.get("actuators") or {}).items()}
@@ -205,11 +205,7 @@ def robot_from_config(cfg: Any) -> Robot:
 
 def default_robot(name: str = "g1_29dof") -> Robot:
     """The robot as configured by ``conf/robot/<name>.yaml`` (for tools that run outside Hydra)."""
-    from omegaconf import OmegaConf
-
-    from kfa.config_files import conf_dir
-
-    path = conf_dir() / "robot" / f"{name}.yaml"
+    path = Path(str(resources.files("kfa.conf"))) / "robot" / f"{name}.yaml"
     if not path.is_file():
         raise ConfigError(f"robot: no config {path}")
     return robot_from_config(OmegaConf.load(path))

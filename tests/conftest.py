@@ -98,7 +98,8 @@ def smoke_run(tmp_path_factory):
     """One ``compute=smoke`` training of ablation_beyondmimic, shared by the end-to-end tests that
     only read its run folder (they write their own outputs elsewhere)."""
     run_dir = tmp_path_factory.mktemp("smoke_run") / "train"
-    res = run_kfa(["+experiment=ablation_beyondmimic", "compute=smoke", f"hydra.run.dir={run_dir}"], cwd=REPO)
+    res = run_kfa(["+experiment=ablation_beyondmimic", "compute=smoke", "eval.video=true", f"hydra.run.dir={run_dir}"],
+                  cwd=REPO)
     assert res.returncode == 0, res.stderr[-3000:]
     return run_dir
 

@@ -14,6 +14,7 @@ eval_trials: 2
 eval_recovery_trials: 2
 grsi_states: 32  # a small set: first use generates it in seconds
 eval_recovery_time_s: 2.0
+eval_video: false  # rendering the GIFs is half a smoke run's time; tests that check them set eval.video=true
 fast_sac:
   max_steps: 20
   batch_size: 64

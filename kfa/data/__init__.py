@@ -3,10 +3,10 @@
 dataset statistics. See docs/data.md."""
 
 from kfa.data.classify import Classification, ContactParams, airborne_mask, classify_heights
-from kfa.motion.ground import GroundHeights, ground_heights
 from kfa.data.height import HeightParams, HeightResult, fix_height
 from kfa.data.smoothing import SmoothParams, adaptive_window, smooth
 from kfa.data.stats import ClipStats, clip_stats, group_table
+from kfa.motion.ground import GroundHeights, ground_heights
 
 __all__ = ["Classification", "ContactParams", "airborne_mask", "classify_heights", "GroundHeights",
            "ground_heights", "HeightParams", "HeightResult", "fix_height", "SmoothParams", "adaptive_window",

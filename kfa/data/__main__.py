@@ -20,16 +20,38 @@ import numpy as np
 from kfa.cli import run_cli
 from kfa.data.batch import default_jobs, process_dir, run_many
 from kfa.data.classify import FLOOR_MODES, SUPPORT_MODES, ContactParams
-from kfa.data.height import FLOOR_TREND_WARN, GROUND_AT, LANDING, TAU_MODES, HeightParams, HeightResult, floor_trend_message
-from kfa.motion.ground import GROUND_MODES, ground_heights
-from kfa.data.pipeline import (FORMATS, ProcessOptions, check_output, classify_clip, fix_clip, get_robot,
-                               find_motion_files, load_clip, stats_clip, write_clip, written_fps)
+from kfa.data.height import (
+    FLOOR_TREND_WARN,
+    GROUND_AT,
+    LANDING,
+    TAU_MODES,
+    HeightParams,
+    HeightResult,
+    floor_trend_message,
+)
+from kfa.data.info import clip_info, format_info, jsonable
+from kfa.data.pipeline import (
+    FORMATS,
+    ProcessOptions,
+    check_output,
+    classify_clip,
+    find_motion_files,
+    fix_clip,
+    get_robot,
+    load_clip,
+    stats_clip,
+    write_clip,
+    written_fps,
+)
+from kfa.data.plot import plot_height
 from kfa.data.quality import PENETRATION_LIMIT, smoothing_quality
 from kfa.data.smoothing import ROOT_QUAT_MODES, SmoothParams, adaptive_window, smooth
 from kfa.data.stats import clips_csv, group_table, markdown, to_csv, write_text
 from kfa.errors import KfaError
+from kfa.motion.ground import GROUND_MODES, ground_heights
 from kfa.motion.io import detect_format
 from kfa.motion.motion import Motion
+from kfa.policies.holosoma_onnx import write_extracted_motion
 
 PROG = "kfa.data"
 SAME_FORMAT = {"gmr_qpos": "gmr", "beyondmimic": "beyondmimic", "lafan_csv": "lafan_csv"}
@@ -154,8 +176,6 @@ def _out_format(a: argparse.Namespace, inp: str) -> str:
 
 # -- commands ---------------------------------------------------------------------------------
 def cmd_info(a: argparse.Namespace) -> int:
-    from kfa.data.info import clip_info, format_info, jsonable
-
     for i, f in enumerate(a.files):
         info = clip_info(f, get_robot(a.robot), a.in_format, _contact_params(a))
         if a.json:
@@ -296,8 +316,6 @@ def cmd_stats(a: argparse.Namespace) -> int:
 
 
 def cmd_plot(a: argparse.Namespace) -> int:
-    from kfa.data.plot import plot_height
-
     out = a.output or f"{Path(a.input).stem}_height.png"
     check_output(a.input, out)
     robot = get_robot(a.robot)
@@ -313,8 +331,6 @@ def cmd_plot(a: argparse.Namespace) -> int:
 
 
 def cmd_extract_motion(a: argparse.Namespace) -> int:
-    from kfa.policies.holosoma_onnx import write_extracted_motion
-
     check_output(a.policy, a.output)
     motion = write_extracted_motion(a.policy, a.output, get_robot(a.robot))
     print(f"{a.output}: reference baked into {a.policy}, {motion.num_frames} frames at {motion.fps:g} fps")

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 
 from kfa.data.classify import ContactParams, classify_heights
-from kfa.motion.ground import ground_heights
 from kfa.data.pipeline import load_clip
 from kfa.data.quality import standalone_quality
 from kfa.data.smoothing import SmoothParams, smooth
+from kfa.motion.ground import ground_heights
 from kfa.motion.io import detect_format, read_npz, resolve_motion_path
 
 

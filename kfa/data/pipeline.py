@@ -8,15 +8,17 @@ from functools import lru_cache
 from pathlib import Path
 
 from kfa.data.classify import Classification, ContactParams, classify_heights
-from kfa.motion.ground import GroundHeights, ground_heights
 from kfa.data.height import HeightParams, HeightResult, fix_height, floor_trend_message
 from kfa.data.quality import ClipQuality, smoothed_quality
 from kfa.data.smoothing import SmoothParams, smooth_clip
 from kfa.data.stats import ClipStats, clip_stats
 from kfa.errors import KfaError
+from kfa.motion.ground import GroundHeights, ground_heights
 from kfa.motion.io import load_motion, save_motion
 from kfa.motion.kinematics import body_poses, forward_kinematics, reuse_poses
 from kfa.motion.motion import Motion
+from kfa.plugins.motion_format.lafan_csv import LAFAN_FPS
+from kfa.robot import default_robot
 
 FORMATS = {"beyondmimic": "beyondmimic", "gmr": "gmr_qpos", "gmr_qpos": "gmr_qpos", "lafan_csv": "lafan_csv"}
 MOTION_SUFFIXES = (".npz", ".csv")
@@ -25,8 +27,6 @@ MOTION_SUFFIXES = (".npz", ".csv")
 @lru_cache(maxsize=4)
 def get_robot(name: str = "g1_29dof"):
     """The robot of ``conf/robot/<name>.yaml``, built once per process."""
-    from kfa.robot import default_robot
-
     return default_robot(name)
 
 
@@ -48,8 +48,6 @@ def written_fps(fmt: str) -> float | None:
     (LAFAN CSV: 30 fps), or None when it writes the clip's own rate."""
     if FORMATS.get(fmt) != "lafan_csv":
         return None
-    from kfa.plugins.motion_format.lafan_csv import LAFAN_FPS
-
     return LAFAN_FPS
 
 

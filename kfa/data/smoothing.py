@@ -23,8 +23,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.signal import savgol_filter
 
-from kfa.motion.ground import GroundHeights, ground_heights
 from kfa.geometry import axis_angle_to_quat, quat_conj, quat_mul, quat_normalize, quat_to_axis_angle
+from kfa.motion.ground import GroundHeights, ground_heights
 from kfa.motion.kinematics import BodyPoses, body_poses
 from kfa.motion.motion import Motion
 

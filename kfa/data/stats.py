@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from kfa.files import atomic_write
 from kfa.motion.kinematics import BodyStates
 from kfa.motion.motion import Motion
 
@@ -91,8 +92,6 @@ def clips_csv(clips: list[ClipStats]) -> str:
 
 def write_text(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` atomically."""
-    from kfa.files import atomic_write
-
     atomic_write(Path(path), lambda tmp: tmp.write_text(text))
 
 

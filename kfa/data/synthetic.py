@@ -11,6 +11,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from kfa.geometry import quat_apply, quat_mul, slerp
 from kfa.motion.kinematics import lowest_point
 from kfa.motion.motion import Motion
 
@@ -151,8 +152,6 @@ def variation(base: Motion, frames: int, seed: int) -> Motion:
     lerp = lambda x: x[i0] + (x[i1] - x[i0]) * a  # noqa: E731
     yaw = rng.uniform(-np.pi, np.pi)
     qz = np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
-    from kfa.geometry import quat_apply, quat_mul, slerp
-
     quat = quat_mul(qz, slerp(base.root_quat[i0], base.root_quat[i1], a[:, 0]))
     pos = quat_apply(qz, lerp(base.root_pos))
     joints = lerp(base.joint_pos) + rng.normal(0.0, 0.02, base.joint_pos.shape[1])

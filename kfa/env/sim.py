@@ -15,6 +15,7 @@ import numpy as np
 from mujoco import rollout
 
 from kfa.geometry import quat_apply_inv
+from kfa.robot import set_pd_gains
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
@@ -50,8 +51,6 @@ def contact_bodies(model: mujoco.MjModel, floor_geom: str) -> list[str]:
 
 def build_sim_model(robot, timestep: float) -> tuple[mujoco.MjModel, SensorLayout]:
     """Compile the robot with kfa's sensors and the configured gains."""
-    from kfa.robot import set_pd_gains
-
     spec = robot.spec.copy() if hasattr(robot.spec, "copy") else mujoco.MjSpec.from_file(str(robot.mjcf_path))
     S = mujoco.mjtSensor
     xbody = mujoco.mjtObj.mjOBJ_XBODY

@@ -15,10 +15,15 @@ overflow is never silent: the step raises :class:`SimOverflowError` naming the s
 
 from __future__ import annotations
 
+import contextlib
+import copy
+import dataclasses
+
 import mujoco
 import numpy as np
 
 from kfa.errors import ConfigError, KfaError
+from kfa.geometry import quat_apply_inv, quat_normalize
 
 INSTALL_HINT = "pip install -e '.[gpu]' (mujoco-warp), or env.backend=mujoco"
 
@@ -101,8 +106,6 @@ class WarpSim:
     def _scope(self):
         """Warp's device and, on CUDA, torch's current stream: warp kernels and the torch ops that read
         and write the shared arrays (the env's terms, resets) are ordered on one stream."""
-        import contextlib
-
         stack = contextlib.ExitStack()
         stack.enter_context(self.wp.ScopedDevice(self.device))
         if self.device.startswith("cuda"):
@@ -124,8 +127,6 @@ class WarpSim:
         field the events wrote becomes a per-world model field (``put_model(batch_sizes=...)``), filled
         row by row from the variants at resets (:meth:`set_variants`). A field MuJoCo Warp keeps
         shared by all worlds (e.g. ``geom_priority``) is set once when every variant agrees on it."""
-        import dataclasses
-
         host = _warp_compatible(self.model)
         spec = {f.name: getattr(f.type, "shape", ()) for f in dataclasses.fields(self.mjw.Model)}
         batched = {}
@@ -206,8 +207,6 @@ class WarpSim:
 
     def add_root_velocity(self, env_ids, lin_vel_w, ang_vel_w=None) -> None:
         """As :meth:`kfa.env.sim.BatchedSim.add_root_velocity` (world-frame velocities)."""
-        from kfa.geometry import quat_apply_inv, quat_normalize
-
         if self.root_dof_adr is None:
             raise ValueError("the model has no free joint: no root velocity to push")
         v = self.root_dof_adr
@@ -240,8 +239,6 @@ class WarpSim:
 def _warp_compatible(model: mujoco.MjModel) -> mujoco.MjModel:
     """A copy of ``model`` without the flags MuJoCo Warp rejects. ``mjDSBL_AUTORESET`` only matters to
     CPU MuJoCo: warp never resets a diverged world itself, so NaNs surface to the env either way."""
-    import copy
-
     m = copy.copy(model)
     m.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
     return m

@@ -13,6 +13,7 @@ lower); ``recovering`` is the per-step indicator 1_rc = |shoulder_gap| > ``shoul
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -83,8 +84,6 @@ class TrackingState:
     def map_arrays(self, fn) -> "TrackingState":
         """A copy whose numpy fields (per-env arrays and the constants ``default_joint_pos``,
         ``joint_limits``) are ``fn(array)``: e.g. torch tensors on a device, for the Warp backend."""
-        import dataclasses
-
         out = dataclasses.replace(self, _index_cache={})
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)

@@ -16,20 +16,24 @@ statistics) get only the ids of resetting environments and their few values.
 
 from __future__ import annotations
 
+import importlib.util
+import logging
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from omegaconf import OmegaConf
 
 from kfa.env.events import EventManager, domain_rand_config
 from kfa.env.recovery import StartMix, fallen_source, recovery_config
 from kfa.env.reference import Reference
 from kfa.env.sim import BatchedSim, build_sim_model
+from kfa.env.sim_warp import WarpSim
 from kfa.env.state import TrackingState
 from kfa.env.terms import ObservationManager, RewardManager, TerminationManager
 from kfa.errors import ConfigError
 from kfa.ranges import ranged
-from kfa.registry import REGISTRY
+from kfa.registry import REGISTRY, validate_params
 from kfa.xp import to_numpy
 
 
@@ -61,14 +65,10 @@ BACKENDS = ("mujoco", "mujoco_warp", "auto")
 def resolve_backend(env: EnvConfig) -> str:
     """``env.backend`` with ``auto`` decided: mujoco_warp when the device is CUDA, CUDA is present and
     mujoco-warp is installed, mujoco otherwise (logged either way). Bad values raise ConfigError."""
-    import logging
-
     if env.backend not in BACKENDS:
         raise ConfigError(f"env.backend: expected one of {list(BACKENDS)}, got {env.backend!r}")
     if env.backend != "auto":
         return env.backend
-    import importlib.util
-
     import torch
 
     if not str(env.device).startswith("cuda"):
@@ -92,8 +92,6 @@ _LOGGED: set[str] = set()
 def make_sim(env: EnvConfig, model, backend: str):
     """The batched simulator of ``backend`` for ``model``."""
     if backend == "mujoco_warp":
-        from kfa.env.sim_warp import WarpSim
-
         return WarpSim(model, env.num_envs, env.decimation, env.device, env.nconmax, env.njmax)
     return BatchedSim(model, env.num_envs, env.decimation, env.num_threads)
 
@@ -116,8 +114,6 @@ class TrackingEnv:
         before the automatic reset (rows of done environments; off-policy learners bootstrap
         time-outs from them). ``domain_rand``: a ``domain_rand`` config node (``num_variants``,
         ``events``); None or no events: no randomisation (``events`` is None)."""
-        from omegaconf import OmegaConf
-
         to_dict = lambda c: OmegaConf.to_container(c, resolve=True) if not isinstance(c, dict) else dict(c)  # noqa: E731
         self.cfg = env
         self.robot = robot
@@ -430,9 +426,6 @@ class TrackingEnv:
 
 def env_config(cfg: Any, **overrides: Any) -> EnvConfig:
     """EnvConfig from the ``env`` config node (unknown keys are an error)."""
-    from omegaconf import OmegaConf
-
-    from kfa.registry import validate_params
 
     base = OmegaConf.to_container(cfg, resolve=True) if not isinstance(cfg, dict) else dict(cfg)
     return validate_params(EnvConfig, {**base, **overrides}, "env")

@@ -9,6 +9,7 @@ import numpy as np
 
 from kfa.errors import ParamError
 from kfa.ranges import ranged
+from kfa.registry import validate_params
 
 
 def _numbers(name: str, value: Any, nonnegative: bool = True) -> list[float]:
@@ -67,8 +68,6 @@ class EvalConfig:
 
     def __post_init__(self) -> None:
         if not isinstance(self.push, PushEvalConfig):  # a config node: checked with its own key
-            from kfa.registry import validate_params
-
             self.push = validate_params(PushEvalConfig, self.push, "eval.push")
 
 

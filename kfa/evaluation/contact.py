@@ -15,13 +15,13 @@ from typing import Any
 
 import numpy as np
 
+from kfa.motion.ground import ground_heights
+
 QUANTILES = (0.5, 0.9, 0.99)
 
 
 def reference_foot_contact(robot, reference, height_threshold: float) -> np.ndarray:
     """(T, F) bool: reference frames (control rate) in which each foot touches the floor."""
-    from kfa.motion.ground import ground_heights
-
     return ground_heights(robot, reference.motion).feet <= height_threshold
 
 

@@ -15,6 +15,7 @@ import numpy as np
 from tqdm import tqdm
 
 from kfa.errors import ConfigError
+from kfa.grsi import ensure_states, load_states, params_from_config
 from kfa.registry import REGISTRY
 
 DEFINITIONS = {
@@ -32,8 +33,6 @@ DEFINITIONS = {
 def heldout_states(robot, eval_cfg, recovery_cfg, progress: bool = True) -> tuple[np.ndarray, np.ndarray, str]:
     """(qpos (n, nq), source (n,), file) of ``eval.recovery_trials`` held-out GRSI states: the
     training source's generation parameters (when it is ``grsi``) with ``eval.recovery_seed``."""
-    from kfa.grsi import ensure_states, load_states, params_from_config
-
     fallen = dict(recovery_cfg.fallen or {})
     generate = dict(fallen.get("generate") or {}) if fallen.get("name") == "grsi" else {}
     params = params_from_config(generate, eval_cfg.recovery_trials, eval_cfg.recovery_seed, "recovery.fallen")

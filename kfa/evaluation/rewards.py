@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 from omegaconf import OmegaConf
 
+from kfa.env.terms import RewardManager
 
 WINDOWS = {
     "tracking": "tracking trials, from the start up to each trial's first failure",
@@ -31,8 +32,6 @@ class RewardMeter:
     """Accumulates every set's per-term contributions on the counted trials of each step."""
 
     def __init__(self, sets: dict[str, dict], num_envs: int, dt: float) -> None:
-        from kfa.env.terms import RewardManager
-
         self.dt = dt
         self.managers = {name: RewardManager(OmegaConf.create(cfg), num_envs, dt, training=False)
                          for name, cfg in sets.items()}

@@ -13,7 +13,6 @@ from kfa.evaluation.contact import DEFINITIONS as CONTACT_DEFINITIONS
 from kfa.evaluation.contact import ContactBodyMeter
 from kfa.evaluation.meter import TrialMeter
 
-
 TRACKING_DEFINITIONS = {
     "e_mpboe": "mean geodesic angle of tracked-body orientations relative to the pelvis (the pelvis itself excluded), robot vs reference, x100 (1e-2 rad), up to the failure",
     "smoothness": "mean ||a_t - a_{t-1}||_2 over consecutive control steps, policy-action units, up to the failure",

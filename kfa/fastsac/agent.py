@@ -27,9 +27,9 @@ import torch
 import torch.nn.functional as F
 
 from kfa.fastsac.c51 import clipped_mass, project
+from kfa.fastsac.config import LearnerConfig
 from kfa.fastsac.networks import CriticEnsemble, SquashedGaussianActor
 from kfa.fastsac.normalizer import EmpiricalNormalizer
-from kfa.fastsac.config import LearnerConfig
 
 
 class FastSacLearner:

@@ -25,6 +25,7 @@ import time
 import torch
 
 from kfa.fastsac.agent import FastSacLearner, LearnerConfig
+from kfa.fastsac.networks import mlp
 from kfa.fastsac.replay import ReplayBuffer
 
 REACH_STEPS = 50  # episode length (time-out), control steps
@@ -126,8 +127,6 @@ def mse_backup(cfg: LearnerConfig, updates: int, reward: float = 0.1, batch: int
                seed: int = 0) -> list[tuple[int, float]]:
     """The same backup with a plain scalar critic (same trunk, AdamW and Polyak target, MSE to
     r + γ·Q_target): the rate E[Z] should match. (update, mean Q) every ``every`` updates."""
-    from kfa.fastsac.networks import mlp
-
     torch.manual_seed(seed)
     trunk, width = mlp(4 + 2, cfg.critic_hidden_dims, cfg.layer_norm)
     critic = torch.nn.Sequential(trunk, torch.nn.Linear(width, 1))

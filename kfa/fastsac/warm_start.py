@@ -23,8 +23,9 @@ import numpy as np
 import torch
 
 from kfa.errors import ConfigError
-
+from kfa.policies.holosoma_onnx import GAIN_RTOL
 from kfa.training.checkpoints import INIT_FROM as KEY
+
 PREFIX = "_wrapped_actor.actor."
 SCALE_RTOL = 1e-3  # the authors' action scale is the joint reach rounded to 4 digits
 NORMALIZER_PRIOR_COUNT = 1_000_000  # samples an ONNX's statistics count for when they keep updating
@@ -116,8 +117,6 @@ def check_onnx_fits(actor: OnnxActor, policy: Any, robot: Any, env: Any, cfg: An
     """Every field kfa's run must share with the released policy (one line naming the first that
     differs): joint order, default pose, PD gains, control period, observation layout and width,
     actor sizes, action scale and bias. ``policy`` is the file loaded by kfa.policies.holosoma_onnx."""
-    from kfa.policies.holosoma_onnx import GAIN_RTOL
-
     path = actor.path
     names = list(robot.joint_names)
     if list(policy.dof_names) != names:

@@ -20,7 +20,13 @@ from importlib import resources
 
 from kfa.cli import run_cli
 from kfa.errors import KfaError
+from kfa.grsi.cache import cache_path
+from kfa.grsi.generate import generate_file
+from kfa.grsi.info import format_settle_report, format_summary, settle_report, summarize
 from kfa.grsi.params import GrsiParams
+from kfa.grsi.plot import RenderUnavailable, contact_sheet
+from kfa.grsi.store import load_states
+from kfa.robot import default_robot
 
 PROG = "kfa.grsi"
 PLOT_MIN, PLOT_MAX = 16, 64
@@ -32,8 +38,6 @@ class CliError(KfaError):
 
 
 def _robot(name: str):
-    from kfa.robot import default_robot
-
     return default_robot(name)
 
 
@@ -61,10 +65,6 @@ def params_from_args(a: argparse.Namespace) -> GrsiParams:
 
 
 def cmd_generate(a: argparse.Namespace) -> int:
-    from kfa.grsi.cache import cache_path
-    from kfa.grsi.generate import generate_file
-    from kfa.grsi.info import format_settle_report, settle_report
-
     params = params_from_args(a)
     robot = _robot(a.robot)
     out = a.out or cache_path(robot, params)
@@ -78,9 +78,6 @@ def cmd_generate(a: argparse.Namespace) -> int:
 
 
 def cmd_info(a: argparse.Namespace) -> int:
-    from kfa.grsi.info import format_summary, summarize
-    from kfa.grsi.store import load_states
-
     robot = _robot(a.robot)
     for i, f in enumerate(a.files):
         s = summarize(load_states(f, robot), robot)
@@ -89,9 +86,6 @@ def cmd_info(a: argparse.Namespace) -> int:
 
 
 def cmd_plot(a: argparse.Namespace) -> int:
-    from kfa.grsi.plot import RenderUnavailable, contact_sheet
-    from kfa.grsi.store import load_states
-
     if not PLOT_MIN <= a.num <= PLOT_MAX:
         raise CliError(f"--num: expected {PLOT_MIN} to {PLOT_MAX} poses, got {a.num}")
     robot = _robot(a.robot)

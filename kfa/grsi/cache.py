@@ -16,7 +16,11 @@ import os
 import sys
 from pathlib import Path
 
+import kfa
+from kfa.grsi.generate import generate_file
+from kfa.grsi.model import model_hash, zero_torque_model
 from kfa.grsi.params import GrsiParams
+from kfa.grsi.store import FORMAT, GENERATOR
 
 
 def cache_dir() -> Path:
@@ -30,10 +34,6 @@ def cache_dir() -> Path:
 
 def cache_key(robot, params: GrsiParams) -> str:
     """16 hex digits identifying the states ``params`` generate for ``robot``."""
-    import kfa
-    from kfa.grsi.model import model_hash, zero_torque_model
-    from kfa.grsi.store import FORMAT, GENERATOR
-
     blob = json.dumps({"format": FORMAT, "generator": GENERATOR, "kfa": kfa.__version__,
                        "model": model_hash(zero_torque_model(robot)), "params": params.result_fields()}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
@@ -49,8 +49,6 @@ def ensure_states(robot, params: GrsiParams, progress: bool = True) -> Path:
     on first use. Concurrent first uses each generate; the renames leave one complete file."""
     path = cache_path(robot, params)
     if not path.is_file():
-        from kfa.grsi.generate import generate_file
-
         if progress:
             print(f"kfa.grsi: first use, generating {params.num_states} fallen states into {path}", file=sys.stderr)
         generate_file(robot, params, path, progress)

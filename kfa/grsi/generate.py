@@ -25,7 +25,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from tqdm import tqdm
 
+import kfa
 from kfa.errors import KfaError
 from kfa.grsi.model import friction_levels, model_hash, with_floor_friction, zero_torque_model
 from kfa.grsi.params import GrsiParams
@@ -33,6 +35,7 @@ from kfa.grsi.poses import ground, inspect_poses
 from kfa.grsi.settle import DIVERGED, OK, TIMEOUT, Criterion, Settler
 from kfa.grsi.starts import sample_drop_starts
 from kfa.grsi.store import FORMAT, GENERATOR, save_states
+from kfa.provenance import provenance
 
 
 @dataclass
@@ -50,9 +53,6 @@ class GrsiResult:
 
     def provenance(self, robot) -> dict[str, Any]:
         import mujoco
-
-        import kfa
-        from kfa.provenance import provenance
 
         return {"format": FORMAT, "generator": GENERATOR, "kfa_version": kfa.__version__,
                 "mujoco_version": mujoco.__version__, "robot": robot.cfg.name, "mjcf": robot.mjcf_path.name,
@@ -146,8 +146,6 @@ class _Run:
     def drops(self, progress: bool) -> dict[str, np.ndarray]:
         """Settled, grounded drops (at most num_states): one round of ``drop_fraction``·num_states
         drops, more rounds only while too few settled."""
-        from tqdm import tqdm
-
         p, M = self.p, self.p.num_states
         need = _drops_needed(M) if p.recombine else M
         n = math.ceil(p.drop_fraction * M) if p.recombine else M
@@ -171,8 +169,6 @@ class _Run:
     def recombine(self, D: dict[str, np.ndarray], missing: int, progress: bool) -> dict[str, np.ndarray]:
         """``missing`` states from (orientation of drop i, joints of drop j), i ≠ j, each ordered
         pair at most once; rows i, j of ``D`` are recorded as ``parent``."""
-        from tqdm import tqdm
-
         p, J = self.p, self.robot.qpos_adr
         nd = len(D["qpos"])
         pairs = nd * (nd - 1)

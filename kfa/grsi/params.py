@@ -8,8 +8,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
+
+from kfa.errors import ConfigError
+from kfa.registry import validate_params
 
 
 def _p(default: Any, help: str, affects_result: bool = True) -> Any:
@@ -102,10 +105,6 @@ class GrsiParams:
 def params_from_config(generate: dict, num_states: int, seed: int, key: str) -> "GrsiParams":
     """:class:`GrsiParams` from a config node's ``generate`` overrides plus its size and seed;
     errors are one line naming ``key`` (e.g. ``init_state.generate.timeout: must be > 0``)."""
-    from dataclasses import replace
-
-    from kfa.errors import ConfigError
-    from kfa.registry import validate_params
 
     for k in ("num_states", "seed"):
         if k in generate:

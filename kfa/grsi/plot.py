@@ -10,11 +10,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from kfa.files import atomic_write
 from kfa.grsi.info import POSTURES, posture
 from kfa.grsi.poses import inspect_poses
 from kfa.grsi.store import SOURCE_NAMES, GrsiStates
-from kfa.files import atomic_write
-
 
 # RGB in 0..1 per posture (kfa.grsi.info.POSTURES): blue and orange stay apart for colour-blind readers
 POSTURE_COLOURS = {"supine": (0.20, 0.45, 0.95), "prone": (0.95, 0.45, 0.10), "side": (0.30, 0.75, 0.30),

@@ -33,6 +33,7 @@ import numpy as np
 
 from kfa.errors import KfaError
 from kfa.files import atomic_write
+from kfa.grsi.poses import inspect_poses
 
 FORMAT = "kfa.grsi/1"
 GENERATOR = 2  # 2: every state settled (recombined ones re-settled until settled) and rest-checked
@@ -140,8 +141,6 @@ def load_states(path: str | Path, robot) -> GrsiStates:
         r, c = np.unravel_index(int(excess.argmax()), excess.shape)
         raise _fail(path, f"row {r}: {robot.joint_names[c]} = {j[r, c]:.4f} rad is outside its limits "
                           f"[{lo[c]:.4f}, {hi[c]:.4f}] (tolerance {LIMIT_TOL} rad)")
-    from kfa.grsi.poses import inspect_poses
-
     lowest = inspect_poses(robot, qpos).lowest
     if lowest.min() < -FLOOR_TOL:
         r = int(lowest.argmin())

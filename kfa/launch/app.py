@@ -19,21 +19,27 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 
-from kfa.launch.context import RunContext
-from kfa.errors import ConfigError, KfaError
 from kfa.env.recovery import recovery_config
+from kfa.errors import ConfigError, KfaError
 from kfa.evaluation.config import EvalConfig
 from kfa.evaluation.protocol import evaluate, format_table
-from kfa.evaluation.tracking import plot_tracking
 from kfa.evaluation.recovery import check_recovery_seed, evaluate_recovery, heldout_states
-from kfa.motion.default_motion import SHIPPED as DEFAULT_MOTION
+from kfa.evaluation.render import render_side_by_side
+from kfa.evaluation.rewards import RewardMeter, format_report
+from kfa.evaluation.tracking import plot_tracking
 from kfa.files import atomic_write, write_json
+from kfa.launch.context import RunContext
+from kfa.launch.schema import validate_config
+from kfa.motion.default_motion import SHIPPED as DEFAULT_MOTION
 from kfa.motion.io import load_motion, resolve_motion_path
 from kfa.motion.padding import pad_default_pose
 from kfa.provenance import provenance
 from kfa.registry import REGISTRY, validate_params
 from kfa.robot import robot_from_config
-from kfa.launch.schema import validate_config
+from kfa.training.curves import plot_training
+from kfa.training.export import export_policy
+from kfa.training.log_writers import finish_wandb
+from kfa.training.sampler_plot import plot_sampler
 
 log = logging.getLogger("kfa")
 
@@ -47,8 +53,6 @@ def seed_everything(seed: int) -> None:
 def write_video(ctx: RunContext, path: Path, robot_qpos: np.ndarray, ref_qpos: np.ndarray) -> None:
     """GIF of evaluation trial 0 beside its reference; a machine without OpenGL only warns."""
     try:
-        from kfa.evaluation.render import render_side_by_side
-
         fps = 1.0 / (float(ctx.cfg.env.physics_dt) * int(ctx.cfg.env.decimation))
         atomic_write(path, lambda tmp: render_side_by_side(ctx.robot.model, robot_qpos, ref_qpos, tmp, fps=fps))
     except Exception as exc:  # rendering is a convenience: never lose the numbers over it
@@ -105,8 +109,6 @@ def effective_budget(cfg: DictConfig) -> dict[str, Any]:
 
 def write_reward_report(run_dir: Path, meters: dict[str, Any], title: str) -> None:
     """``reward_report.json`` and ``reward_report.md`` from the evaluation's reward meters."""
-    from kfa.evaluation.rewards import format_report
-
     report = {"sets": list(next(iter(meters.values())).managers), "windows": {w: m.result() for w, m in meters.items()}}
     write_json(run_dir / "reward_report.json", report)
     atomic_write(run_dir / "reward_report.md", lambda tmp: tmp.write_text(format_report(report, title)))
@@ -116,8 +118,6 @@ def write_training_curves(ctx: RunContext, run_dir: Path) -> None:
     """``train_curves.png`` from ``train/metrics.jsonl`` when the algorithm logged one."""
     jsonl = run_dir / "train" / "metrics.jsonl"
     if jsonl.is_file():
-        from kfa.training.curves import plot_training
-
         atomic_write(run_dir / "train_curves.png",
                      lambda tmp: plot_training(jsonl, tmp, f"{ctx.cfg.run_name}: {ctx.cfg.algo.name} training"))
 
@@ -129,8 +129,6 @@ def write_sampler_state(ctx: RunContext, run_dir: Path) -> None:
         return
     snap = snapshot()
     write_json(run_dir / "sampler.json", snap)
-    from kfa.training.sampler_plot import plot_sampler
-
     dt = float(ctx.cfg.env.physics_dt) * int(ctx.cfg.env.decimation)
     atomic_write(run_dir / "sampler_weights.png",
                  lambda tmp: plot_sampler(snap, tmp, dt, f"{ctx.cfg.run_name}: {snap['sampler']} sampler after training"))
@@ -142,8 +140,6 @@ def write_policy_onnx(ctx: RunContext, algo: Any, run_dir: Path) -> Path | None:
     make = getattr(algo, "onnx_module", None)
     if make is None:
         return None
-    from kfa.training.export import export_policy
-
     env = ctx.make_env(num_envs=1, training=False)
     try:
         return export_policy(run_dir / "policy.onnx", make(), env, ctx.cfg, str(ctx.cfg.algo.name),
@@ -250,8 +246,6 @@ def evaluate_and_write(ctx: RunContext, algo: Any, heldout: Any, run_dir: Path, 
     dt = float(cfg.env.physics_dt) * int(cfg.env.decimation)
     meters = {}
     if reward_sets:
-        from kfa.evaluation.rewards import RewardMeter
-
         meters["tracking"] = RewardMeter(reward_sets, eval_cfg.num_trials, dt)
         if heldout is not None:
             meters["recovery"] = RewardMeter(reward_sets, len(heldout[0]), dt)
@@ -296,8 +290,6 @@ def evaluate_and_write(ctx: RunContext, algo: Any, heldout: Any, run_dir: Path, 
         if recovery_video is not None:
             write_video(ctx, run_dir / "eval_recovery.gif", *recovery_video)
     if cfg.logger.get("name") == "wandb":
-        from kfa.training.log_writers import finish_wandb
-
         finish_wandb(metrics, {"tracking": run_dir / "eval_tracking.png", "training": run_dir / "train_curves.png",
                                "sampler": run_dir / "sampler_weights.png"})
     log.info("evaluation:\n%s", table)

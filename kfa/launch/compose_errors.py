@@ -16,6 +16,8 @@ import sys
 from pathlib import Path
 from typing import Any, Callable
 
+from omegaconf import DictConfig, OmegaConf
+
 CONFIG_PATH = "pkg://kfa.conf"
 CONFIG_NAME = "config"
 RUN_FILE = str(Path(__file__).with_name("run.py"))
@@ -127,8 +129,6 @@ def node_keys(compose: Callable[[list[str]], Any], overrides: list[str]) -> Call
     overrides that touch it (empty when even that fails)."""
 
     def keys_of(node: str) -> list[str]:
-        from omegaconf import DictConfig, OmegaConf
-
         rest = [o for o in overrides if not o.partition("=")[0].lstrip("+~").startswith(f"{node}." if node else "")]
         try:
             cfg = compose(rest)

@@ -21,17 +21,29 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import json
+import logging
 import os
 import sys
+from dataclasses import asdict
+from importlib.resources import files
 from pathlib import Path
 from typing import Any
 
 import yaml
 from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
 from kfa.cli import run_cli
 from kfa.errors import ConfigError, KfaError
+from kfa.evaluation.config import EvalConfig, PushEvalConfig
+from kfa.evaluation.push import plot_push, push_steps
+from kfa.files import atomic_write, write_json
+from kfa.launch.compose_errors import explain
+from kfa.launch.resolvers import register_resolvers
 from kfa.launch.schema import register_schema
+from kfa.registry import validate_params
+from kfa.training.checkpoints import find_checkpoint
 
 PROG = "kfa.eval"
 
@@ -76,17 +88,13 @@ def compose_onnx(policy: Path, overrides: list[str]) -> DictConfig:
     Hydra ``overrides``."""
     from hydra import compose, initialize_config_module
     from hydra.errors import HydraException
-    from omegaconf.errors import OmegaConfBaseException
 
-    from kfa.launch.resolvers import register_resolvers
     register_schema()
     register_resolvers()
     try:
         with initialize_config_module(version_base="1.3", config_module="kfa.conf"):
             cfg = compose("config", overrides=["+experiment=eval_onnx_policy", f"algo.path={policy}", *overrides])
     except (HydraException, OmegaConfBaseException) as exc:
-        from kfa.launch.compose_errors import explain
-
         raise ConfigError(explain(exc, list(overrides), lambda node: [])) from None
     return cfg
 
@@ -105,8 +113,6 @@ def parse_push_sweep(text: str) -> list[float]:
 def reward_sets(names: list[str], run_reward: DictConfig) -> dict[str, dict]:
     """{name: reward config} for ``names`` (``run``: the run's own ``reward``; others composed from
     ``conf/reward/``); one line for an unknown set, naming the known ones."""
-    from importlib.resources import files
-
     from hydra import compose, initialize_config_module
 
     known = sorted(p.name[:-5] for p in files("kfa.conf").joinpath("reward").iterdir() if p.name.endswith(".yaml"))
@@ -134,9 +140,6 @@ def parse_reward_sets(text: str) -> list[str]:
 def _with_push_defaults(cfg: DictConfig) -> DictConfig:
     """Run folders written before ``eval.push`` and ``eval.domain_rand`` existed get their defaults,
     so that ``eval.push.*`` overrides apply to them too."""
-    from dataclasses import asdict
-
-    from kfa.evaluation.config import PushEvalConfig
 
     if "eval" in cfg and isinstance(cfg.eval, DictConfig):
         if "push" not in cfg.eval:
@@ -165,8 +168,6 @@ def resolve_target(target: Path, overrides: list[str]) -> tuple[DictConfig, Path
         raise ConfigError(f"{target}: expected a run folder, a checkpoint (.pt) or an ONNX policy (.onnx)")
     cfg = apply_overrides(_with_push_defaults(OmegaConf.load(run / "resolved_config.yaml")), overrides)
     if checkpoint is None:  # the newest one, if the run trained at all
-        from kfa.training.checkpoints import find_checkpoint
-
         try:
             checkpoint = find_checkpoint(run)
         except ConfigError:
@@ -183,7 +184,7 @@ def evaluate_target(target: Path, overrides: list[str], out: Path | None = None,
     for ``reward_report.md``/``.json``."""
     import torch
 
-    from kfa.launch.app import evaluate_and_write, prepare_run, write_run_header
+    from kfa.launch.app import evaluate_and_write, prepare_run, write_run_header  # torch, rsl-rl: not for --help
 
     cfg, checkpoint, run, default_out = resolve_target(Path(target), overrides)
     if push_sweep is not None:
@@ -219,10 +220,6 @@ def evaluate_target(target: Path, overrides: list[str], out: Path | None = None,
 
 def _check_push_times(ctx) -> None:
     """Every ``eval.push.times_s`` within the evaluated clip (one line before anything is written)."""
-    from kfa.evaluation.config import EvalConfig
-    from kfa.evaluation.push import push_steps
-    from kfa.registry import validate_params
-
     eval_cfg = validate_params(EvalConfig, ctx.cfg.eval, "eval")
     env = ctx.make_env(num_envs=1, training=False)
     try:
@@ -239,9 +236,6 @@ def _check_push_times(ctx) -> None:
 
 def write_push_sweep(metrics: dict[str, Any], out: Path, title: str) -> None:
     """``push_sweep.json`` (per magnitude: success and recovery k/n, shares) and ``push_sweep.png``."""
-    from kfa.evaluation.push import plot_push
-    from kfa.files import atomic_write, write_json
-
     push = metrics["push"]
     summary = {k: push[k] for k in ("times_s", "directions_deg", "window_s", "clip_s", "per_magnitude", "definitions")}
     write_json(out / "push_sweep.json", summary)
@@ -251,8 +245,6 @@ def write_push_sweep(metrics: dict[str, Any], out: Path, title: str) -> None:
 def _budget_label(run: Path | None) -> str:
     if run is None:
         return "evaluation only"
-    import json
-
     try:
         label = json.loads((run / "metrics.json").read_text())["budget"]["label"]
     except (OSError, ValueError, KeyError, TypeError):
@@ -298,8 +290,6 @@ def main(argv: list[str] | None = None) -> int:
 
 def cli() -> None:
     """``python -m kfa.eval``: kfa's records on stderr, one line and exit 2 for bad input."""
-    import logging
-
     handler = logging.StreamHandler()
     handler.setFormatter(logging.Formatter("[%(name)s] %(message)s"))
     logging.getLogger("kfa").addHandler(handler)  # kfa's own records only (not every library's INFO)

@@ -14,11 +14,14 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig
 
-from kfa.config_files import register_config_sources, warn_search_path_problems
 from kfa.errors import KfaError
+from kfa.launch import sweep
+from kfa.launch.compose_errors import check_composition
+from kfa.launch.config_files import register_config_sources, warn_search_path_problems
 from kfa.launch.resolvers import register_resolvers
 from kfa.launch.run_dirs import record_for_job, remove_created
 from kfa.launch.schema import register_schema
+from kfa.launch.sweep_job import run_job
 
 register_schema()
 register_resolvers()
@@ -27,15 +30,13 @@ register_config_sources()
 
 @hydra.main(version_base="1.3", config_path="pkg://kfa.conf", config_name="config")
 def main(cfg: DictConfig) -> None:
-    from kfa.launch.app import run_experiment
+    from kfa.launch.app import run_experiment  # torch and rsl-rl: not for --help or a bad command line
 
     hc = HydraConfig.get()
     run_dir = Path(hc.runtime.output_dir)
     budget = f"compute={hc.runtime.choices.get('compute', 'custom')}"
     progress = sys.stderr.isatty() or os.environ.get("KFA_PROGRESS") == "1"
     if hc.mode == RunMode.MULTIRUN:  # a sweep job: isolated, recorded in its folder, resumable (kfa.launch.sweep_job)
-        from kfa.launch.sweep_job import run_job
-
         return run_job(cfg, run_dir, Path(str(hc.sweep.dir)), int(hc.job.num), list(hc.overrides.task),
                        lambda c: run_experiment(c, run_dir, progress=progress, budget=budget))
     try:
@@ -79,9 +80,6 @@ def cli() -> None:
     """``python -m kfa.run``: check the command line (one line, exit 2, on bad input), then run or sweep."""
     warn_search_path_problems()
     check_experiments(sys.argv[1:])
-    from kfa.launch import sweep
-    from kfa.launch.compose_errors import check_composition
-
     check_composition(sweep.take_dry_run(sys.argv[1:])[0])  # bad overrides: one line, exit 2, no run folder
 
     # -m: every job is checked before the first one runs (bad input: one line per bad job, exit 2);

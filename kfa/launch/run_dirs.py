@@ -23,6 +23,8 @@ from typing import Any
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
+from kfa.launch.sweep import start_invocation
+
 SWEEP_RECORD = ".kfa_sweep.json"
 HYDRA_SWEEP_FILES = {"multirun.yaml", SWEEP_RECORD, "sweep.json"}
 
@@ -111,8 +113,6 @@ class RunDirGuard(Callback):
         tmp = Path(rec.path) / f"{SWEEP_RECORD}.tmp"
         tmp.write_text(json.dumps(rec.__dict__))
         os.replace(tmp, Path(rec.path) / SWEEP_RECORD)
-        from kfa.launch.sweep import start_invocation
-
         start_invocation(rec.path)  # sweep.json: the jobs and this run of the command (kfa.launch.sweep)
 
         atexit.register(finish_sweep, rec.path)  # also when a failed job ends the sweep early

@@ -16,8 +16,9 @@ from omegaconf import DictConfig, OmegaConf
 
 from kfa.env.events import DomainRandConfig, domain_rand_config
 from kfa.env.recovery import RecoveryConfig, recovery_config
+from kfa.env.sim_warp import warp_device
 from kfa.env.terms import build_terms
-from kfa.env.tracking_env import EnvConfig, env_config
+from kfa.env.tracking_env import EnvConfig, env_config, resolve_backend
 from kfa.errors import ConfigError
 from kfa.evaluation.config import EvalConfig
 from kfa.ranges import Range, check_value, ranged
@@ -69,6 +70,7 @@ class ComputeConfig:
     eval_trials: int = ranged(6, ge=1)
     eval_recovery_trials: int = ranged(8, ge=0)
     eval_recovery_time_s: float = ranged(10.0, gt=0, unit="s")
+    eval_video: bool = True  # eval.video: the GIFs of trial 0 and the first recovery trial
     grsi_states: int = ranged(1024, ge=1)  # states of the cached GRSI set of fallen starts (init_state=grsi)
     fast_sac: FastSacCompute = field(default_factory=FastSacCompute)
 
@@ -139,12 +141,8 @@ def check_required(cfg: DictConfig) -> None:
 
 def check_backend(env: Any, cfg: DictConfig) -> None:
     """``env.backend`` resolvable, and for MuJoCo Warp: installed and on an existing device."""
-    from kfa.env.tracking_env import resolve_backend
-
     if resolve_backend(env) != "mujoco_warp":
         return
-    from kfa.env.sim_warp import warp_device
-
     warp_device(env.device)
 
 

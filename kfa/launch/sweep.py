@@ -32,9 +32,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from kfa.launch.compose_errors import CONFIG_NAME, explain, make_hydra
+from omegaconf import OmegaConf, open_dict, read_write
+
+from kfa.errors import KfaError
 from kfa.files import write_json
-from kfa.launch.sweep_job import SWEEP, STATUS, JobState, job_state, now_iso, one_line, read_json
+from kfa.launch.compose_errors import CONFIG_NAME, explain, make_hydra
+from kfa.launch.resolvers import register_resolvers
+from kfa.launch.schema import register_schema
+from kfa.launch.sweep_job import STATUS, SWEEP, JobState, job_state, now_iso, one_line, read_json
 
 BASIC_SWEEPER = "hydra._internal.core_plugins.basic_sweeper.BasicSweeper"
 
@@ -138,9 +143,6 @@ def preflight(argv: list[str]) -> list[str]:
         return argv
     if args.help or args.hydra_help or args.cfg or args.info or args.shell_completion:
         return argv
-    from kfa.launch.resolvers import register_resolvers
-    from kfa.launch.schema import register_schema
-
     register_schema()
     register_resolvers()
     try:
@@ -159,8 +161,6 @@ def preflight(argv: list[str]) -> list[str]:
 
 def _plan(hydra: Any, args: Any, argv: list[str], dry: bool) -> Plan | None:
     from hydra.types import RunMode
-    from omegaconf import OmegaConf
-
     config_name = args.config_name or CONFIG_NAME
     overrides = list(args.overrides)
     mode = hydra.get_mode(config_name=config_name, overrides=overrides)
@@ -233,8 +233,6 @@ def _expand(hydra: Any, master: Any, plan: Plan) -> list[Any]:
     from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
     from hydra.core.hydra_config import HydraConfig
     from hydra.core.override_parser.overrides_parser import OverridesParser
-    from omegaconf import OmegaConf, open_dict
-
     parser = OverridesParser.create(config_loader=hydra.config_loader)
     parsed = parser.parse_overrides([f"{k}={v}" for k, v in plan.sweeper_params.items()] + plan.task_overrides)
     swept = {o.get_key_element() for o in parsed if o.is_sweep_override()}
@@ -262,10 +260,8 @@ def _validate(plan: Plan, configs: list[Any]) -> None:
     """``kfa.launch.app.setup`` for each job that will run (as it will run: a job that continues is
     checked with its checkpoint as ``resume``)."""
     from hydra.core.hydra_config import HydraConfig
-    from omegaconf import open_dict, read_write
 
-    from kfa.launch.app import setup
-    from kfa.errors import KfaError
+    from kfa.launch.app import setup  # torch and rsl-rl: only when a sweep is checked
 
     root = Path(plan.sweep_dir)
     for job, cfg in zip(plan.jobs, configs):
@@ -312,8 +308,6 @@ def check_same_sweep(plan: Plan) -> None:
               "hydra.sweep.dir, or that sweep's overrides to continue it")
     multirun = root / "multirun.yaml"
     if multirun.is_file():  # a sweep from before sweep.json
-        from omegaconf import OmegaConf
-
         try:
             old = list(OmegaConf.load(multirun).hydra.overrides.task)
         except Exception:
@@ -346,10 +340,8 @@ def _dry_single(hydra: Any, config_name: str, overrides: list[str]) -> None:
     """``+dry_run=true`` without ``-m``: check the one run, print where it would write, exit."""
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
-    from omegaconf import OmegaConf, open_dict, read_write
 
-    from kfa.launch.app import setup
-    from kfa.errors import KfaError
+    from kfa.launch.app import setup  # torch and rsl-rl: only when the run is checked
 
     try:
         cfg = hydra.compose_config(config_name=config_name, overrides=[*overrides, "hydra.mode=RUN"],

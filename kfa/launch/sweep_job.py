@@ -42,6 +42,7 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 
 from kfa.errors import KfaError
 from kfa.files import atomic_write, write_json
+from kfa.launch.sweep_output import prefixed_output
 
 STATUS = "status.json"
 ERROR = "error.txt"
@@ -186,8 +187,6 @@ def run_job(cfg: DictConfig, job_dir: Path, sweep_dir: Path, num: int, overrides
     returns the job's status and never raises, except on Ctrl-C (KeyboardInterrupt), which stops
     the sweep (the job is marked ``interrupted`` and continues on the next run). Each line the
     job prints starts with :func:`job_prefix` (jobs of a parallel launcher share the console)."""
-    from kfa.launch.sweep_output import prefixed_output
-
     with prefixed_output(job_prefix(num, sweep_dir)):
         return _run_job(cfg, job_dir, sweep_dir, num, overrides, run)
 

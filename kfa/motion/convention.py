@@ -8,6 +8,7 @@ import numpy as np
 
 from kfa.errors import MotionFileError
 from kfa.geometry import quat_apply
+from kfa.motion.kinematics import body_poses
 from kfa.motion.motion import Motion
 
 G1_JOINT_ORDER = [
@@ -32,8 +33,6 @@ def wxyz_to_xyzw(q: np.ndarray) -> np.ndarray:
 
 
 def _fk_error(robot, motion: Motion, body_names: list[str], body_pos: np.ndarray) -> float:
-    from kfa.motion.kinematics import body_poses
-
     names = [n for n in body_names if n in robot.body_names and n != "world"]
     if not names:
         raise MotionFileError(f"{motion.source}: none of the file's bodies exist on the robot")

@@ -14,8 +14,11 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from kfa.geometry import quat_conj, quat_apply, quat_mul
+from kfa.geometry import quat_apply, quat_conj, quat_mul
+from kfa.motion.io import save_motion
+from kfa.motion.kinematics import lowest_point
 from kfa.motion.motion import Motion
+from kfa.robot import default_robot
 
 FPS = 50.0
 SHIPPED = Path(__file__).resolve().parent.parent / "assets" / "motions" / "default_horse_punch_single_leg.npz"
@@ -107,17 +110,12 @@ def generate(robot) -> Motion:
         root_quat[t] = q_root
         root_pos[t] = planted_pos - quat_apply(q_root, rel_pos)
     motion = Motion(FPS, root_pos, root_quat, joints, list(robot.joint_names), source="kfa default motion")
-    from kfa.motion.kinematics import lowest_point
-
     low = lowest_point(robot, motion)
     motion.root_pos[:, 2] += 0.0 - low[0]  # lowest point of the standing frame on the floor
     return motion
 
 
 def main() -> None:
-    from kfa.motion.io import save_motion
-    from kfa.robot import default_robot
-
     robot = default_robot()
     motion = generate(robot)
     save_motion(motion, SHIPPED, "gmr_qpos")

@@ -32,10 +32,11 @@ import mujoco
 import numpy as np
 
 from kfa.errors import KfaError, MotionFileError
+from kfa.files import atomic_write
 from kfa.geometry import mat_first_two_columns, quat_apply, quat_apply_inv, quat_conj, quat_mul, quat_normalize
 from kfa.motion.convention import xyzw_to_wxyz
-from kfa.files import atomic_write
 from kfa.motion.motion import Motion
+from kfa.robot import default_robot, set_pd_gains
 
 INPUTS = ("obs", "time_step")
 REF_OUTPUTS = ("joint_pos", "joint_vel", "ref_pos_xyz", "ref_quat_xyzw")
@@ -295,8 +296,6 @@ def policy_robot(robot, policy: HolosomaPolicy, use_policy_gains: bool = True):
     """The robot to run ``policy`` on: a copy of ``robot`` with the policy's kp/kd if
     ``use_policy_gains`` (``robot`` itself is not changed). Warns (one line naming the joints and
     both values) where the policy's gains differ from the robot config's by more than 0.1 %."""
-    from kfa.robot import set_pd_gains
-
     idx = policy.robot_index(robot)
     kp = robot.kp.copy()
     kd = robot.kd.copy()
@@ -356,8 +355,6 @@ def write_extracted_motion(policy_path: str | Path, out_path: str | Path, robot=
     """Extract the baked reference of ``policy_path`` and write it atomically as a GMR-qpos
     ``.npz`` (fps, qpos (T, 36) root xyz + wxyz + joints, joint_vel (policy's), joint_names,
     source). ``robot`` defaults to kfa's G1 config."""
-    from kfa.robot import default_robot
-
     out_path = Path(out_path).expanduser()
     if out_path.suffix.lower() != ".npz":
         raise MotionFileError(f"{out_path}: the extracted motion is written as .npz; give a path ending in .npz")

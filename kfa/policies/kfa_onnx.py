@@ -19,7 +19,10 @@ from typing import Any
 
 import numpy as np
 
+from kfa.env.terms import ObservationManager
 from kfa.errors import KfaError
+from kfa.motion.default_motion import SHIPPED
+from kfa.motion.io import load_motion
 from kfa.policies.holosoma_onnx import HolosomaPolicy, PolicyFileError, extract_motion
 
 KFA_ACTIONS = "kfa_actions"  # kfa.training.export's extra output: actions in the training env's units
@@ -45,9 +48,6 @@ def recorded_motion(policy: HolosomaPolicy, robot):
     motion file recorded at export (metadata ``kfa_motion``; path null = kfa's shipped default
     motion) when it is here, warning if its sha256 changed; otherwise the reference baked into the
     file, with a warning naming the missing file."""
-    from kfa.motion.default_motion import SHIPPED
-    from kfa.motion.io import load_motion
-
     rec = _meta(policy, "kfa_motion") or {}
     path = Path(rec["path"]) if rec.get("path") else SHIPPED
     if path.is_file():
@@ -71,8 +71,6 @@ class KfaController:
     """
 
     def __init__(self, policy: HolosomaPolicy, robot) -> None:
-        from kfa.env.terms import ObservationManager
-
         self.policy = policy
         self.layout = policy.obs_layout
         if list(policy.dof_names) != list(robot.joint_names):

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
 import os
+import shutil
 from pathlib import Path
 from typing import Any
 
 from kfa.errors import ConfigError
-
 
 INIT_FROM = "algo.init_from"
 
@@ -50,8 +52,6 @@ def init_from_record(source: tuple[Path, str] | None, given: Any, **how: Any) ->
     """``{"init_from": {path, sha256, kind, given, **how}}`` for provenance (empty without a warm start)."""
     if source is None:
         return {}
-    import hashlib
-
     file, kind = source
     return {"init_from": {"path": str(file), "sha256": hashlib.sha256(file.read_bytes()).hexdigest(), "kind": kind,
                           "given": str(given), **how}}
@@ -62,8 +62,6 @@ def runner_from_checkpoint(algo: Any, path: Path, **env_kwargs: Any) -> tuple[Pa
     """(checkpoint, rsl-rl runner with it loaded) for an rsl-rl algorithm plugin (``build_runner``,
     ``_load``), built on a one-env training env without writing anything; a checkpoint that does
     not fit raises the plugin's one-line ConfigError."""
-    import contextlib
-
     ckpt = find_checkpoint(Path(path))
     env = algo.ctx.make_env(num_envs=1, training=True, **env_kwargs)
     try:
@@ -79,8 +77,6 @@ def runner_from_checkpoint(algo: Any, path: Path, **env_kwargs: Any) -> tuple[Pa
 def keep_checkpoint(ckpt: Path, train_dir: Path) -> None:
     """Copy a resumed checkpoint into ``train_dir`` (a run with nothing left to train evaluates it)
     unless it is already there (resuming from the run's own folder)."""
-    import shutil
-
     target = Path(train_dir) / Path(ckpt).name
     if not (target.exists() and target.resolve() == Path(ckpt).resolve()):
         shutil.copy2(ckpt, target)

@@ -35,8 +35,12 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 
+import kfa
 from kfa.errors import KfaError
 from kfa.files import atomic_write
+from kfa.motion.default_motion import SHIPPED
+from kfa.policies.holosoma_onnx import INPUTS, OUTPUTS, load_policy
+from kfa.training.urdf import robot_urdf
 
 KFA_ACTIONS = "kfa_actions"
 OPSET = 17
@@ -68,8 +72,6 @@ class _Deployed(torch.nn.Module):
 
 
 def _motion_record(cfg: DictConfig) -> dict[str, Any]:
-    from kfa.motion.default_motion import SHIPPED
-
     given = cfg.motion.get("path")
     file = Path(str(given)).expanduser().resolve() if given else SHIPPED
     digest = hashlib.sha256(file.read_bytes()).hexdigest() if file.is_file() else None
@@ -78,9 +80,6 @@ def _motion_record(cfg: DictConfig) -> dict[str, Any]:
 
 def policy_metadata(env, cfg: DictConfig, algorithm_name: str) -> dict[str, Any]:
     """The metadata of ``policy.onnx`` for a policy trained in ``env`` under ``cfg`` (plain values)."""
-    import kfa
-    from kfa.training.urdf import robot_urdf
-
     robot = env.robot
     names = list(robot.joint_names)
     physics_dt, decimation = float(env.cfg.physics_dt), int(env.cfg.decimation)
@@ -125,8 +124,6 @@ def export_policy(path: str | Path, module: torch.nn.Module, env, cfg: DictConfi
     ``extra_metadata`` (JSON values, e.g. a warm start's ``init_from``) is added."""
     import onnx
     from onnx import helper
-
-    from kfa.policies.holosoma_onnx import INPUTS, OUTPUTS, load_policy
 
     path = Path(path)
     policy = copy.deepcopy(module).to("cpu").eval()

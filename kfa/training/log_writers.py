@@ -6,6 +6,7 @@ from __future__ import annotations
 import importlib
 import json
 import os
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -113,8 +114,6 @@ class WandbLogWriter(JsonlLogWriter):
 def finish_wandb(metrics: dict[str, Any], images: dict[str, Path]) -> None:
     """Log the evaluation (scalars under ``eval/`` in the summary, plots as images) to the wandb
     run training opened, then finish it. Nothing happens without an open run."""
-    import sys
-
     wandb = sys.modules.get("wandb")
     run = getattr(wandb, "run", None) if wandb is not None else None
     if run is None:

@@ -14,15 +14,17 @@ import torch
 from tqdm import tqdm
 
 from kfa.errors import ConfigError
-from kfa.fastsac.agent import FastSacLearner, PolicyModule
 from kfa.fastsac import warm_start
+from kfa.fastsac.agent import FastSacLearner, PolicyModule
 from kfa.fastsac.c51 import support_from_rewards
 from kfa.fastsac.replay import ReplayBuffer
+from kfa.files import atomic_write
 from kfa.plugins.algorithm.fast_sac import Params
-from kfa.xp import to_numpy
+from kfa.policies.holosoma_onnx import PolicyFileError, extract_motion, load_policy
 from kfa.training.budget import WallClock
 from kfa.training.checkpoints import find_checkpoint, init_from_record, keep_checkpoint, resolve_init_from
 from kfa.training.log_writers import make_log_writer
+from kfa.xp import to_numpy
 
 log = logging.getLogger("kfa")
 ALGORITHM = "fast_sac"
@@ -131,8 +133,6 @@ class FastSac:
     def _prepare_init_from(self, init_from: str) -> None:
         """Read ``algo.init_from`` (one line for a missing or unfit file); a released ONNX with
         ``motion.path`` null makes the run track the reference baked into it."""
-        from kfa.policies.holosoma_onnx import PolicyFileError, extract_motion, load_policy
-
         self.source = resolve_init_from(init_from)
         file, kind = self.source
         if kind == "checkpoint":
@@ -221,8 +221,6 @@ class FastSac:
     # -- checkpoints ----------------------------------------------------------------------------
     def _save(self, learner: FastSacLearner, replay: ReplayBuffer, step: int, sampler: torch.Generator,
               train_dir: Path) -> Path:
-        from kfa.files import atomic_write
-
         state = {"algorithm": ALGORITHM, "step": step, "learner": learner.state_dict(),
                  "rng": {"torch": torch.get_rng_state(), "replay": sampler.get_state()},
                  "params": {"num_atoms": self.p.num_atoms, "v_min": learner.support_range[0],

@@ -18,8 +18,10 @@ import torch
 from tensordict import TensorDict
 from tqdm import tqdm
 
+import kfa
 from kfa.errors import ConfigError
 from kfa.plugins.algorithm._rsl_progress import after_each_logged_iteration
+from kfa.plugins.algorithm._rsl_vecenv import RslVecEnv
 from kfa.training.budget import WallClock, learn_within_budget
 from kfa.training.checkpoints import find_checkpoint, keep_checkpoint, runner_from_checkpoint
 from kfa.training.log_writers import log_writer_cfg
@@ -55,9 +57,6 @@ class RslAlgorithm:
     def build_runner(self, env, log_dir: Path | None | str = "default") -> Any:
         """The rsl-rl runner on ``env``, logging to the run's ``train/`` (``log_dir=None``: nowhere)."""
         import rsl_rl.runners
-
-        import kfa
-        from kfa.plugins.algorithm._rsl_vecenv import RslVecEnv
 
         vec = RslVecEnv(env, device=self.p.device, cfg={"kfa": "see resolved_config.yaml"})
         log_dir = str(self.ctx.run_dir / "train") if log_dir == "default" else log_dir

@@ -23,6 +23,7 @@ metrics.jsonl are the shares of target mass clipped at either end; above 5 % a o
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any, Optional
 
@@ -64,8 +65,6 @@ class Params(LearnerConfig):
             raise ParamError("betas", f"expected two values [beta1, beta2], got {list(self.betas)}")
 
     def learner_config(self) -> LearnerConfig:
-        import dataclasses
-
         return LearnerConfig(**{f.name: getattr(self, f.name) for f in dataclasses.fields(LearnerConfig)})
 
 

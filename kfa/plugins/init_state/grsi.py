@@ -14,6 +14,7 @@ from typing import Any, Dict, Optional
 
 import numpy as np
 
+from kfa.grsi import ensure_states, load_states, params_from_config
 from kfa.ranges import ranged
 from kfa.registry import register
 
@@ -28,16 +29,12 @@ class Params:
 
 def grsi_params(p: Params, key: str = "init_state") -> Any:
     """The :class:`GrsiParams` of the cached set ``p`` selects (``key`` names the config node)."""
-    from kfa.grsi import params_from_config
-
     return params_from_config(p.generate, p.num_states, p.seed, key)
 
 
 @register("init_state", "grsi", params=Params)
 class GrsiInitState:
     def __init__(self, params: Params, robot, reference, rng: np.random.Generator, key: str = "init_state") -> None:
-        from kfa.grsi import ensure_states, load_states
-
         self.p = params
         self.robot = robot
         self.ref = reference

@@ -12,6 +12,7 @@ import numpy as np
 from kfa.errors import MotionFileError
 from kfa.motion.convention import resolve_root_convention
 from kfa.motion.io import read_npz, require, scalar_fps
+from kfa.motion.kinematics import forward_kinematics
 from kfa.motion.motion import Motion
 from kfa.registry import register
 
@@ -46,8 +47,6 @@ class BeyondMimicNpz:
     def save(motion: Motion, path: Path, robot=None) -> None:
         if robot is None:
             raise MotionFileError(f"{path}: writing the BeyondMimic layout needs the robot (body states come from FK)")
-        from kfa.motion.kinematics import forward_kinematics
-
         motion = motion.reorder(robot.joint_names)
         fk = forward_kinematics(robot, motion)
         root_lin = fk.lin_vel[:, robot.body_id(robot.cfg.root_body)]
