@@ -36,10 +36,10 @@ def build(num_envs: int, threads: int, experiment: str, domain_rand: str = "none
     from hydra import compose, initialize_config_module
 
     from kfa.launch.context import RunContext
+    from kfa.launch.schema import register_schema, validate_config
     from kfa.motion import load_motion
     from kfa.motion.default_motion import SHIPPED
     from kfa.robot import robot_from_config
-    from kfa.launch.schema import register_schema
 
     register_schema()
     with initialize_config_module(version_base="1.3", config_module="kfa.conf"):
@@ -47,7 +47,7 @@ def build(num_envs: int, threads: int, experiment: str, domain_rand: str = "none
                                            f"compute.sim_threads={threads}", f"domain_rand={domain_rand}",
                                            f"env.backend={backend}", f"env.device={device}"])
     robot = robot_from_config(cfg.robot)
-    ctx = RunContext(cfg=cfg, robot=robot, motion=load_motion(SHIPPED, robot), run_dir=None, seed=0)
+    ctx = RunContext(spec=validate_config(cfg), robot=robot, motion=load_motion(SHIPPED, robot), run_dir=None, seed=0)
     return ctx.make_env(training=True)
 
 

@@ -18,7 +18,7 @@ import sys
 import types
 import typing
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any, Callable, NamedTuple
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
@@ -44,6 +44,13 @@ class Plugin:
         """Validate ``values`` against the parameter dataclass; ``key`` names the config node and
         ``also_known`` lists sibling keys the caller consumes (offered as spelling hints)."""
         return validate_params(self.params, values, key, also_known)
+
+
+class Choice(NamedTuple):
+    """A config node's plugin and its validated parameters (what :meth:`Registry.named` returns)."""
+
+    plugin: Plugin
+    params: Any
 
 
 class Registry:
@@ -86,7 +93,7 @@ class Registry:
             raise ConfigError(f"unknown {kind} {name!r}{where}; known: {known}{hint}{broken}")
         return table[name]
 
-    def named(self, kind: str, node: Any, key: str) -> tuple[Plugin, Any]:
+    def named(self, kind: str, node: Any, key: str) -> Choice:
         """The plugin a ``{name: <plugin>, <params>...}`` config node selects, with its validated
         parameters; ``key`` names the node in errors."""
         d = OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else dict(node or {})
@@ -94,7 +101,11 @@ class Registry:
         if name is None:
             raise ConfigError(f"{key}.name: missing (which {kind} plugin to use)")
         plugin = self.get(kind, str(name), key=f"{key}.name")
-        return plugin, plugin.make_params(d, key)
+        return Choice(plugin, plugin.make_params(d, key))
+
+    def chosen(self, kind: str, node: Any, key: str) -> Choice:
+        """``node`` itself when it is already a :class:`Choice` (a validated run spec's), else :meth:`named`."""
+        return node if isinstance(node, Choice) else self.named(kind, node, key)
 
     def names(self, kind: str) -> list[str]:
         self.load(kind)

@@ -199,8 +199,8 @@ def robot_config(cfg: Any) -> RobotConfig:
 
 
 def robot_from_config(cfg: Any) -> Robot:
-    """Build a Robot from a Hydra/OmegaConf node or a plain dict."""
-    return Robot(robot_config(cfg))
+    """Build a Robot from a checked RobotConfig, a Hydra/OmegaConf node or a plain dict."""
+    return Robot(cfg if isinstance(cfg, RobotConfig) else robot_config(cfg))
 
 
 def default_robot(name: str = "g1_29dof") -> Robot:

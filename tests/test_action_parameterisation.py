@@ -4,15 +4,15 @@ joint matched to FastSAC's (algo.init_std_joint_reach) and penalty weights rampe
 import numpy as np
 import pytest
 import torch
-
 from conftest import compose
 
 
 def _ppo(cfg, robot, motion, run_dir):
     from kfa.launch.context import RunContext
+    from kfa.launch.schema import validate_config
     from kfa.registry import REGISTRY
 
-    ctx = RunContext(cfg=cfg, robot=robot, motion=motion, run_dir=run_dir, seed=0)
+    ctx = RunContext(spec=validate_config(cfg), robot=robot, motion=motion, run_dir=run_dir, seed=0)
     plugin, params = REGISTRY.named("algorithm", cfg.algo, "algo")
     return ctx, plugin.obj(params, ctx)
 
@@ -51,6 +51,7 @@ def test_no_factor_keeps_rsl_rls_init_std(robot, default_motion, tmp_path):
 
 def test_a_ramped_penalty_grows_linearly_in_training_and_is_whole_in_evaluation(make_env):
     from conftest import exact_reset
+
     from kfa.env.terms import RewardManager
 
     env = make_env(num_envs=2)

@@ -13,6 +13,7 @@ recovery_trials: ${compute.eval_recovery_trials}  # 0: none
 recovery_seed: 1000003  # GRSI seed of the held-out states; must differ from recovery.fallen.seed
 recovery_time_s: ${compute.eval_recovery_time_s}  # 10 s except under compute=smoke; back to tracking within this time (shoulder gap within tau_h, bad-tracking flags clear) ...
 recovery_hold_s: 0.5  # ... and staying there this long; eval_recovery.gif shows the median get-up
+recovered_termination: bad_tracking  # back to tracking = this termination (default parameters) does not fire, and the shoulder gap is within tau_h
 # Contact-phase agreement (kfa.evaluation.contact): per foot, robot contact (vertical force) vs reference contact (height)
 contact_force_threshold: 8.0  # N: a robot foot with more vertical contact force is in contact (feet_slip's threshold)
 contact_height_threshold: 0.03  # m: a reference foot whose lowest collision point is this close to the floor is in contact

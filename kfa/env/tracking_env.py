@@ -25,7 +25,7 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from kfa.env.events import EventManager, domain_rand_config
-from kfa.env.recovery import StartMix, fallen_source, recovery_config
+from kfa.env.recovery import RecoveryConfig, StartMix, fallen_source, recovery_config
 from kfa.env.reference import Reference
 from kfa.env.sim import BatchedSim, build_sim_model
 from kfa.env.sim_warp import WarpSim
@@ -113,7 +113,9 @@ class TrackingEnv:
         (evaluation's ``eval.init_noise_scale``; 0: exactly on the reference). ``final_obs``: also return, in ``step``'s ``info["final_obs"]``, the observation groups
         before the automatic reset (rows of done environments; off-policy learners bootstrap
         time-outs from them). ``domain_rand``: a ``domain_rand`` config node (``num_variants``,
-        ``events``); None or no events: no randomisation (``events`` is None)."""
+        ``events``) or its checked ``(DomainRandConfig, terms)``; None or no events: no
+        randomisation (``events`` is None). ``sampler`` and ``init_state`` are config nodes or a run
+        spec's checked :class:`~kfa.registry.Choice`, ``recovery`` a node or a RecoveryConfig."""
         to_dict = lambda c: OmegaConf.to_container(c, resolve=True) if not isinstance(c, dict) else dict(c)  # noqa: E731
         self.cfg = env
         self.robot = robot
@@ -127,7 +129,7 @@ class TrackingEnv:
         r_sampler, r_init, r_obs, r_fallen, self._r_start = rng.spawn(5)
         model, self.layout = build_sim_model(robot, env.physics_dt)
         self.backend = resolve_backend(env)
-        dr_cfg, dr_terms = domain_rand_config(domain_rand)
+        dr_cfg, dr_terms = domain_rand if isinstance(domain_rand, tuple) else domain_rand_config(domain_rand)
         self.sim = make_sim(env, model, self.backend)
         self.xp = self.sim.xp
         dev = self.sim.to_device
@@ -141,12 +143,12 @@ class TrackingEnv:
         self.rewards = RewardManager(to_dict(reward), self.num_envs, self.dt, training=training)
         self.terminations = TerminationManager(to_dict(termination), self.num_envs, self.dt)
         self.observations = ObservationManager(to_dict(observation), r_obs)
-        plugin, params = REGISTRY.named("sampler", to_dict(sampler), "sampler")
+        plugin, params = REGISTRY.chosen("sampler", sampler, "sampler")
         self.sampler = plugin.obj(params, self.ref.num_frames, 1.0 / self.dt, r_sampler, reference=self.ref)
-        plugin, params = REGISTRY.named("init_state", to_dict(init_state), "init_state")
+        plugin, params = REGISTRY.chosen("init_state", init_state, "init_state")
         self.init_state = plugin.obj(params, robot, self.ref, r_init)
         self.init_noise_scale = float(init_noise_scale)
-        self.recovery = recovery_config(recovery)
+        self.recovery = recovery if isinstance(recovery, RecoveryConfig) else recovery_config(recovery)
         self.fallen = fallen_source(self.recovery, robot, self.ref, r_fallen)
         self.start_mix = StartMix(self.recovery, training)
         if env.end_of_motion not in END_OF_MOTION:

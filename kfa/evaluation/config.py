@@ -61,6 +61,7 @@ class EvalConfig:
     recovery_seed: int = ranged(1_000_003, ge=0, lt=2**32)  # GRSI seed of the held-out states; training never uses it
     recovery_time_s: float = ranged(10.0, gt=0, unit="s")  # a trial must be back to tracking within this time
     recovery_hold_s: float = ranged(0.5, ge=0, unit="s")  # ... and stay there this long without a break
+    recovered_termination: str = "bad_tracking"  # back to tracking: this termination (its default parameters) does not fire
     contact_force_threshold: float = ranged(8.0, ge=0, unit="N")  # a robot foot with more vertical contact force is in contact
     contact_height_threshold: float = ranged(0.03, ge=0, unit="m")  # a reference foot this close to the floor is in contact
     domain_rand: bool = False  # true: evaluation environments get the run's domain_rand events too

@@ -30,11 +30,21 @@ DEFINITIONS = {
 }
 
 
+def training_generation(recovery_cfg) -> tuple[dict, int | None]:
+    """(GRSI generation overrides, seed) of the training fallen source, as the source declares them
+    (``generation(params)`` on its plugin, e.g. ``grsi``); ({}, None) for a source that declares none
+    (a state file of another kind) or a run without fallen starts."""
+    if not recovery_cfg.fallen:
+        return {}, None
+    plugin, params = REGISTRY.named("init_state", recovery_cfg.fallen, "recovery.fallen")
+    declared = getattr(plugin.obj, "generation", None)
+    return declared(params) if declared is not None else ({}, None)
+
+
 def heldout_states(robot, eval_cfg, recovery_cfg, progress: bool = True) -> tuple[np.ndarray, np.ndarray, str]:
     """(qpos (n, nq), source (n,), file) of ``eval.recovery_trials`` held-out GRSI states: the
-    training source's generation parameters (when it is ``grsi``) with ``eval.recovery_seed``."""
-    fallen = dict(recovery_cfg.fallen or {})
-    generate = dict(fallen.get("generate") or {}) if fallen.get("name") == "grsi" else {}
+    training source's generation parameters (:func:`training_generation`) with ``eval.recovery_seed``."""
+    generate, _ = training_generation(recovery_cfg)
     params = params_from_config(generate, eval_cfg.recovery_trials, eval_cfg.recovery_seed, "recovery.fallen")
     path = ensure_states(robot, params, progress=progress)
     states = load_states(path, robot)
@@ -44,9 +54,8 @@ def heldout_states(robot, eval_cfg, recovery_cfg, progress: bool = True) -> tupl
 
 def check_recovery_seed(eval_cfg, recovery_cfg) -> None:
     """The held-out seed must differ from the training GRSI seed."""
-    fallen = dict(recovery_cfg.fallen or {})
-    if eval_cfg.recovery_trials > 0 and fallen.get("name") == "grsi" and \
-            int(fallen.get("seed", 0)) == int(eval_cfg.recovery_seed):
+    _, seed = training_generation(recovery_cfg)
+    if eval_cfg.recovery_trials > 0 and seed is not None and int(seed) == int(eval_cfg.recovery_seed):
         raise ConfigError(f"eval.recovery_seed: {eval_cfg.recovery_seed} is the training GRSI seed "
                           "(recovery.fallen.seed); held-out states need a seed training never uses")
 
@@ -66,8 +75,8 @@ def evaluate_recovery(make_env: Callable[[int], Any], policy: Callable[[Any], np
         start[:, 0:2] += env.ref.root_pos[t0, 0:2]
         env.reset(np.arange(n), t0, states=(start, np.zeros((n, env.robot.model.nv))))
         start_height = env.state.body_pos_w[:, env.state.anchor, 2].copy()
-        bad_tracking = REGISTRY.get("termination", "bad_tracking")
-        bt_params = bad_tracking.make_params({}, "eval.recovery")
+        back = REGISTRY.get("termination", eval_cfg.recovered_termination, key="eval.recovered_termination")
+        back_params = back.make_params({}, "eval.recovered_termination")
         steps = int(round(eval_cfg.recovery_time_s / dt))
         hold = max(1, int(round(eval_cfg.recovery_hold_s / dt)))
         run, stand_run = np.zeros(n, dtype=int), np.zeros(n, dtype=int)
@@ -78,7 +87,7 @@ def evaluate_recovery(make_env: Callable[[int], Any], policy: Callable[[Any], np
         for k in tqdm(range(steps), desc="evaluate recovery", disable=not progress, leave=False):
             diverged = env.advance(policy(env))
             s = env.state
-            ok = ~s.recovering & ~np.asarray(bad_tracking.obj(s, bt_params), dtype=bool) & ~diverged
+            ok = ~s.recovering & ~np.asarray(back.obj(s, back_params), dtype=bool) & ~diverged
             run = np.where(ok, run + 1, 0)
             began = np.where((began < 0) & (run >= hold), k + 1 - hold + 1, began)
             stand_run = np.where(s.shoulder_gap <= s.stand_epsilon, stand_run + 1, 0)

@@ -12,6 +12,7 @@ import hashlib
 import logging
 import random
 import warnings
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -19,9 +20,7 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 
-from kfa.env.recovery import recovery_config
 from kfa.errors import ConfigError, KfaError
-from kfa.evaluation.config import EvalConfig
 from kfa.evaluation.protocol import evaluate, format_table
 from kfa.evaluation.recovery import check_recovery_seed, evaluate_recovery, heldout_states
 from kfa.evaluation.render import render_side_by_side
@@ -30,11 +29,11 @@ from kfa.evaluation.tracking import plot_tracking
 from kfa.files import atomic_write, write_json
 from kfa.launch.context import RunContext
 from kfa.launch.schema import validate_config
+from kfa.launch.spec import RunSpec
 from kfa.motion.default_motion import SHIPPED as DEFAULT_MOTION
 from kfa.motion.io import load_motion, resolve_motion_path
 from kfa.motion.padding import pad_default_pose
 from kfa.provenance import provenance
-from kfa.registry import REGISTRY, validate_params
 from kfa.robot import robot_from_config
 from kfa.training.curves import plot_training
 from kfa.training.export import export_policy
@@ -53,7 +52,7 @@ def seed_everything(seed: int) -> None:
 def write_video(ctx: RunContext, path: Path, robot_qpos: np.ndarray, ref_qpos: np.ndarray) -> None:
     """GIF of evaluation trial 0 beside its reference; a machine without OpenGL only warns."""
     try:
-        fps = 1.0 / (float(ctx.cfg.env.physics_dt) * int(ctx.cfg.env.decimation))
+        fps = 1.0 / (ctx.spec.env.physics_dt * ctx.spec.env.decimation)
         atomic_write(path, lambda tmp: render_side_by_side(ctx.robot.model, robot_qpos, ref_qpos, tmp, fps=fps))
     except Exception as exc:  # rendering is a convenience: never lose the numbers over it
         warnings.warn(f"{path.name} not written: offscreen rendering failed ({type(exc).__name__}: {exc}); "
@@ -76,35 +75,29 @@ def motion_record(motion) -> dict[str, Any]:
             "sha256": hashlib.sha256(np.ascontiguousarray(motion.qpos(), dtype=np.float64).tobytes()).hexdigest()}
 
 
-def input_files(cfg: DictConfig, heldout_file: str | None, motion=None) -> dict[str, Any]:
+def input_files(spec: RunSpec, heldout_file: str | None, motion=None) -> dict[str, Any]:
     """Absolute paths and SHA-256 of the files a run read: motion (``motion``: the one it used,
     else ``motion.path``), policy, fallen states."""
     out: dict[str, Any] = {"motion": motion_record(motion) if motion is not None
-                           else _file_record(resolve_motion_path(cfg.motion.path or DEFAULT_MOTION))}
-    if cfg.algo.get("path"):
-        out["policy"] = _file_record(cfg.algo.path)
-    fallen = cfg.recovery.get("fallen") or {}
-    if cfg.recovery.p_reference < 1.0 and fallen.get("path"):
-        out["fallen_states"] = _file_record(fallen.path)
+                           else _file_record(resolve_motion_path(spec.motion.path or DEFAULT_MOTION))}
+    if spec.cfg.algo.get("path"):
+        out["policy"] = _file_record(spec.cfg.algo.path)
+    fallen = spec.recovery.fallen or {}
+    if spec.recovery.p_reference < 1.0 and fallen.get("path"):
+        out["fallen_states"] = _file_record(fallen["path"])
     if heldout_file is not None:
         out["heldout_states"] = _file_record(heldout_file)
     return out
 
 
-def effective_budget(cfg: DictConfig) -> dict[str, Any]:
-    """The budget values that ran (an ``env.num_envs=4`` override wins over ``compute.num_envs``)."""
-    algo = OmegaConf.to_container(cfg.algo, resolve=True)
-    runner = algo.get("runner") or {}
-    out = {"num_envs": int(cfg.env.num_envs), "sim_threads": int(cfg.env.num_threads),
-           "torch_threads": int(cfg.compute.torch_threads), "device": str(algo.get("device", cfg.compute.device)),
-           "max_iterations": algo.get("max_iterations"), "num_steps_per_env": runner.get("num_steps_per_env"),
-           "actor_hidden_dims": (runner.get("actor") or {}).get("hidden_dims") or algo.get("actor_hidden_dims"),
-           "critic_hidden_dims": (runner.get("critic") or {}).get("hidden_dims") or algo.get("critic_hidden_dims"),
-           "eval_trials": int(cfg.eval.num_trials), "eval_recovery_trials": int(cfg.eval.recovery_trials)}
-    for key in ("max_steps", "max_time_s", "batch_size", "num_updates", "num_atoms"):  # off-policy budgets
-        if key in algo:
-            out[key] = algo[key]
-    return out
+def effective_budget(spec: RunSpec, algo: Any) -> dict[str, Any]:
+    """The budget values that ran (an ``env.num_envs=4`` override wins over ``compute.num_envs``), with
+    the algorithm's own (its ``budget_record()``: iterations, steps, batch and network sizes, ...)."""
+    record = getattr(algo, "budget_record", None)
+    return {"num_envs": spec.env.num_envs, "sim_threads": spec.env.num_threads,
+            "torch_threads": spec.compute.torch_threads, "device": spec.compute.device,
+            "eval_trials": spec.eval.num_trials, "eval_recovery_trials": spec.eval.recovery_trials,
+            **(record() if record is not None else {})}
 
 
 def write_reward_report(run_dir: Path, meters: dict[str, Any], title: str) -> None:
@@ -129,7 +122,7 @@ def write_sampler_state(ctx: RunContext, run_dir: Path) -> None:
         return
     snap = snapshot()
     write_json(run_dir / "sampler.json", snap)
-    dt = float(ctx.cfg.env.physics_dt) * int(ctx.cfg.env.decimation)
+    dt = ctx.spec.env.physics_dt * ctx.spec.env.decimation
     atomic_write(run_dir / "sampler_weights.png",
                  lambda tmp: plot_sampler(snap, tmp, dt, f"{ctx.cfg.run_name}: {snap['sampler']} sampler after training"))
 
@@ -154,28 +147,23 @@ def write_policy_onnx(ctx: RunContext, algo: Any, run_dir: Path) -> Path | None:
 
 def setup(cfg: DictConfig, run_dir: Path, progress: bool = True) -> tuple[RunContext, Any]:
     """Everything that can fail on bad input, before any file is written."""
-    validate_config(cfg)
-    robot = robot_from_config(cfg.robot)
-    path = cfg.motion.path if cfg.motion.path else DEFAULT_MOTION
-    motion = load_motion(str(path), robot, fmt=cfg.motion.format)
-    before = float(cfg.motion.get("prepend_default_pose_s", 0.0))
-    after = float(cfg.motion.get("append_default_pose_s", 0.0))
+    spec = validate_config(cfg)
+    robot = robot_from_config(spec.robot)
+    motion = load_motion(str(spec.motion.path or DEFAULT_MOTION), robot, fmt=spec.motion.format)
+    before, after = spec.motion.prepend_default_pose_s, spec.motion.append_default_pose_s
     if before > 0 or after > 0:
         motion = pad_default_pose(motion, robot, before, after)
-    resume = Path(str(cfg.resume)).expanduser() if cfg.resume else None
-    ctx = RunContext(cfg=cfg, robot=robot, motion=motion, run_dir=run_dir, seed=int(cfg.seed), resume=resume,
+    ctx = RunContext(spec=spec, robot=robot, motion=motion, run_dir=run_dir, seed=spec.seed, resume=spec.resume,
                      progress=progress)
-    plugin, params = REGISTRY.named("algorithm", cfg.algo, "algo")
-    algo = plugin.obj(params, ctx)  # may adjust ctx (e.g. a released policy's gains and motion)
+    algo = spec.algo.plugin.obj(spec.algo.params, ctx)  # may adjust ctx (e.g. a released policy's gains and motion)
     frames = probe_terms(ctx)
-    eval_cfg = validate_params(EvalConfig, cfg.eval, "eval")
-    if not 0 <= eval_cfg.start_frame <= frames - 2:
+    if not 0 <= spec.eval.start_frame <= frames - 2:
         raise ConfigError(f"eval.start_frame: must be in [0, {frames - 2}] for {ctx.motion.source} ({frames} frames), "
-                          f"got {eval_cfg.start_frame}")
-    check_recovery_seed(eval_cfg, recovery_config(cfg.recovery))
+                          f"got {spec.eval.start_frame}")
+    check_recovery_seed(spec.eval, spec.recovery)
     check_resume = getattr(algo, "check_resume", None)
-    if resume is not None and check_resume is not None:
-        check_resume(resume)
+    if spec.resume is not None and check_resume is not None:
+        check_resume(spec.resume)
     check_init_from = getattr(algo, "check_init_from", None)  # algorithms with algo.init_from (warm starts)
     if check_init_from is not None:
         check_init_from()
@@ -200,9 +188,8 @@ def prepare_run(cfg: DictConfig, run_dir: Path, progress: bool, budget: str) -> 
     torch.set_num_threads(int(cfg.compute.torch_threads))
     seed_everything(int(cfg.seed))
     ctx, algo = setup(cfg, run_dir, progress)
-    eval_cfg: EvalConfig = validate_params(EvalConfig, cfg.eval, "eval")
-    rec_cfg = recovery_config(cfg.recovery)
-    heldout = heldout_states(ctx.robot, eval_cfg, rec_cfg, progress) if eval_cfg.recovery_trials > 0 else None
+    spec = ctx.spec
+    heldout = heldout_states(ctx.robot, spec.eval, spec.recovery, progress) if spec.eval.recovery_trials > 0 else None
     log.info("motion %s: %d frames at %g fps; algorithm %s; %s", ctx.motion.source, ctx.motion.num_frames,
              ctx.motion.fps, cfg.algo.name, budget)
     return ctx, algo, heldout
@@ -240,10 +227,10 @@ def evaluate_and_write(ctx: RunContext, algo: Any, heldout: Any, run_dir: Path, 
     """Tracking and recovery evaluation of ``algo.policy()``; writes ``metrics.json`` (with
     ``extra`` merged in), ``eval_table.md``, the plots and GIFs into ``run_dir``. ``reward_sets``
     ({name: reward config}) adds ``reward_report.md``/``.json`` (kfa.evaluation.rewards)."""
-    cfg, progress = ctx.cfg, ctx.progress
-    eval_cfg: EvalConfig = validate_params(EvalConfig, cfg.eval, "eval")
-    tracking_only = {**OmegaConf.to_container(cfg.recovery, resolve=True), "p_reference": 1.0, "fallen": None}
-    dt = float(cfg.env.physics_dt) * int(cfg.env.decimation)
+    cfg, spec, progress = ctx.cfg, ctx.spec, ctx.progress
+    eval_cfg = spec.eval
+    tracking_only = replace(spec.recovery, p_reference=1.0, fallen=None)
+    dt = spec.env.physics_dt * spec.env.decimation
     meters = {}
     if reward_sets:
         meters["tracking"] = RewardMeter(reward_sets, eval_cfg.num_trials, dt)
@@ -269,9 +256,9 @@ def evaluate_and_write(ctx: RunContext, algo: Any, heldout: Any, run_dir: Path, 
         "run_name": str(cfg.run_name),
         "algorithm": str(cfg.algo.name),
         "motion": str(ctx.motion.source),
-        "inputs": input_files(cfg, heldout[2] if heldout is not None else None, ctx.motion),
+        "inputs": input_files(spec, heldout[2] if heldout is not None else None, ctx.motion),
         "seed": int(cfg.seed),
-        "budget": {"label": budget, "ran": effective_budget(cfg), **summary},
+        "budget": {"label": budget, "ran": effective_budget(spec, algo), **summary},
         **(extra or {}),
         **result,
     }
@@ -280,8 +267,7 @@ def evaluate_and_write(ctx: RunContext, algo: Any, heldout: Any, run_dir: Path, 
     atomic_write(run_dir / "eval_table.md", lambda tmp: tmp.write_text(table))
     if eval_cfg.plot:
         atomic_write(run_dir / "eval_tracking.png",
-                     lambda tmp: plot_tracking({**result, "_pos_err_trace": trace}, tmp,
-                                               float(cfg.env.physics_dt) * int(cfg.env.decimation),
+                     lambda tmp: plot_tracking({**result, "_pos_err_trace": trace}, tmp, dt,
                                                f"{cfg.run_name}: {cfg.algo.name}"))
     if meters:
         write_reward_report(run_dir, meters, f"{cfg.run_name}: {cfg.algo.name} ({ctx.motion.source})")
@@ -289,7 +275,7 @@ def evaluate_and_write(ctx: RunContext, algo: Any, heldout: Any, run_dir: Path, 
         write_video(ctx, run_dir / "eval_trial0.gif", *trial0)
         if recovery_video is not None:
             write_video(ctx, run_dir / "eval_recovery.gif", *recovery_video)
-    if cfg.logger.get("name") == "wandb":
+    if spec.logger == "wandb":
         finish_wandb(metrics, {"tracking": run_dir / "eval_tracking.png", "training": run_dir / "train_curves.png",
                                "sampler": run_dir / "sampler_weights.png"})
     log.info("evaluation:\n%s", table)

@@ -1,20 +1,21 @@
-"""What a run gives an algorithm plugin: config, robot, motion, run folder and env factories."""
+"""What a run gives an algorithm plugin: its checked spec and config, robot, motion, run folder and env factories."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
-from kfa.env.tracking_env import TrackingEnv, env_config
+from kfa.env.tracking_env import TrackingEnv
+from kfa.launch.spec import RunSpec
 from kfa.training.reward_scale import RewardScaleProbe, report_writer
 
 
 @dataclass
 class RunContext:
-    cfg: DictConfig
+    spec: RunSpec  # the checked run (kfa.launch.spec): what the core reads
     robot: Any
     motion: Any
     run_dir: Path
@@ -24,27 +25,32 @@ class RunContext:
     training_env: TrackingEnv | None = None  # the last full-size training env made (its sampler's final state)
     reward_scale: RewardScaleProbe | None = None  # the first training env's reward-scale probe
 
+    @property
+    def cfg(self) -> DictConfig:
+        """The composed config (``spec.cfg``): the nodes a plugin reads for itself, e.g. ``algo``."""
+        return self.spec.cfg
+
     def make_env(self, num_envs: int | None = None, training: bool = True, init_scale: float | None = None,
                  seed_offset: int = 0, recovery: Any = None, final_obs: bool = False,
                  backend: str | None = None) -> TrackingEnv:
         """A fresh TrackingEnv from the run's config. Evaluation uses ``training=False``: no
         observation noise, no domain randomisation (unless ``eval.domain_rand`` is true) and (with
-        ``init_scale``) scaled init-state noise; ``recovery`` replaces the run's ``recovery`` node
+        ``init_scale``) scaled init-state noise; ``recovery`` (a RecoveryConfig) replaces the run's
         (evaluation's tracking and recovery trials); ``final_obs`` adds the pre-reset observations to
         each step's info (off-policy learners). Training environments get the ``domain_rand`` events.
         Evaluation environments always simulate on CPU MuJoCo (``env.backend`` applies to training;
         ``backend`` overrides it)."""
-        cfg = self.cfg
+        spec = self.spec
         overrides: dict[str, Any] = {}
         if backend is not None or not training:
             overrides["backend"] = backend or "mujoco"
         if num_envs is not None:
             overrides["num_envs"] = int(num_envs)
-        randomise = training or bool(OmegaConf.select(cfg, "eval.domain_rand", default=False))
-        env = TrackingEnv(self.robot, self.motion, env_config(cfg.env, **overrides), cfg.reward, cfg.termination,
-                          cfg.observation, cfg.sampler, cfg.init_state, seed=self.seed + seed_offset, training=training,
-                          recovery=recovery if recovery is not None else cfg.recovery, final_obs=final_obs,
-                          domain_rand=cfg.get("domain_rand") if randomise else None,
+        randomise = training or spec.eval.domain_rand
+        env = TrackingEnv(self.robot, self.motion, replace(spec.env, **overrides), spec.reward, spec.termination,
+                          spec.observation, spec.sampler, spec.init_state, seed=self.seed + seed_offset,
+                          training=training, recovery=recovery if recovery is not None else spec.recovery,
+                          final_obs=final_obs, domain_rand=spec.domain_rand if randomise else None,
                           init_noise_scale=1.0 if init_scale is None else float(init_scale))
         if training and num_envs is None:
             self.training_env = env
@@ -56,8 +62,8 @@ class RunContext:
         (kfa.training.reward_scale): ``reward_scale.md`` in the run folder and ``RewardScale/*`` in its log."""
         if self.reward_scale is not None or self.run_dir is None:
             return
-        steps = int(OmegaConf.select(self.cfg, "compute.num_steps_per_env", default=24) or 24)
-        title = f"{self.cfg.get('run_name', 'kfa')} ({'resumed policy' if self.resume else 'initial policy'})"
+        steps = int(self.spec.compute.num_steps_per_env)
+        title = f"{self.spec.run_name} ({'resumed policy' if self.resume else 'initial policy'})"
         self.reward_scale = RewardScaleProbe(steps, env.dt, env.rewards.weights(), report_writer(self.run_dir, title))
         env.rewards.probe = self.reward_scale
 

@@ -36,13 +36,12 @@ from omegaconf.errors import OmegaConfBaseException
 
 from kfa.cli import run_cli
 from kfa.errors import ConfigError, KfaError
-from kfa.evaluation.config import EvalConfig, PushEvalConfig
+from kfa.evaluation.config import PushEvalConfig, evaluated_steps
 from kfa.evaluation.push import plot_push, push_steps
 from kfa.files import atomic_write, write_json
 from kfa.launch.compose_errors import explain
 from kfa.launch.resolvers import register_resolvers
 from kfa.launch.schema import register_schema
-from kfa.registry import validate_params
 from kfa.training.checkpoints import find_checkpoint
 
 PROG = "kfa.eval"
@@ -220,12 +219,10 @@ def evaluate_target(target: Path, overrides: list[str], out: Path | None = None,
 
 def _check_push_times(ctx) -> None:
     """Every ``eval.push.times_s`` within the evaluated clip (one line before anything is written)."""
-    eval_cfg = validate_params(EvalConfig, ctx.cfg.eval, "eval")
+    eval_cfg = ctx.spec.eval
     env = ctx.make_env(num_envs=1, training=False)
     try:
-        T = env.ref.num_frames
-        last = T - 1 if eval_cfg.max_frames is None else min(T - 1, eval_cfg.start_frame + eval_cfg.max_frames)
-        steps = last - eval_cfg.start_frame
+        steps = evaluated_steps(eval_cfg, env.ref.num_frames)
         _, skipped = push_steps(eval_cfg, env.dt, steps)
         if skipped:
             raise ConfigError(f"eval.push.times_s: {skipped} s not before the end of the evaluated clip "

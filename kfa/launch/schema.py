@@ -9,6 +9,7 @@ init_state, recovery.fallen, domain_rand.events, algo, logger) are validated aga
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
@@ -21,6 +22,7 @@ from kfa.env.terms import build_terms
 from kfa.env.tracking_env import EnvConfig, env_config, resolve_backend
 from kfa.errors import ConfigError
 from kfa.evaluation.config import EvalConfig
+from kfa.launch.spec import RunSpec
 from kfa.ranges import Range, check_value, ranged
 from kfa.registry import REGISTRY, validate_params
 from kfa.robot import RobotConfig, robot_config
@@ -34,24 +36,6 @@ class MotionConfig:
     # frame back (holosoma's motion command, 2.0 s each for the authors; kfa.motion.padding)
     prepend_default_pose_s: float = ranged(0.0, ge=0, unit="s")
     append_default_pose_s: float = ranged(0.0, ge=0, unit="s")
-
-
-@dataclass
-class FastSacCompute:
-    """Budget and sizes for ``algo=fast_sac`` (conf/algo/fast_sac.yaml reads them)."""
-
-    max_steps: int = ranged(1000, ge=1)
-    batch_size: int = ranged(1024, ge=1)
-    num_updates: int = ranged(1, ge=1)
-    num_atoms: int = ranged(101, ge=2)
-    gamma: float = ranged(0.99, ge=0, lt=1)  # the authors' tracking values; compute=cpu: 0.97 / 0.125
-    tau: float = ranged(0.05, gt=0, le=1)
-    actor_hidden_dims: list[int] = ranged(factory=lambda: [512, 256, 128], ge=1)
-    critic_hidden_dims: list[int] = ranged(factory=lambda: [768, 384, 192], ge=1)
-    amp: bool = False
-    compile: bool = False
-    log_interval: int = ranged(25, ge=1)
-    save_interval: int = ranged(1000, ge=1)
 
 
 @dataclass
@@ -72,7 +56,7 @@ class ComputeConfig:
     eval_recovery_time_s: float = ranged(10.0, gt=0, unit="s")
     eval_video: bool = True  # eval.video: the GIFs of trial 0 and the first recovery trial
     grsi_states: int = ranged(1024, ge=1)  # states of the cached GRSI set of fallen starts (init_state=grsi)
-    fast_sac: FastSacCompute = field(default_factory=FastSacCompute)
+    fast_sac: Any = None  # FastSAC's budget and sizes (its plugin declares and checks them: compute_node)
 
 
 @dataclass
@@ -106,30 +90,48 @@ LOGGERS = ("none", "tensorboard", "wandb")
 SEED_RANGE = Range(ge=0, lt=2**32)  # numpy and torch seeds
 
 
-def validate_config(cfg: DictConfig) -> None:
+def validate_config(cfg: DictConfig) -> RunSpec:
     """Check every plugin name and parameter of a composed config, and the range of every
-    numeric value (kfa.ranges); raises ConfigError."""
-    check_value(OmegaConf.select(cfg, "seed"), SEED_RANGE, "seed")
+    numeric value (kfa.ranges); raises ConfigError. Returns the run's :class:`RunSpec`."""
+    seed = OmegaConf.select(cfg, "seed")
+    check_value(seed, SEED_RANGE, "seed")
     check_required(cfg)
-    validate_params(ComputeConfig, cfg.compute, "compute")  # first: env.num_envs etc. interpolate compute.*
-    robot_config(cfg.robot)
-    validate_params(MotionConfig, cfg.motion, "motion")
-    build_terms("reward", cfg.reward.get("terms"), "reward.terms")
-    build_terms("termination", cfg.termination.get("terms"), "termination.terms")
-    for g, body in (cfg.observation.get("groups") or {}).items():
+    compute = validate_params(ComputeConfig, cfg.compute, "compute")  # first: env.num_envs etc. interpolate compute.*
+    check_algorithm_compute(cfg)
+    robot = robot_config(cfg.robot)
+    motion = validate_params(MotionConfig, cfg.motion, "motion")
+    managers = {kind: OmegaConf.to_container(cfg[kind], resolve=True) for kind in ("reward", "termination", "observation")}
+    build_terms("reward", managers["reward"].get("terms"), "reward.terms")
+    build_terms("termination", managers["termination"].get("terms"), "termination.terms")
+    for g, body in (managers["observation"].get("groups") or {}).items():
         build_terms("observation", body.get("terms"), f"observation.groups.{g}.terms")
-    REGISTRY.named("sampler", cfg.sampler, "sampler")
-    REGISTRY.named("init_state", cfg.init_state, "init_state")
-    recovery_config(cfg.recovery)
-    domain_rand_config(cfg.get("domain_rand"))
-    REGISTRY.named("algorithm", cfg.algo, "algo")
+    sampler = REGISTRY.named("sampler", cfg.sampler, "sampler")
+    init_state = REGISTRY.named("init_state", cfg.init_state, "init_state")
+    recovery = recovery_config(cfg.recovery)
+    domain_rand = domain_rand_config(cfg.get("domain_rand"))
+    algo = REGISTRY.named("algorithm", cfg.algo, "algo")
     name = cfg.logger.get("name") if cfg.logger is not None else None
     if name not in LOGGERS:
         raise ConfigError(f"logger.name: unknown logger {name!r}; known: {list(LOGGERS)}")
     env = env_config(cfg.env)
-    validate_params(EvalConfig, cfg.eval, "eval")
+    eval_cfg = validate_params(EvalConfig, cfg.eval, "eval")
     check_devices(cfg)
     check_backend(env, cfg)
+    return RunSpec(cfg=cfg, seed=int(seed), run_name=str(cfg.run_name),
+                   resume=Path(str(cfg.resume)).expanduser() if cfg.resume else None, compute=compute, robot=robot,
+                   motion=motion, env=env, eval=eval_cfg, recovery=recovery, domain_rand=domain_rand,
+                   reward=managers["reward"], termination=managers["termination"],
+                   observation=managers["observation"], sampler=sampler, init_state=init_state, algo=algo,
+                   logger=str(name))
+
+
+def check_algorithm_compute(cfg: DictConfig) -> None:
+    """Every ``compute.<node>`` an algorithm plugin declares (``compute_node = (name, dataclass)`` on the
+    plugin object, e.g. FastSAC's budget and sizes) is checked against its dataclass when present."""
+    for name in REGISTRY.names("algorithm"):
+        declared = getattr(REGISTRY.get("algorithm", name).obj, "compute_node", None)
+        if declared is not None and OmegaConf.select(cfg, f"compute.{declared[0]}") is not None:
+            validate_params(declared[1], cfg.compute[declared[0]], f"compute.{declared[0]}")
 
 
 def check_required(cfg: DictConfig) -> None:

@@ -175,6 +175,13 @@ class FastSac:
         finally:
             env.close()
 
+    def budget_record(self) -> dict[str, Any]:
+        """The budget keys of this algorithm that ran (``metrics.json: budget.ran``, beside the env's)."""
+        p = self.p
+        return {"device": str(p.device), "max_steps": p.max_steps, "max_time_s": p.max_time_s,
+                "batch_size": p.batch_size, "num_updates": p.num_updates, "num_atoms": p.num_atoms,
+                "actor_hidden_dims": list(p.actor_hidden_dims), "critic_hidden_dims": list(p.critic_hidden_dims)}
+
     def provenance_record(self) -> dict[str, Any]:
         """``init_from``: the file a warm start read (path, SHA-256, kind) and how it was used."""
         return init_from_record(self.source, self.p.init_from, critic_warmup_updates=self.p.critic_warmup_updates,

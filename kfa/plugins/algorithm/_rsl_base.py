@@ -45,6 +45,14 @@ class RslAlgorithm:
         self.runner = None
         self.actor = None
 
+    def budget_record(self) -> dict[str, Any]:
+        """The budget keys of this algorithm that ran (``metrics.json: budget.ran``, beside the env's)."""
+        runner = self.p.runner or {}
+        return {"device": str(self.p.device), "max_iterations": self.p.max_iterations,
+                "num_steps_per_env": runner.get("num_steps_per_env"),
+                "actor_hidden_dims": (runner.get("actor") or {}).get("hidden_dims"),
+                "critic_hidden_dims": (runner.get("critic") or {}).get("hidden_dims"), "max_time_s": self.p.max_time_s}
+
     # -- the runner and its checkpoints ---------------------------------------------------------
 
     def runner_cfg(self, env) -> dict[str, Any]:

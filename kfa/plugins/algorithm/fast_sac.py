@@ -68,7 +68,29 @@ class Params(LearnerConfig):
         return LearnerConfig(**{f.name: getattr(self, f.name) for f in dataclasses.fields(LearnerConfig)})
 
 
+@dataclass
+class Compute:
+    """``compute.fast_sac``: FastSAC's budget and sizes per compute profile (conf/algo/fast_sac.yaml reads
+    them); checked by the run validation because the plugin declares it (``compute_node``)."""
+
+    max_steps: int = ranged(1000, ge=1)
+    batch_size: int = ranged(1024, ge=1)
+    num_updates: int = ranged(1, ge=1)
+    num_atoms: int = ranged(101, ge=2)
+    gamma: float = ranged(0.99, ge=0, lt=1)  # the authors' tracking values; compute=cpu: 0.97 / 0.125
+    tau: float = ranged(0.05, gt=0, le=1)
+    actor_hidden_dims: list[int] = ranged(factory=lambda: [512, 256, 128], ge=1)
+    critic_hidden_dims: list[int] = ranged(factory=lambda: [768, 384, 192], ge=1)
+    amp: bool = False
+    compile: bool = False
+    log_interval: int = ranged(25, ge=1)
+    save_interval: int = ranged(1000, ge=1)
+
+
 @register("algorithm", ALGORITHM, params=Params)
 def fast_sac(params: Params, ctx: Any) -> Any:
     """FastSAC with holosoma's semantics (C51 critics, squashed Gaussian actor), kfa's own training loop."""
     return deferred("kfa.plugins.algorithm._fast_sac:FastSac")(params, ctx)  # torch loads only when the algorithm is used
+
+
+fast_sac.compute_node = ("fast_sac", Compute)  # what the run validation checks in compute

@@ -42,6 +42,12 @@ class GrsiInitState:
         path = params.path if params.path else ensure_states(robot, grsi_params(params, key))
         self.states = load_states(path, robot)
 
+    @staticmethod
+    def generation(params: Params) -> tuple[dict, int]:
+        """What evaluation's held-out fallen states copy (the GRSI generation overrides) and must not
+        repeat (the training set's seed)."""
+        return dict(params.generate), params.seed
+
     def sample(self, t0: np.ndarray, noise_scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
         """(qpos (n, nq), qvel (n, nv)) for reference frames t0 (n,). The states carry no noise, so
         ``noise_scale`` (the env's init-state noise factor) changes nothing."""
