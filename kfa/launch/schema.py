@@ -115,6 +115,7 @@ def validate_config(cfg: DictConfig) -> RunSpec:
         raise ConfigError(f"logger.name: unknown logger {name!r}; known: {list(LOGGERS)}")
     env = env_config(cfg.env)
     eval_cfg = validate_params(EvalConfig, cfg.eval, "eval")
+    REGISTRY.get("termination", eval_cfg.recovered_termination, key="eval.recovered_termination")
     check_devices(cfg)
     check_backend(env, cfg)
     return RunSpec(cfg=cfg, seed=int(seed), run_name=str(cfg.run_name),
