@@ -145,9 +145,10 @@ def write_policy_onnx(ctx: RunContext, algo: Any, run_dir: Path) -> Path | None:
         env.close()
 
 
-def setup(cfg: DictConfig, run_dir: Path, progress: bool = True) -> tuple[RunContext, Any]:
-    """Everything that can fail on bad input, before any file is written."""
-    spec = validate_config(cfg)
+def setup(cfg: DictConfig | RunSpec, run_dir: Path, progress: bool = True) -> tuple[RunContext, Any]:
+    """Everything that can fail on bad input, before any file is written (``cfg``: a composed config,
+    validated here, or a run spec already validated)."""
+    spec = cfg if isinstance(cfg, RunSpec) else validate_config(cfg)
     robot = robot_from_config(spec.robot)
     motion = load_motion(str(spec.motion.path or DEFAULT_MOTION), robot, fmt=spec.motion.format)
     before, after = spec.motion.prepend_default_pose_s, spec.motion.append_default_pose_s
@@ -182,16 +183,16 @@ def probe_terms(ctx: RunContext) -> int:
         env.close()
 
 
-def prepare_run(cfg: DictConfig, run_dir: Path, progress: bool, budget: str) -> tuple[RunContext, Any, Any]:
-    """Validate, build the context and algorithm, load the held-out fallen states, then write
-    ``resolved_config.yaml`` and ``provenance.json``: nothing is written before all checks pass."""
-    torch.set_num_threads(int(cfg.compute.torch_threads))
-    seed_everything(int(cfg.seed))
-    ctx, algo = setup(cfg, run_dir, progress)
-    spec = ctx.spec
+def prepare_run(cfg: DictConfig | RunSpec, run_dir: Path, progress: bool, budget: str) -> tuple[RunContext, Any, Any]:
+    """Validate (unless ``cfg`` is a run spec), build the context and algorithm and load the held-out
+    fallen states: nothing is written before all checks pass."""
+    spec = cfg if isinstance(cfg, RunSpec) else validate_config(cfg)
+    torch.set_num_threads(spec.compute.torch_threads)
+    seed_everything(spec.seed)
+    ctx, algo = setup(spec, run_dir, progress)
     heldout = heldout_states(ctx.robot, spec.eval, spec.recovery, progress) if spec.eval.recovery_trials > 0 else None
     log.info("motion %s: %d frames at %g fps; algorithm %s; %s", ctx.motion.source, ctx.motion.num_frames,
-             ctx.motion.fps, cfg.algo.name, budget)
+             ctx.motion.fps, spec.algo.plugin.name, budget)
     return ctx, algo, heldout
 
 
@@ -208,11 +209,13 @@ def algo_provenance(algo: Any) -> dict[str, Any]:
     return record() if record is not None else {}
 
 
-def run_experiment(cfg: DictConfig, run_dir: Path, progress: bool = True, budget: str = "custom") -> dict[str, Any]:
-    """Train and evaluate as configured; returns the metrics written to ``metrics.json``.
-    ``budget`` labels the compute budget in the printed table (e.g. ``compute=cpu``)."""
+def run_experiment(cfg: DictConfig | RunSpec, run_dir: Path, progress: bool = True,
+                   budget: str = "custom") -> dict[str, Any]:
+    """Train and evaluate as configured (a composed config, or its run spec); returns the metrics
+    written to ``metrics.json``. ``budget`` labels the compute budget in the printed table (e.g.
+    ``compute=cpu``)."""
     ctx, algo, heldout = prepare_run(cfg, run_dir, progress, budget)
-    write_run_header(cfg, run_dir, algo)
+    write_run_header(ctx.cfg, run_dir, algo)
     train_summary = algo.train()
     ctx.finish_reward_scale()
     write_policy_onnx(ctx, algo, run_dir)

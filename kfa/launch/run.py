@@ -20,7 +20,7 @@ from kfa.launch.compose_errors import check_composition
 from kfa.launch.config_files import register_config_sources, warn_search_path_problems
 from kfa.launch.resolvers import register_resolvers
 from kfa.launch.run_dirs import record_for_job, remove_created
-from kfa.launch.schema import register_schema
+from kfa.launch.schema import register_schema, validate_config
 from kfa.launch.sweep_job import run_job
 
 register_schema()
@@ -30,17 +30,15 @@ register_config_sources()
 
 @hydra.main(version_base="1.3", config_path="pkg://kfa.conf", config_name="config")
 def main(cfg: DictConfig) -> None:
-    from kfa.launch.app import run_experiment  # torch and rsl-rl: not for --help or a bad command line
-
     hc = HydraConfig.get()
     run_dir = Path(hc.runtime.output_dir)
     budget = f"compute={hc.runtime.choices.get('compute', 'custom')}"
     progress = sys.stderr.isatty() or os.environ.get("KFA_PROGRESS") == "1"
     if hc.mode == RunMode.MULTIRUN:  # a sweep job: isolated, recorded in its folder, resumable (kfa.launch.sweep_job)
         return run_job(cfg, run_dir, Path(str(hc.sweep.dir)), int(hc.job.num), list(hc.overrides.task),
-                       lambda c: run_experiment(c, run_dir, progress=progress, budget=budget))
+                       lambda c: _checked_then_run(c, run_dir, progress, budget))
     try:
-        run_experiment(cfg, run_dir, progress=progress, budget=budget)
+        _checked_then_run(cfg, run_dir, progress, budget)
     except KfaError as exc:
         if not (run_dir / "resolved_config.yaml").is_file():  # bad input: nothing of this run is kept
             remove_created(run_dir, record_for_job(run_dir, hc))
@@ -50,6 +48,14 @@ def main(cfg: DictConfig) -> None:
             raise
         print(f"kfa: error: {exc}", file=sys.stderr)
         sys.exit(2)
+
+
+def _checked_then_run(cfg: DictConfig, run_dir: Path, progress: bool, budget: str) -> dict:
+    """Validate (bad input: one line before torch and rsl-rl are even imported), then run."""
+    spec = validate_config(cfg)
+    from kfa.launch.app import run_experiment  # torch and rsl-rl: not for --help or bad input
+
+    return run_experiment(spec, run_dir, progress=progress, budget=budget)
 
 
 def check_experiments(argv: list[str]) -> None:

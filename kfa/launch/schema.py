@@ -164,9 +164,11 @@ def _device_keys(node: Any, prefix: str = "") -> list[tuple[str, str]]:
 
 def check_devices(cfg: DictConfig) -> None:
     """Every ``device`` key must name a device this torch build has (one line otherwise)."""
+    keys = sorted(_device_keys(cfg), key=lambda kv: not kv[0].startswith("compute."))  # the key users set first
+    if all(dev == "cpu" for _, dev in keys):  # always there: no need to import torch to know
+        return
     import torch
 
-    keys = sorted(_device_keys(cfg), key=lambda kv: not kv[0].startswith("compute."))  # the key users set first
     for key, dev in keys:
         try:
             d = torch.device(dev)
