@@ -9,6 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+if os.environ.get("PYTEST_XDIST_WORKER"):  # one thread per worker (and its subprocesses): torch's threads would
+    os.environ.setdefault("OMP_NUM_THREADS", "1")  # spin against the other workers' on a small machine
+    os.environ.setdefault("MKL_NUM_THREADS", "1")
+
 REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / "shared"
 SHARED_MOTIONS = SHARED / "motions"

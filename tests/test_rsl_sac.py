@@ -25,7 +25,7 @@ def _iterations(run_dir: Path) -> list[int]:
 @pytest.fixture(scope="module")
 def trained(tmp_path_factory):
     run_dir = tmp_path_factory.mktemp("sac") / "train"
-    res = run_kfa([*SAC, f"hydra.run.dir={run_dir}"], cwd=REPO)
+    res = run_kfa([*SAC, "eval.video=true", f"hydra.run.dir={run_dir}"], cwd=REPO)
     assert res.returncode == 0, res.stderr[-3000:]
     return run_dir
 

@@ -20,7 +20,7 @@ import kfa
 from kfa.grsi.generate import generate_file
 from kfa.grsi.model import model_hash, zero_torque_model
 from kfa.grsi.params import GrsiParams
-from kfa.grsi.store import FORMAT, GENERATOR
+from kfa.grsi import store
 
 
 def cache_dir() -> Path:
@@ -34,7 +34,7 @@ def cache_dir() -> Path:
 
 def cache_key(robot, params: GrsiParams) -> str:
     """16 hex digits identifying the states ``params`` generate for ``robot``."""
-    blob = json.dumps({"format": FORMAT, "generator": GENERATOR, "kfa": kfa.__version__,
+    blob = json.dumps({"format": store.FORMAT, "generator": store.GENERATOR, "kfa": kfa.__version__,
                        "model": model_hash(zero_torque_model(robot)), "params": params.result_fields()}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
