@@ -37,7 +37,6 @@ from kfa.provenance import provenance
 from kfa.robot import robot_from_config
 from kfa.training.curves import plot_training
 from kfa.training.export import export_policy
-from kfa.training.log_writers import finish_wandb
 from kfa.training.sampler_plot import plot_sampler
 
 log = logging.getLogger("kfa")
@@ -279,6 +278,8 @@ def evaluate_and_write(ctx: RunContext, algo: Any, heldout: Any, run_dir: Path, 
         if recovery_video is not None:
             write_video(ctx, run_dir / "eval_recovery.gif", *recovery_video)
     if spec.logger == "wandb":
+        from kfa.training.log_writers import finish_wandb  # wandb and rsl-rl's writer base: seconds to import
+
         finish_wandb(metrics, {"tracking": run_dir / "eval_tracking.png", "training": run_dir / "train_curves.png",
                                "sampler": run_dir / "sampler_weights.png"})
     log.info("evaluation:\n%s", table)
