@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import array_api_compat
 import numpy as np
 
 
@@ -19,8 +20,6 @@ def namespace(*arrays: Any):
     for a in arrays:
         if isinstance(a, np.ndarray) or np.isscalar(a) or a is None:
             continue
-        import array_api_compat
-
         return array_api_compat.array_namespace(a)
     return np
 
@@ -29,8 +28,6 @@ def device(x: Any) -> Any:
     """The device ``x`` lives on ("cpu" for numpy)."""
     if isinstance(x, np.ndarray):
         return "cpu"
-    import array_api_compat
-
     return array_api_compat.device(x)
 
 

@@ -17,10 +17,10 @@ import sys
 from pathlib import Path
 
 import kfa
+from kfa.grsi import store
 from kfa.grsi.generate import generate_file
 from kfa.grsi.model import model_hash, zero_torque_model
 from kfa.grsi.params import GrsiParams
-from kfa.grsi import store
 
 
 def cache_dir() -> Path:

@@ -24,6 +24,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+import mujoco
 import numpy as np
 from tqdm import tqdm
 
@@ -52,8 +53,6 @@ class GrsiResult:
     timings: dict[str, float] = field(default_factory=dict)
 
     def provenance(self, robot) -> dict[str, Any]:
-        import mujoco
-
         return {"format": FORMAT, "generator": GENERATOR, "kfa_version": kfa.__version__,
                 "mujoco_version": mujoco.__version__, "robot": robot.cfg.name, "mjcf": robot.mjcf_path.name,
                 "model_hash": self.model_hash, "timestep": float(robot.model.opt.timestep), "params": asdict(self.params),

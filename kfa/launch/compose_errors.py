@@ -16,6 +16,13 @@ import sys
 from pathlib import Path
 from typing import Any, Callable
 
+from hydra._internal.hydra import Hydra
+from hydra._internal.utils import create_automatic_config_search_path, get_args_parser
+from hydra.core.config_search_path import SearchPathQuery
+from hydra.core.global_hydra import GlobalHydra
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.errors import MissingConfigException, OverrideParseException
+from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
 CONFIG_PATH = "pkg://kfa.conf"
@@ -51,8 +58,6 @@ def _first_line(text: str) -> str:
 def explain(exc: BaseException, overrides: list[str], keys_of: Callable[[str], list[str]]) -> str:
     """One line for a composition error ``exc`` of the command line ``overrides``; ``keys_of(node)``
     lists the keys of a config node (for spelling hints), or [] when it cannot tell."""
-    from hydra.errors import MissingConfigException, OverrideParseException
-
     text = str(exc)
     if isinstance(exc, MissingConfigException):
         m = re.search(r"Could not find '([^']+)/([^'/]+)'", text)
@@ -97,8 +102,6 @@ def _override_value(overrides: list[str], key: str) -> str | None:
 
 
 def _unparsable(overrides: list[str]) -> str | None:
-    from hydra.core.override_parser.overrides_parser import OverridesParser
-
     parser = OverridesParser.create()
     for o in overrides:
         try:
@@ -111,10 +114,6 @@ def _unparsable(overrides: list[str]) -> str | None:
 def make_hydra(args: Any) -> Any:
     """Hydra's own composer for kfa's app (``kfa/launch/run.py``'s config path and search path), from the
     parsed command line ``args`` (``--config-path``, ``--config-dir``)."""
-    from hydra._internal.hydra import Hydra
-    from hydra._internal.utils import create_automatic_config_search_path
-    from hydra.core.config_search_path import SearchPathQuery
-
     search_path = create_automatic_config_search_path(RUN_FILE, None, args.config_path or CONFIG_PATH)
     if args.config_dir is not None:
         conf_dir = os.path.abspath(args.config_dir)
@@ -146,10 +145,6 @@ def check_composition(argv: list[str]) -> None:
     registered kfa's schema, resolvers and config sources (``kfa.run`` does on import)."""
     if os.environ.get("HYDRA_FULL_ERROR") == "1":
         return
-    from hydra._internal.utils import get_args_parser
-    from hydra.core.global_hydra import GlobalHydra
-    from hydra.types import RunMode
-
     try:
         args = get_args_parser().parse_args(argv)
     except SystemExit:

@@ -22,7 +22,9 @@ import sys
 from importlib import resources
 from pathlib import Path
 
+from hydra._internal.utils import create_config_search_path
 from hydra.core.config_search_path import ConfigSearchPath
+from hydra.core.plugins import Plugins
 from hydra.plugins.search_path_plugin import SearchPathPlugin
 
 CONFIG_ENTRY_POINT_GROUP = "kfa.configs"
@@ -58,8 +60,6 @@ def register_config_sources() -> None:
     if _REGISTERED:
         return
     _REGISTERED = True
-    from hydra.core.plugins import Plugins
-
     plugins = Plugins.instance()
     known = set(plugins.discover(SearchPathPlugin))
     for cls in [KfaPluginConfigs, *hidden_search_path_plugins()]:
@@ -187,8 +187,6 @@ def search_path_problems() -> list[str]:
 
 def search_path_entries() -> list[tuple[str, str]]:
     """(provider, path) of Hydra's config search path for kfa's app, as ``--info searchpath`` shows it."""
-    from hydra._internal.utils import create_config_search_path
-
     register_config_sources()
     search_path = create_config_search_path("pkg://kfa.conf")
     return [(e.provider, e.path) for e in search_path.get_path()]

@@ -31,6 +31,8 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from hydra import compose, initialize_config_module
+from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
@@ -85,9 +87,6 @@ def compose_onnx(policy: Path, overrides: list[str]) -> DictConfig:
     """kfa's config with ``+experiment=eval_onnx_policy algo.path=<policy>`` (run name
     ``eval_onnx_policy``, the reference baked into the policy unless ``motion.path`` is given) and
     Hydra ``overrides``."""
-    from hydra import compose, initialize_config_module
-    from hydra.errors import HydraException
-
     register_schema()
     register_resolvers()
     try:
@@ -112,8 +111,6 @@ def parse_push_sweep(text: str) -> list[float]:
 def reward_sets(names: list[str], run_reward: DictConfig) -> dict[str, dict]:
     """{name: reward config} for ``names`` (``run``: the run's own ``reward``; others composed from
     ``conf/reward/``); one line for an unknown set, naming the known ones."""
-    from hydra import compose, initialize_config_module
-
     known = sorted(p.name[:-5] for p in files("kfa.conf").joinpath("reward").iterdir() if p.name.endswith(".yaml"))
     unknown = [n for n in names if n != "run" and n not in known]
     if unknown:

@@ -10,6 +10,8 @@ import sys
 from pathlib import Path
 
 import hydra
+from hydra import initialize_config_module
+from hydra.core.global_hydra import GlobalHydra
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig
@@ -68,9 +70,6 @@ def check_experiments(argv: list[str]) -> None:
             names += [n.strip() for n in m.group(1).split(",") if n.strip()]
     if not names:
         return
-    from hydra import initialize_config_module
-    from hydra.core.global_hydra import GlobalHydra
-
     with initialize_config_module(version_base="1.3", config_module="kfa.conf"):
         known = sorted(GlobalHydra.instance().hydra.config_loader.get_group_options("experiment"))
     for name in names:

@@ -32,6 +32,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+from hydra._internal.utils import get_args_parser
+from hydra.core.global_hydra import GlobalHydra
+from hydra.core.hydra_config import HydraConfig
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.types import RunMode
 from omegaconf import OmegaConf, open_dict, read_write
 
 from kfa.errors import KfaError
@@ -134,9 +140,6 @@ def preflight(argv: list[str]) -> list[str]:
     after a dry run. Anything this does not understand is left to Hydra, which reports it."""
     global PLAN
     argv, dry = take_dry_run(argv)
-    from hydra._internal.utils import get_args_parser
-    from hydra.core.global_hydra import GlobalHydra
-
     try:
         args = get_args_parser().parse_args(argv)
     except SystemExit:
@@ -160,7 +163,6 @@ def preflight(argv: list[str]) -> list[str]:
 
 
 def _plan(hydra: Any, args: Any, argv: list[str], dry: bool) -> Plan | None:
-    from hydra.types import RunMode
     config_name = args.config_name or CONFIG_NAME
     overrides = list(args.overrides)
     mode = hydra.get_mode(config_name=config_name, overrides=overrides)
@@ -172,8 +174,6 @@ def _plan(hydra: Any, args: Any, argv: list[str], dry: bool) -> Plan | None:
         overrides.append("hydra.mode=MULTIRUN")  # as Hydra's own main adds it
 
     def master_config(ovr: list[str]) -> Any:
-        from hydra.core.hydra_config import HydraConfig
-
         cfg = hydra.compose_config(config_name=config_name, overrides=ovr, run_mode=RunMode.MULTIRUN,
                                    with_log_configuration=False)
         HydraConfig.instance().set_config(cfg)
@@ -230,9 +230,6 @@ def _plan(hydra: Any, args: Any, argv: list[str], dry: bool) -> Plan | None:
 def _expand(hydra: Any, master: Any, plan: Plan) -> list[Any]:
     """``plan.jobs`` from Hydra's basic sweeper; returns each job's full config (None where it
     does not compose)."""
-    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
-    from hydra.core.hydra_config import HydraConfig
-    from hydra.core.override_parser.overrides_parser import OverridesParser
     parser = OverridesParser.create(config_loader=hydra.config_loader)
     parsed = parser.parse_overrides([f"{k}={v}" for k, v in plan.sweeper_params.items()] + plan.task_overrides)
     swept = {o.get_key_element() for o in parsed if o.is_sweep_override()}
@@ -259,8 +256,6 @@ def _expand(hydra: Any, master: Any, plan: Plan) -> list[Any]:
 def _validate(plan: Plan, configs: list[Any]) -> None:
     """``kfa.launch.app.setup`` for each job that will run (as it will run: a job that continues is
     checked with its checkpoint as ``resume``)."""
-    from hydra.core.hydra_config import HydraConfig
-
     from kfa.launch.app import setup  # torch and rsl-rl: only when a sweep is checked
 
     root = Path(plan.sweep_dir)
@@ -338,9 +333,6 @@ def _print_dry(plan: Plan) -> None:
 
 def _dry_single(hydra: Any, config_name: str, overrides: list[str]) -> None:
     """``+dry_run=true`` without ``-m``: check the one run, print where it would write, exit."""
-    from hydra.core.hydra_config import HydraConfig
-    from hydra.types import RunMode
-
     from kfa.launch.app import setup  # torch and rsl-rl: only when the run is checked
 
     try:
