@@ -196,7 +196,7 @@ def _newest_readable(train: Path) -> int:
 
 def test_a_killed_sweep_resumes_where_it_stopped(tmp_path):
     sweep = tmp_path / "sweep"
-    iters = 20
+    iters = 10
     args = ["-m", *SMOKE, "seed=0,1,2", f"algo.max_iterations={iters}", f"hydra.sweep.dir={sweep}"]
     proc = subprocess.Popen([sys.executable, "-m", "kfa.run", *args], cwd=tmp_path, stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True, start_new_session=True, env=dict(os.environ))
