@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import importlib
 import importlib.metadata
 import pkgutil
@@ -188,7 +189,7 @@ def validate_params(schema: type | None, values: dict | DictConfig | None, key: 
     for k, v in values.items():
         _check_shape(hints.get(k), v, f"{key}.{k}")
     try:
-        merged = OmegaConf.merge(OmegaConf.structured(schema), values)
+        merged = OmegaConf.merge(_template(schema), values)
     except ParamError as exc:  # a plugin's own check in __post_init__
         raise ConfigError(f"{key}.{exc.param}: {exc.message}") from None
     except OmegaConfBaseException as exc:
@@ -205,6 +206,12 @@ def validate_params(schema: type | None, values: dict | DictConfig | None, key: 
         return OmegaConf.to_object(merged)
     except ParamError as exc:
         raise ConfigError(f"{key}.{exc.param}: {exc.message}") from None
+
+
+@functools.lru_cache(maxsize=None)
+def _template(schema: type) -> DictConfig:
+    """``OmegaConf.structured(schema)``, built once per schema (``merge`` copies it, never changes it)."""
+    return OmegaConf.structured(schema)
 
 
 def _field_types(schema: type) -> dict[str, Any]:

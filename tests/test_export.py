@@ -259,13 +259,17 @@ def test_holosoma_wbt_trains_exports_and_passes_the_holosoma_contract(tmp_path, 
 # -- onnx_policy on kfa's own files -------------------------------------------------------------------
 @pytest.mark.slow
 @pytest.mark.parametrize("algo", ["rsl_ppo", "fast_sac"])
-def test_round_trip_native_and_onnx_metrics_are_equal(tmp_path, algo):
+def test_round_trip_native_and_onnx_metrics_are_equal(tmp_path, algo, request):
     """Train, export, evaluate policy.onnx through onnx_policy with the same motion and seed: the
-    tracking metrics equal the native policy's."""
+    tracking metrics equal the native policy's (rsl_ppo: the session's smoke run, the same config
+    with recovery trials and the GIF, which leave the tracking trials as they are)."""
     common = ["+experiment=ablation_beyondmimic", "compute=smoke", "eval.recovery_trials=0", "eval.video=false"]
-    native = tmp_path / "native"
-    res = run_kfa([*common, f"algo={algo}", f"hydra.run.dir={native}"], cwd=REPO)
-    assert res.returncode == 0, res.stderr[-3000:]
+    if algo == "rsl_ppo":
+        native = request.getfixturevalue("smoke_run")
+    else:
+        native = tmp_path / "native"
+        res = run_kfa([*common, f"algo={algo}", f"hydra.run.dir={native}"], cwd=REPO)
+        assert res.returncode == 0, res.stderr[-3000:]
     assert json.loads((native / "metrics.json").read_text())["algorithm"] == algo
     back = tmp_path / "onnx"
     res = run_kfa([*common, "algo=onnx_policy", f"algo.path={native / 'policy.onnx'}", f"hydra.run.dir={back}"],
