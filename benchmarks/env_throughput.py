@@ -47,7 +47,7 @@ def build(num_envs: int, threads: int, experiment: str, domain_rand: str = "none
                                            f"compute.sim_threads={threads}", f"domain_rand={domain_rand}",
                                            f"env.backend={backend}", f"env.device={device}"])
     robot = robot_from_config(cfg.robot)
-    ctx = RunContext(spec=validate_config(cfg), robot=robot, motion=load_motion(SHIPPED, robot), run_dir=None, seed=0)
+    ctx = RunContext(spec=validate_config(cfg), robot=robot, motion=load_motion(SHIPPED, robot), run_dir=None)
     return ctx.make_env(training=True)
 
 

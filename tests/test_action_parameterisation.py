@@ -12,7 +12,7 @@ def _ppo(cfg, robot, motion, run_dir):
     from kfa.launch.schema import validate_config
     from kfa.registry import REGISTRY
 
-    ctx = RunContext(spec=validate_config(cfg), robot=robot, motion=motion, run_dir=run_dir, seed=0)
+    ctx = RunContext(spec=validate_config(cfg), robot=robot, motion=motion, run_dir=run_dir)
     plugin, params = REGISTRY.named("algorithm", cfg.algo, "algo")
     return ctx, plugin.obj(params, ctx)
 

@@ -1,7 +1,6 @@
 """End-to-end runs of ``python -m kfa.run`` in subprocesses (compute=smoke: seconds each)."""
 
 import json
-import os
 import math
 import subprocess
 import sys

@@ -266,7 +266,7 @@ def test_kfa_authors_composes_and_evaluation_envs_are_not_randomised(robot, defa
     validate_config(cfg)
     assert set(cfg.domain_rand.events) == AUTHORS_EVENTS and cfg.domain_rand.num_variants == 16
     assert compose(["compute=smoke"]).domain_rand.events == {}  # the default: none
-    ctx = RunContext(spec=validate_config(cfg), robot=robot, motion=default_motion, run_dir=None, seed=0)
+    ctx = RunContext(spec=validate_config(cfg), robot=robot, motion=default_motion, run_dir=None)
     train = ctx.make_env(num_envs=2, training=True)
     evaluation = ctx.make_env(num_envs=2, training=False)
     try:
@@ -277,7 +277,7 @@ def test_kfa_authors_composes_and_evaluation_envs_are_not_randomised(robot, defa
         train.close()
         evaluation.close()
     cfg.eval.domain_rand = True  # asked for explicitly
-    ctx = RunContext(spec=validate_config(cfg), robot=robot, motion=default_motion, run_dir=None, seed=0)
+    ctx = RunContext(spec=validate_config(cfg), robot=robot, motion=default_motion, run_dir=None)
     env = ctx.make_env(num_envs=2, training=False)
     try:
         assert env.events is not None and env.events.pool is not None

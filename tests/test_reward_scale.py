@@ -7,7 +7,7 @@ import re
 import numpy as np
 import pytest
 
-from conftest import REPO, run_kfa
+from conftest import run_kfa
 from kfa.training.reward_scale import RewardScaleProbe
 
 

@@ -32,7 +32,7 @@ def test_validation_returns_one_frozen_typed_spec():
 
 def test_run_context_envs_read_the_spec_without_parsing_it_again(robot, default_motion):
     spec = validate_config(compose(["+experiment=kfa", "compute=smoke"]))
-    ctx = RunContext(spec=spec, robot=robot, motion=default_motion, run_dir=None, seed=0)
+    ctx = RunContext(spec=spec, robot=robot, motion=default_motion, run_dir=None)
     assert ctx.cfg is spec.cfg
     env = ctx.make_env(num_envs=2, training=False)
     try:

@@ -153,8 +153,7 @@ def setup(cfg: DictConfig | RunSpec, run_dir: Path, progress: bool = True) -> tu
     before, after = spec.motion.prepend_default_pose_s, spec.motion.append_default_pose_s
     if before > 0 or after > 0:
         motion = pad_default_pose(motion, robot, before, after)
-    ctx = RunContext(spec=spec, robot=robot, motion=motion, run_dir=run_dir, seed=spec.seed, resume=spec.resume,
-                     progress=progress)
+    ctx = RunContext(spec=spec, robot=robot, motion=motion, run_dir=run_dir, progress=progress)
     algo = spec.algo.plugin.obj(spec.algo.params, ctx)  # may adjust ctx (e.g. a released policy's gains and motion)
     frames = probe_terms(ctx)
     if not 0 <= spec.eval.start_frame <= frames - 2:

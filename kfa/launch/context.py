@@ -19,8 +19,6 @@ class RunContext:
     robot: Any
     motion: Any
     run_dir: Path
-    seed: int
-    resume: Path | None = None
     progress: bool = True
     training_env: TrackingEnv | None = None  # the last full-size training env made (its sampler's final state)
     reward_scale: RewardScaleProbe | None = None  # the first training env's reward-scale probe
@@ -29,6 +27,15 @@ class RunContext:
     def cfg(self) -> DictConfig:
         """The composed config (``spec.cfg``): the nodes a plugin reads for itself, e.g. ``algo``."""
         return self.spec.cfg
+
+    @property
+    def seed(self) -> int:
+        return self.spec.seed
+
+    @property
+    def resume(self) -> Path | None:
+        """The run folder or checkpoint to continue from (``resume=``), or None."""
+        return self.spec.resume
 
     def make_env(self, num_envs: int | None = None, training: bool = True, init_scale: float | None = None,
                  seed_offset: int = 0, recovery: Any = None, final_obs: bool = False,

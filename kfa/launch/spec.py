@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 from omegaconf import DictConfig
 
@@ -17,6 +17,9 @@ from kfa.evaluation.config import EvalConfig
 from kfa.registry import Choice
 from kfa.robot import RobotConfig
 
+if TYPE_CHECKING:  # the schema module imports this one
+    from kfa.launch.schema import ComputeConfig, MotionConfig
+
 
 @dataclass(frozen=True)
 class RunSpec:
@@ -24,9 +27,9 @@ class RunSpec:
     seed: int
     run_name: str
     resume: Path | None
-    compute: Any  # kfa.launch.schema.ComputeConfig
+    compute: ComputeConfig
     robot: RobotConfig
-    motion: Any  # kfa.launch.schema.MotionConfig
+    motion: MotionConfig
     env: EnvConfig
     eval: EvalConfig
     recovery: RecoveryConfig
