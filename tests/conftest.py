@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from warm_process import run_module
 
 if os.environ.get("PYTEST_XDIST_WORKER"):  # one thread per worker (and its subprocesses): torch's threads would
     os.environ.setdefault("OMP_NUM_THREADS", "1")  # spin against the other workers' on a small machine
@@ -109,12 +110,8 @@ def smoke_run(tmp_path_factory):
 
 
 def run_kfa(args: list[str], cwd: Path, timeout: int = 600, env: dict | None = None):
-    import subprocess
-    import sys
-
-    full_env = {**os.environ, **(env or {})}
-    return subprocess.run([sys.executable, "-m", "kfa.run", *args], cwd=cwd, capture_output=True, text=True,
-                          timeout=timeout, env=full_env)
+    """``python -m kfa.run *args`` in ``cwd`` (a process of its own; see tests/warm_process.py)."""
+    return run_module("kfa.run", args, cwd, timeout, env)
 
 
 def reward_term(name: str, **params):

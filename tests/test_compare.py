@@ -8,13 +8,13 @@ import json
 import shutil
 import statistics
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import yaml
 
 from conftest import REPO, run_kfa
+from warm_process import run_module
 from kfa.compare.__main__ import main
 
 REAL = REPO / "experiments" / "ablation" / "default"
@@ -23,8 +23,7 @@ OUTPUTS = ("compare.md", "compare.csv", "compare.png")
 
 
 def compare_cli(*args: str, cwd: Path = REPO) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "kfa.compare", *map(str, args)], cwd=cwd, capture_output=True,
-                          text=True, timeout=120)
+    return run_module("kfa.compare", args, cwd, timeout=120)
 
 
 def rows_of(out: Path) -> dict[str, dict[str, str]]:

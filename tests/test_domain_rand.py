@@ -13,6 +13,7 @@ import pytest
 from mujoco import rollout
 
 from conftest import REPO, compose, run_kfa
+from warm_process import run_module
 from kfa.env.sim import STATE_SPEC
 from kfa.errors import ConfigError
 from kfa.geometry import quat_apply
@@ -334,14 +335,11 @@ def test_bad_event_parameter_stops_the_run_in_one_line_before_writing(tmp_path):
 
 @pytest.mark.slow
 def test_kfa_eval_push_sweep_writes_the_curve(dr_run, tmp_path):
-    import subprocess
-    import sys
 
     out = tmp_path / "sweep"
-    res = subprocess.run([sys.executable, "-m", "kfa.eval", str(dr_run), "eval.push.times_s=[0.1]",
-                          "eval.push.directions_deg=[0,180]", "eval.max_frames=25", "eval.recovery_trials=0",
-                          "eval.num_trials=1", "eval.plot=false", "--push-sweep", "0,3", "--out", str(out)],
-                         cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    res = run_module("kfa.eval", [dr_run, "eval.push.times_s=[0.1]", "eval.push.directions_deg=[0,180]",
+                                  "eval.max_frames=25", "eval.recovery_trials=0", "eval.num_trials=1", "eval.plot=false",
+                                  "--push-sweep", "0,3", "--out", out], cwd=tmp_path, timeout=300)
     assert res.returncode == 0, res.stderr[-3000:]
     assert "push sweep: 0 m/s" in res.stdout
     sweep = json.loads((out / "push_sweep.json").read_text())

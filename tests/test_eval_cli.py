@@ -5,21 +5,18 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from conftest import REPO
+from warm_process import run_module
 
 pytestmark = pytest.mark.slow
 
 
 def kfa_eval(args: list, cwd: Path):
-    return subprocess.run([sys.executable, "-m", "kfa.eval", *map(str, args)], cwd=cwd, capture_output=True, text=True,
-                          timeout=600, env=os.environ.copy())
+    return run_module("kfa.eval", args, cwd)
 
 
 def digest(folder: Path) -> dict[str, str]:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -13,6 +12,7 @@ import numpy as np
 import pytest
 
 from conftest import compose
+from warm_process import run_module
 from kfa.errors import ConfigError
 from kfa.geometry import quat_angle, quat_from_euler_xyz
 from kfa.grsi import GrsiFileError, GrsiParams, cache_dir, cache_path, ensure_states, generate_file, load_states
@@ -267,8 +267,7 @@ def test_posture_rule():
 
 
 def _cli(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "kfa.grsi", *args], cwd=cwd, capture_output=True, text=True,
-                          timeout=300)
+    return run_module("kfa.grsi", args, cwd, timeout=300)
 
 
 def test_cli_generate_info_plot_from_another_directory(robot, tmp_path):

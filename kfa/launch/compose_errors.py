@@ -139,36 +139,38 @@ def node_keys(compose: Callable[[list[str]], Any], overrides: list[str]) -> Call
     return keys_of
 
 
-def check_composition(argv: list[str]) -> None:
+def check_composition(argv: list[str]) -> bool:
     """Compose the single run that ``argv`` asks for (sweeps are checked by kfa.launch.sweep's pre-flight);
-    on a composition error print ``kfa: error: <key>: <problem>`` and exit 2. The caller has
+    on a composition error print ``kfa: error: <key>: <problem>`` and exit 2. Returns True when it
+    composed a single run (False: a sweep, ``--help`` and the like, or left to Hydra). The caller has
     registered kfa's schema, resolvers and config sources (``kfa.run`` does on import)."""
     if os.environ.get("HYDRA_FULL_ERROR") == "1":
-        return
+        return False
     try:
         args = get_args_parser().parse_args(argv)
     except SystemExit:
-        return
+        return False
     if args.help or args.hydra_help or args.shell_completion or args.multirun:
-        return
+        return False
     overrides = list(args.overrides)
     config_name = args.config_name or CONFIG_NAME
     try:
         hydra = make_hydra(args)
     except Exception:
-        return
+        return False
     try:
         def compose(ovr: list[str]) -> Any:
             return hydra.compose_config(config_name=config_name, overrides=ovr, run_mode=RunMode.RUN,
                                         with_log_configuration=False)
 
         try:
-            if hydra.get_mode(config_name=config_name, overrides=overrides) == RunMode.MULTIRUN:
-                return
-            compose(overrides)
+            cfg = compose(overrides)  # one composition; the mode only matters when it fails
         except Exception as exc:
+            if hydra.get_mode(config_name=config_name, overrides=overrides) == RunMode.MULTIRUN:
+                return False  # hydra.mode=MULTIRUN with sweep values: the pre-flight's to check
             line = explain(exc, overrides, node_keys(compose, overrides))
             print(f"kfa: error: {line}", file=sys.stderr)
             sys.exit(2)
+        return OmegaConf.select(cfg, "hydra.mode") != RunMode.MULTIRUN
     finally:
         GlobalHydra.instance().clear()

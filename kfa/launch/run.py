@@ -85,11 +85,12 @@ def cli() -> None:
     """``python -m kfa.run``: check the command line (one line, exit 2, on bad input), then run or sweep."""
     warn_search_path_problems()
     check_experiments(sys.argv[1:])
-    check_composition(sweep.take_dry_run(sys.argv[1:])[0])  # bad overrides: one line, exit 2, no run folder
+    argv, dry = sweep.take_dry_run(sys.argv[1:])
+    single = check_composition(argv)  # bad overrides: one line, exit 2, no run folder
 
     # -m: every job is checked before the first one runs (bad input: one line per bad job, exit 2);
     # +dry_run=true stops after the checks; hydra.sweep.dir is pinned so that a re-run continues the sweep
-    sys.argv = [sys.argv[0], *sweep.preflight(sys.argv[1:])]
+    sys.argv = [sys.argv[0], *(argv if single and not dry else sweep.preflight(sys.argv[1:]))]
     try:
         main()
     except KeyboardInterrupt:
