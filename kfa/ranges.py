@@ -88,6 +88,11 @@ def recording() -> Iterator[dict[str, Range | None]]:
         _SEEN.reset(token)
 
 
+def is_recording() -> bool:
+    """Inside :func:`recording` (checks must then run, not be remembered)."""
+    return _SEEN.get() is not None
+
+
 def note(key: str, rng: Range | None) -> None:
     """Record that the numeric value at ``key`` was checked against ``rng`` (None: undeclared)."""
     seen = _SEEN.get()

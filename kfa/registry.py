@@ -9,11 +9,13 @@ and ship their YAML through Hydra's search path.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import difflib
 import functools
 import importlib
 import importlib.metadata
+import json
 import pkgutil
 import sys
 import types
@@ -26,7 +28,7 @@ from omegaconf.errors import OmegaConfBaseException
 
 from kfa import DISTRIBUTION
 from kfa.errors import ConfigError, ParamError
-from kfa.ranges import check_fields
+from kfa.ranges import check_fields, is_recording
 
 KINDS = ("reward", "termination", "observation", "sampler", "init_state", "algorithm", "motion_format", "event")
 ENTRY_POINT_GROUP = "kfa.plugins"
@@ -172,10 +174,30 @@ def _qualname(obj: Any) -> str:
 
 def validate_params(schema: type | None, values: dict | DictConfig | None, key: str,
                     also_known: tuple[str, ...] = ()) -> Any:
-    """Merge ``values`` into the dataclass ``schema``; misspelt keys and wrong types raise ConfigError."""
+    """Merge ``values`` into the dataclass ``schema``; misspelt keys and wrong types raise ConfigError.
+    A run validates the same parameters many times (its spec, then every env it builds): a success
+    is remembered by (schema, values) and handed out as a copy; failures are checked every time."""
     values = {} if values is None else values
     if isinstance(values, DictConfig):
         values = OmegaConf.to_container(values, resolve=True)
+    try:
+        memo = (schema, json.dumps(values, sort_keys=True))
+    except (TypeError, ValueError):  # values json cannot spell (checked each time)
+        return _validate_params(schema, values, key, also_known)
+    if is_recording():  # kfa.ranges.recording() observes the checks themselves
+        return _validate_params(schema, values, key, also_known)
+    if memo not in _VALIDATED:
+        if len(_VALIDATED) >= _VALIDATED_MAX:
+            _VALIDATED.clear()
+        _VALIDATED[memo] = _validate_params(schema, values, key, also_known)
+    return copy.deepcopy(_VALIDATED[memo])
+
+
+_VALIDATED: dict[tuple[Any, str], Any] = {}
+_VALIDATED_MAX = 4096
+
+
+def _validate_params(schema: type | None, values: dict, key: str, also_known: tuple[str, ...]) -> Any:
     fields = [f.name for f in dataclasses.fields(schema)] if schema is not None else []
     for k in values:
         if k not in fields:

@@ -46,12 +46,28 @@ def test_the_child_sees_the_working_directory_environment_and_module_path_it_was
     assert res.returncode == 1 and "No module named probe_mod" in res.stderr
 
 
-def test_an_environment_that_changes_imports_runs_fresh(tmp_path):
-    """``PYTHONPATH`` decides what a fresh interpreter imports: such a run is not forked."""
+def test_pythonpath_entries_come_after_the_working_directory_as_in_a_fresh_interpreter(tmp_path):
     (tmp_path / "lib").mkdir()
-    (tmp_path / "lib" / "probe_path_mod.py").write_text("print('found')\n")
-    res = run_module("probe_path_mod", [], cwd=tmp_path, env={"PYTHONPATH": str(tmp_path / "lib")})
-    assert res.returncode == 0 and res.stdout.strip() == "found"
+    (tmp_path / "lib" / "probe_path_mod.py").write_text("import sys\nprint(sys.path[:2])\n")
+    env = {"PYTHONPATH": str(tmp_path / "lib")}
+    warm, plain = run_module("probe_path_mod", [], cwd=tmp_path, env=env), fresh("probe_path_mod", [], tmp_path, env)
+    assert warm.returncode == plain.returncode == 0
+    assert warm.stdout == plain.stdout == f"{[str(tmp_path), str(tmp_path / 'lib')]}\n"
+
+
+def test_an_environment_that_changes_imports_runs_fresh(tmp_path):
+    """Hydra scanned its plugins when the zygote imported it, and thread variables are read at
+    import: runs that change them are started fresh by this process, the others by the zygote."""
+    (tmp_path / "lib").mkdir()
+    (tmp_path / "lib" / "probe_pid_mod.py").write_text("import os\nprint(os.getppid())\n")
+    lib = {"PYTHONPATH": str(tmp_path / "lib")}
+    res = run_module("probe_pid_mod", [], cwd=tmp_path, env=lib)
+    assert res.returncode == 0 and int(res.stdout) == warm_process._zygote.proc.pid
+    res = run_module("probe_pid_mod", [], cwd=tmp_path, env={**lib, "OMP_NUM_THREADS": "7"})
+    assert res.returncode == 0 and int(res.stdout) == os.getpid()
+    (tmp_path / "lib" / "hydra_plugins").mkdir()
+    res = run_module("probe_pid_mod", [], cwd=tmp_path, env=lib)
+    assert res.returncode == 0 and int(res.stdout) == os.getpid()
 
 
 def test_a_run_past_its_timeout_is_killed_and_raises(tmp_path):

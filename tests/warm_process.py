@@ -9,9 +9,12 @@ argv, working directory, environment and fresh stdout/stderr files, its exit sta
 ``subprocess.run`` would give it. Each command still runs in its own process; only the import
 work is shared.
 
-It falls back to a plain ``subprocess.run`` when a fork could not reproduce a fresh interpreter:
-an environment that changes what is imported or how (``PYTHON*``, ``MUJOCO_GL``, thread counts,
-…), or ``KFA_TEST_FRESH_PROCESS=1`` (which runs the whole suite the plain way, to compare).
+Extra ``PYTHONPATH`` entries (a plugin package beside the tests) go onto the child's ``sys.path``
+where a fresh interpreter puts them, after the working directory. It falls back to a plain
+``subprocess.run`` when a fork could not reproduce a fresh interpreter: an environment that changes
+what is imported or how (other ``PYTHON*`` variables, ``MUJOCO_GL``, thread counts, …), a
+``PYTHONPATH`` entry with Hydra plugins (Hydra scanned for those when the zygote imported it), or
+``KFA_TEST_FRESH_PROCESS=1`` (which runs the whole suite the plain way, to compare).
 """
 
 from __future__ import annotations
@@ -33,12 +36,23 @@ _IMPORT_TIME_ENV = ("PYTHON", "MUJOCO_GL", "DISPLAY", "OMP_", "MKL_", "CUDA", "L
 
 
 def _import_time_env(env: dict[str, str], mujoco_gl: str | None) -> dict[str, str]:
-    """The variables that a fresh interpreter reads while importing; ``MUJOCO_GL`` as it is after
-    ``import kfa`` (which chooses EGL without a display) when ``env`` leaves it to kfa."""
-    picked = {k: v for k, v in env.items() if k.startswith(_IMPORT_TIME_ENV)}
+    """The variables that a fresh interpreter reads while importing (``PYTHONPATH`` aside, see
+    :func:`_extra_path`); ``MUJOCO_GL`` as it is after ``import kfa`` (which chooses EGL without a
+    display) when ``env`` leaves it to kfa."""
+    picked = {k: v for k, v in env.items() if k.startswith(_IMPORT_TIME_ENV) and k != "PYTHONPATH"}
     if "MUJOCO_GL" not in picked and mujoco_gl is not None:
         picked["MUJOCO_GL"] = mujoco_gl
     return picked
+
+
+def _extra_path(env: dict[str, str], zygote_env: dict[str, str]) -> list[str] | None:
+    """``env``'s ``PYTHONPATH`` entries beyond the zygote's, or None when a fork cannot honour them."""
+    mine = [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p]
+    base = [p for p in zygote_env.get("PYTHONPATH", "").split(os.pathsep) if p]
+    if mine[len(mine) - len(base):] != base:
+        return None
+    extra = mine[:len(mine) - len(base)]
+    return None if any((Path(p) / "hydra_plugins").exists() for p in extra) else extra
 
 
 class _Zygote:
@@ -65,12 +79,12 @@ class _Zygote:
             raise RuntimeError("the warm test process exited")
         return json.loads(line)
 
-    def run(self, module: str, args: list[str], cwd: Path, env: dict[str, str], timeout: float,
-            ) -> subprocess.CompletedProcess:
+    def run(self, module: str, args: list[str], cwd: Path, env: dict[str, str], extra_path: list[str],
+            timeout: float) -> subprocess.CompletedProcess:
         with tempfile.TemporaryDirectory(prefix="kfa_warm_") as tmp:
             out, err = Path(tmp, "stdout"), Path(tmp, "stderr")
-            request = {"module": module, "args": args, "cwd": str(cwd), "env": env, "stdout": str(out),
-                       "stderr": str(err)}
+            request = {"module": module, "args": args, "cwd": str(cwd), "env": env, "path": extra_path,
+                       "stdout": str(out), "stderr": str(err)}
             self.proc.stdin.write(json.dumps(request) + "\n")
             self.proc.stdin.flush()
             pid = self._read(timeout=60)["pid"]
@@ -104,8 +118,9 @@ def run_module(module: str, args: list, cwd: Path, timeout: float = 600, env: di
             _zygote = _Zygote()
             atexit.register(_zygote.close)
         gl = _zygote.mujoco_gl
-        if _import_time_env(full_env, gl) == _import_time_env(_zygote.env, gl):
-            return _zygote.run(module, args, Path(cwd), full_env, timeout)
+        extra = _extra_path(full_env, _zygote.env)
+        if extra is not None and _import_time_env(full_env, gl) == _import_time_env(_zygote.env, gl):
+            return _zygote.run(module, args, Path(cwd), full_env, extra, timeout)
     return subprocess.run([sys.executable, "-m", module, *args], cwd=cwd, capture_output=True, text=True,
                           timeout=timeout, env=full_env)
 
@@ -140,7 +155,7 @@ def child(req):
         f = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
         os.dup2(f, fd)
         os.close(f)
-    sys.path[:] = [req["cwd"], *base_path]
+    sys.path[:] = [req["cwd"], *req["path"], *base_path]
     sys.argv = ["-m", *req["args"]]
     code = 0
     try:
@@ -153,7 +168,9 @@ def child(req):
         import traceback
         traceback.print_exc()
         code = 1
-    try:
+    try:  # what interpreter shutdown does: join the threads (and their exit hooks), then atexit
+        import threading
+        threading._shutdown()
         atexit._run_exitfuncs()
     finally:
         sys.stdout.flush()
