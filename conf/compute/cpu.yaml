@@ -16,6 +16,7 @@ eval_recovery_trials: 16
 grsi_states: 1024
 eval_recovery_time_s: 10.0
 eval_video: true
+eval_video_frames: 150
 fast_sac:  # algo=fast_sac on 2 cores: about 8-10 min (experiments/learning: holds a standing clip, not yet a moving one)
   max_steps: 3000
   batch_size: 1024

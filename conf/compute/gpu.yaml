@@ -16,6 +16,7 @@ eval_recovery_trials: 64
 grsi_states: 1024  # the authors' sizes: 1024 (969) and 8192
 eval_recovery_time_s: 10.0
 eval_video: true
+eval_video_frames: 150
 fast_sac:  # algo=fast_sac: the authors' sizes (method.md §7)
   max_steps: 50000
   batch_size: 8192

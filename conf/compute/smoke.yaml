@@ -15,6 +15,7 @@ eval_recovery_trials: 2
 grsi_states: 32  # a small set: first use generates it in seconds
 eval_recovery_time_s: 2.0
 eval_video: false  # rendering the GIFs is half a smoke run's time; tests that check them set eval.video=true
+eval_video_frames: 16  # and then render this many frames per GIF, not 150
 fast_sac:
   max_steps: 20
   batch_size: 64

@@ -8,6 +8,7 @@ max_frames: null  # null: the whole clip
 continue_after_failure: false  # keep running after a failure to measure recovery
 plot: true  # eval_tracking.png: body-position error per trial over time
 video: ${compute.eval_video}  # eval_trial0.gif: trial 0 beside its reference (MuJoCo offscreen rendering, EGL on headless Linux)
+video_frames: ${compute.eval_video_frames}  # most frames per GIF: the trial is thinned to fit (every 2nd frame or sparser)
 # Recovery trials (method.md §9 Q3): held-out fallen GRSI states, the reference at start_frame
 recovery_trials: ${compute.eval_recovery_trials}  # 0: none
 recovery_seed: 1000003  # GRSI seed of the held-out states; must differ from recovery.fallen.seed

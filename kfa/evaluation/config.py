@@ -57,6 +57,7 @@ class EvalConfig:
     continue_after_failure: bool = False
     plot: bool = True
     video: bool = True  # GIF of trial 0 beside its reference (MuJoCo offscreen rendering)
+    video_frames: int = ranged(150, ge=2)  # most frames per GIF (the trial is thinned to fit)
     recovery_trials: int = ranged(8, ge=0)  # held-out fallen (GRSI) starts; 0: no recovery trials
     recovery_seed: int = ranged(1_000_003, ge=0, lt=2**32)  # GRSI seed of the held-out states; training never uses it
     recovery_time_s: float = ranged(10.0, gt=0, unit="s")  # a trial must be back to tracking within this time

@@ -52,7 +52,8 @@ def write_video(ctx: RunContext, path: Path, robot_qpos: np.ndarray, ref_qpos: n
     """GIF of evaluation trial 0 beside its reference; a machine without OpenGL only warns."""
     try:
         fps = 1.0 / (ctx.spec.env.physics_dt * ctx.spec.env.decimation)
-        atomic_write(path, lambda tmp: render_side_by_side(ctx.robot.model, robot_qpos, ref_qpos, tmp, fps=fps))
+        atomic_write(path, lambda tmp: render_side_by_side(ctx.robot.model, robot_qpos, ref_qpos, tmp, fps=fps,
+                                                           max_frames=ctx.spec.eval.video_frames))
     except Exception as exc:  # rendering is a convenience: never lose the numbers over it
         warnings.warn(f"{path.name} not written: offscreen rendering failed ({type(exc).__name__}: {exc}); "
                       "set MUJOCO_GL=egl or osmesa, or eval.video=false", stacklevel=2)

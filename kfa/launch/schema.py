@@ -55,6 +55,7 @@ class ComputeConfig:
     eval_recovery_trials: int = ranged(8, ge=0)
     eval_recovery_time_s: float = ranged(10.0, gt=0, unit="s")
     eval_video: bool = True  # eval.video: the GIFs of trial 0 and the first recovery trial
+    eval_video_frames: int = ranged(150, ge=2)  # eval.video_frames: most frames per GIF
     grsi_states: int = ranged(1024, ge=1)  # states of the cached GRSI set of fallen starts (init_state=grsi)
     fast_sac: Any = None  # FastSAC's budget and sizes (its plugin declares and checks them: compute_node)
 
