@@ -75,3 +75,12 @@ def test_a_run_past_its_timeout_is_killed_and_raises(tmp_path):
     with pytest.raises(subprocess.TimeoutExpired):
         run_module("sleepy", [], cwd=tmp_path, timeout=2)
     assert run_module("kfa.data", ["info", "default", "--json"], cwd=tmp_path).returncode == 0  # still serves
+
+
+def test_a_burst_of_quick_commands_each_returns_its_own_status(tmp_path):
+    """A child that exits at once sends its two reply lines together; each run must still return
+    at once with its own exit status and output."""
+    (tmp_path / "quick.py").write_text("import sys\nprint(sys.argv[1])\nsys.exit(int(sys.argv[1]) % 3)\n")
+    for k in range(20):
+        res = run_module("quick", [str(k)], cwd=tmp_path, timeout=10)
+        assert (res.returncode, res.stdout) == (k % 3, f"{k}\n")

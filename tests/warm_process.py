@@ -62,6 +62,7 @@ class _Zygote:
         self.env = dict(os.environ)
         self.proc = subprocess.Popen([sys.executable, "-c", _ZYGOTE_MAIN, *PRELOAD], stdin=subprocess.PIPE,
                                      stdout=subprocess.PIPE, text=True, env=self.env, cwd=Path(__file__).parent)
+        self._buf = b""  # replies read from the pipe but not yet consumed (a line at a time)
         ready = self._read(timeout=300)
         if ready.get("ready") is not True:
             raise RuntimeError(f"the warm test process did not start: {ready}")
@@ -71,12 +72,18 @@ class _Zygote:
         return self.proc.poll() is None
 
     def _read(self, timeout: float | None) -> dict:
-        r, _, _ = select.select([self.proc.stdout], [], [], timeout)
-        if not r:
-            raise TimeoutError
-        line = self.proc.stdout.readline()
-        if not line:
-            raise RuntimeError("the warm test process exited")
+        """The next reply line, read from the pipe's file descriptor itself (a buffered reader could
+        hold two replies while ``select`` waits for a third)."""
+        fd = self.proc.stdout.fileno()
+        while b"\n" not in self._buf:
+            r, _, _ = select.select([fd], [], [], timeout)
+            if not r:
+                raise TimeoutError
+            chunk = os.read(fd, 65536)
+            if not chunk:
+                raise RuntimeError("the warm test process exited")
+            self._buf += chunk
+        line, self._buf = self._buf.split(b"\n", 1)
         return json.loads(line)
 
     def run(self, module: str, args: list[str], cwd: Path, env: dict[str, str], extra_path: list[str],
@@ -91,7 +98,10 @@ class _Zygote:
             try:
                 status = self._read(timeout=timeout)["returncode"]
             except TimeoutError:
-                os.killpg(pid, signal.SIGKILL)
+                try:
+                    os.killpg(pid, signal.SIGKILL)
+                except ProcessLookupError:  # it ended just now
+                    pass
                 self._read(timeout=60)
                 raise subprocess.TimeoutExpired([module, *args], timeout, out.read_text(), err.read_text()) from None
             return subprocess.CompletedProcess([sys.executable, "-m", module, *args], status, out.read_text(),
