@@ -391,9 +391,10 @@ def test_every_experiment_runs_with_fast_sac_as_one_override(experiment, tmp_pat
     from conftest import compose
 
     from kfa.launch.app import setup
+    from kfa.launch.schema import validate_config
 
     cfg = compose([f"+experiment={experiment}", "algo=fast_sac", "compute=smoke"])
-    ctx, algo = setup(cfg, tmp_path / "run", progress=False)
+    ctx, algo = setup(validate_config(cfg), tmp_path / "run", progress=False)
     assert cfg.algo.name == "fast_sac" and type(algo).__name__ == "FastSac"
     assert not (tmp_path / "run").exists()
 

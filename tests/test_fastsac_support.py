@@ -100,10 +100,11 @@ def test_a_moved_support_is_the_critics_and_targets_and_survives_a_checkpoint():
 
 def test_a_short_training_logs_the_clipped_shares_and_derives_its_support(tmp_path, caplog):
     from kfa.launch.app import setup
+    from kfa.launch.schema import validate_config
 
     cfg = compose(["+experiment=ablation_beyondmimic", "algo=fast_sac", "compute=smoke", "env.num_envs=4",
                    "algo.max_steps=12", "algo.support_from_reward=true", "algo.batch_size=16", "algo.num_updates=1"])
-    ctx, algo = setup(cfg, tmp_path / "run", progress=False)
+    ctx, algo = setup(validate_config(cfg), tmp_path / "run", progress=False)
     with caplog.at_level(logging.INFO, logger="kfa"):
         summary = algo.train()
     rows = [json.loads(x) for x in (tmp_path / "run" / "train" / "metrics.jsonl").read_text().splitlines()]

@@ -30,10 +30,11 @@ def test_padding_runs_from_the_default_pose_to_the_clip_and_back(robot, default_
 
 def test_the_padding_config_reaches_the_run(tmp_path):
     from kfa.launch.app import setup
+    from kfa.launch.schema import validate_config
 
     cfg = compose(["compute=smoke", "motion.prepend_default_pose_s=2.0", "motion.append_default_pose_s=2.0"])
-    ctx, _ = setup(cfg, tmp_path / "run")
-    plain, _ = setup(compose(["compute=smoke"]), tmp_path / "plain")
+    ctx, _ = setup(validate_config(cfg), tmp_path / "run")
+    plain, _ = setup(validate_config(compose(["compute=smoke"])), tmp_path / "plain")
     assert ctx.motion.num_frames == plain.motion.num_frames + 2 * int(round(2.0 * plain.motion.fps))
     assert not (tmp_path / "run").exists()  # setup writes nothing
 

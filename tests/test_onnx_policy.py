@@ -195,10 +195,11 @@ def test_gain_differences_warn_and_the_policy_gains_are_used(tmp_path, robot):
 
 def test_plugin_requires_a_path_and_writes_npz_only(tmp_path, policy_file):
     from kfa.launch.app import setup
+    from kfa.launch.schema import validate_config
 
     cfg = compose(["+experiment=eval_onnx_policy", "compute=smoke"])
     with pytest.raises(ConfigError, match=r"algo.path: missing"):
-        setup(cfg, tmp_path / "run", progress=False)
+        setup(validate_config(cfg), tmp_path / "run", progress=False)
     with pytest.raises(MotionFileError, match=r"\.npz"):
         write_extracted_motion(policy_file, tmp_path / "motion.csv")
 
@@ -225,11 +226,12 @@ def test_extracted_motion_equals_the_shared_qpos(robot, tmp_path):
 
 def test_released_policy_tracks_the_whole_clip(tmp_path):
     from kfa.launch.app import setup
+    from kfa.launch.schema import validate_config
 
     cfg = compose(["+experiment=eval_onnx_policy", f"algo.path={shipped_policy()}", "eval.num_trials=2"])
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the file's gains equal kfa's G1 config up to rounding
-        ctx, algo = setup(cfg, tmp_path / "run", progress=False)
+        ctx, algo = setup(validate_config(cfg), tmp_path / "run", progress=False)
     assert ctx.motion.num_frames == 784 and "baked into the policy" in ctx.motion.source
     m = evaluate(lambda n, s: ctx.make_env(num_envs=n, training=False, init_scale=s, seed_offset=10_000),
                  algo.policy(), EvalConfig(num_trials=2, plot=False), seed=0, progress=False)

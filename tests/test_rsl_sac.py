@@ -136,11 +136,12 @@ def test_policy_onnx_module_and_final_observations(tmp_path):
     inside the squashed range, (c) the replay holds the true pre-reset observation as the next
     observation of a finished episode, not the reset one."""
     from kfa.launch.app import seed_everything, setup
+    from kfa.launch.schema import validate_config
 
     torch.set_num_threads(1)
     seed_everything(0)
     cfg = compose([*SAC, "algo.max_iterations=1"])
-    ctx, algo = setup(cfg, tmp_path / "run", progress=False)
+    ctx, algo = setup(validate_config(cfg), tmp_path / "run", progress=False)
     algo.train()
     assert ctx.training_env.final_obs
     env = ctx.make_env(num_envs=5, training=False)

@@ -83,9 +83,10 @@ def rollout(ctx, policy, sets: dict, qpos: np.ndarray, seconds: float) -> dict:
 
 def context(overrides: list[str], run_dir: Path):
     from kfa.launch.app import setup
+    from kfa.launch.schema import validate_config
 
     cfg = compose(overrides)
-    ctx, algo = setup(cfg, run_dir, progress=False)
+    ctx, algo = setup(validate_config(cfg), run_dir, progress=False)
     return ctx, algo, cfg
 
 

@@ -28,7 +28,6 @@ from kfa.evaluation.rewards import RewardMeter, format_report
 from kfa.evaluation.tracking import plot_tracking
 from kfa.files import atomic_write, write_json
 from kfa.launch.context import RunContext
-from kfa.launch.schema import validate_config
 from kfa.launch.spec import RunSpec
 from kfa.motion.default_motion import SHIPPED as DEFAULT_MOTION
 from kfa.motion.io import load_motion, resolve_motion_path
@@ -145,10 +144,9 @@ def write_policy_onnx(ctx: RunContext, algo: Any, run_dir: Path) -> Path | None:
         env.close()
 
 
-def setup(cfg: DictConfig | RunSpec, run_dir: Path, progress: bool = True) -> tuple[RunContext, Any]:
-    """Everything that can fail on bad input, before any file is written (``cfg``: a composed config,
-    validated here, or a run spec already validated)."""
-    spec = cfg if isinstance(cfg, RunSpec) else validate_config(cfg)
+def setup(spec: RunSpec, run_dir: Path, progress: bool = True) -> tuple[RunContext, Any]:
+    """Everything of a checked run (``validate_config``) that can still fail on bad input, before
+    any file is written: the robot, the motion, the algorithm, the terms' names, the seeds."""
     robot = robot_from_config(spec.robot)
     motion = load_motion(str(spec.motion.path or DEFAULT_MOTION), robot, fmt=spec.motion.format)
     before, after = spec.motion.prepend_default_pose_s, spec.motion.append_default_pose_s
@@ -182,10 +180,9 @@ def probe_terms(ctx: RunContext) -> int:
         env.close()
 
 
-def prepare_run(cfg: DictConfig | RunSpec, run_dir: Path, progress: bool, budget: str) -> tuple[RunContext, Any, Any]:
-    """Validate (unless ``cfg`` is a run spec), build the context and algorithm and load the held-out
-    fallen states: nothing is written before all checks pass."""
-    spec = cfg if isinstance(cfg, RunSpec) else validate_config(cfg)
+def prepare_run(spec: RunSpec, run_dir: Path, progress: bool, budget: str) -> tuple[RunContext, Any, Any]:
+    """Build the context and algorithm of a checked run and load the held-out fallen states:
+    nothing is written before all checks pass."""
     torch.set_num_threads(spec.compute.torch_threads)
     seed_everything(spec.seed)
     ctx, algo = setup(spec, run_dir, progress)
@@ -208,12 +205,11 @@ def algo_provenance(algo: Any) -> dict[str, Any]:
     return record() if record is not None else {}
 
 
-def run_experiment(cfg: DictConfig | RunSpec, run_dir: Path, progress: bool = True,
-                   budget: str = "custom") -> dict[str, Any]:
-    """Train and evaluate as configured (a composed config, or its run spec); returns the metrics
-    written to ``metrics.json``. ``budget`` labels the compute budget in the printed table (e.g.
-    ``compute=cpu``)."""
-    ctx, algo, heldout = prepare_run(cfg, run_dir, progress, budget)
+def run_experiment(spec: RunSpec, run_dir: Path, progress: bool = True, budget: str = "custom") -> dict[str, Any]:
+    """Train and evaluate a checked run (``kfa.launch.schema.validate_config`` of a composed config);
+    returns the metrics written to ``metrics.json``. ``budget`` labels the compute budget in the
+    printed table (e.g. ``compute=cpu``)."""
+    ctx, algo, heldout = prepare_run(spec, run_dir, progress, budget)
     write_run_header(ctx.cfg, run_dir, algo)
     train_summary = algo.train()
     ctx.finish_reward_scale()

@@ -43,7 +43,7 @@ from kfa.evaluation.push import plot_push, push_steps
 from kfa.files import atomic_write, write_json
 from kfa.launch.compose_errors import explain
 from kfa.launch.resolvers import register_resolvers
-from kfa.launch.schema import register_schema
+from kfa.launch.schema import register_schema, validate_config
 from kfa.training.checkpoints import find_checkpoint
 
 PROG = "kfa.eval"
@@ -194,7 +194,7 @@ def evaluate_target(target: Path, overrides: list[str], out: Path | None = None,
     sets = None
     if reward_report is not None:
         sets = reward_sets(reward_report, cfg.reward)
-    ctx, algo, heldout = prepare_run(cfg, out, progress, budget)
+    ctx, algo, heldout = prepare_run(validate_config(cfg), out, progress, budget)
     if push_sweep is not None:
         _check_push_times(ctx)
     if getattr(algo, "trains", True):

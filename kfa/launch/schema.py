@@ -22,42 +22,10 @@ from kfa.env.terms import build_terms
 from kfa.env.tracking_env import EnvConfig, env_config, resolve_backend
 from kfa.errors import ConfigError
 from kfa.evaluation.config import EvalConfig
-from kfa.launch.spec import RunSpec
+from kfa.launch.spec import ComputeConfig, MotionConfig, RunSpec
 from kfa.ranges import Range, check_value, ranged
 from kfa.registry import REGISTRY, validate_params
 from kfa.robot import RobotConfig, robot_config
-
-
-@dataclass
-class MotionConfig:
-    path: Optional[str] = None  # None: kfa's shipped default motion
-    format: str = "auto"
-    # seconds from the robot's default standing pose to the clip's first frame, and from its last
-    # frame back (holosoma's motion command, 2.0 s each for the authors; kfa.motion.padding)
-    prepend_default_pose_s: float = ranged(0.0, ge=0, unit="s")
-    append_default_pose_s: float = ranged(0.0, ge=0, unit="s")
-
-
-@dataclass
-class ComputeConfig:
-    device: str = "cpu"
-    backend: str = "mujoco"  # env.backend: mujoco | mujoco_warp | auto
-    num_envs: int = ranged(64, ge=1)
-    sim_threads: int = ranged(2, ge=1)
-    torch_threads: int = ranged(2, ge=1)
-    iterations: int = ranged(100, ge=1)
-    num_steps_per_env: int = ranged(24, ge=1)
-    save_interval: int = ranged(50, ge=1)
-    actor_hidden_dims: list[int] = ranged(factory=lambda: [256, 128, 64], ge=1)
-    critic_hidden_dims: list[int] = ranged(factory=lambda: [256, 128, 64], ge=1)
-    init_std: float = ranged(0.5, gt=0)
-    eval_trials: int = ranged(6, ge=1)
-    eval_recovery_trials: int = ranged(8, ge=0)
-    eval_recovery_time_s: float = ranged(10.0, gt=0, unit="s")
-    eval_video: bool = True  # eval.video: the GIFs of trial 0 and the first recovery trial
-    eval_video_frames: int = ranged(150, ge=2)  # eval.video_frames: most frames per GIF
-    grsi_states: int = ranged(1024, ge=1)  # states of the cached GRSI set of fallen starts (init_state=grsi)
-    fast_sac: Any = None  # FastSAC's budget and sizes (its plugin declares and checks them: compute_node)
 
 
 @dataclass

@@ -44,7 +44,7 @@ from kfa.errors import KfaError
 from kfa.files import write_json
 from kfa.launch.compose_errors import CONFIG_NAME, explain, make_hydra
 from kfa.launch.resolvers import register_resolvers
-from kfa.launch.schema import register_schema
+from kfa.launch.schema import register_schema, validate_config
 from kfa.launch.sweep_job import STATUS, SWEEP, JobState, job_state, now_iso, one_line, read_json
 
 BASIC_SWEEPER = "hydra._internal.core_plugins.basic_sweeper.BasicSweeper"
@@ -272,7 +272,7 @@ def _validate(plan: Plan, configs: list[Any]) -> None:
             if job.state.kind == "resume":
                 task.resume = str(job.state.checkpoint)
         try:
-            setup(task, root / job.folder, progress=False)
+            setup(validate_config(task), root / job.folder, progress=False)
         except KfaError as exc:
             job.error = " ".join(str(exc).split())
         except Exception as exc:
@@ -346,7 +346,7 @@ def _dry_single(hydra: Any, config_name: str, overrides: list[str]) -> None:
     with read_write(task), open_dict(task):
         del task["hydra"]
     try:
-        setup(task, Path(run_dir), progress=False)
+        setup(validate_config(task), Path(run_dir), progress=False)
     except KfaError as exc:
         _fail(" ".join(str(exc).split()))
     except Exception as exc:
