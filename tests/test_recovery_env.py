@@ -35,6 +35,7 @@ def test_tracking_only_has_no_recovery_episodes(make_env):
     ("recovery.stand_epsilon=-0.1", "recovery.stand_epsilon: must be >= 0"),
     ("+reward.terms.action_rate.gate=sometimes", "reward.terms.action_rate.gate: unknown gate 'sometimes'; expected one of ['always', 'recovering', 'below_reference', 'stood']"),
     ("termination.terms.bad_tracking.patience_episodes=some", "termination.terms.bad_tracking.patience_episodes: unknown patience_episodes 'some'"),
+    ("+termination.terms.bad_tracking.episodes=fallen", "termination.terms.bad_tracking.episodes: unknown episodes 'fallen'"),
     ("termination.terms.bad_tracking.patience_s=-3", "termination.terms.bad_tracking.patience_s: must be >= 0"),
     ("reward.terms.action_rate.weight=true", "reward.terms.action_rate.weight: expected a number, got True"),
 ])
@@ -95,6 +96,44 @@ def test_patience_applies_to_recovery_episodes_only(make_env, episodes, fires_at
             if done[i] and first[i] is None:
                 first[i] = k
     assert first == fires_at
+
+
+@pytest.mark.parametrize("episodes,fires_at", [("tracking", [None, 1]), ("recovery", [1, None]), ("all", [1, 1])])
+def test_a_termination_can_end_one_kind_of_episode_only(make_env, episodes, fires_at):
+    """``episodes: tracking`` (``recovery``): the term ends only episodes that started from the
+    reference (fallen); the other kind goes on however long its condition holds."""
+    env = make_env(num_envs=2)
+    s = exact_reset(env, 100)
+    s.recovery_episode = np.array([True, False])
+    tm = TerminationManager({"terms": {"anchor_height_error": {"threshold": 0.25, "episodes": episodes}}}, 2, env.dt)
+    s.body_pos_w = s.body_pos_w.copy()
+    s.body_pos_w[:, s.anchor, 2] -= 1.0  # anchor 1 m below the reference in both
+    first = [None, None]
+    for k in range(1, 6):
+        done = tm.compute(s)
+        for i in range(2):
+            if done[i] and first[i] is None:
+                first[i] = k
+    assert first == fires_at
+
+
+def test_beyondmimic_recovery_ends_tracking_on_height_and_recovery_after_its_patience(make_env):
+    """termination=beyondmimic_recovery: a tracking episode whose anchor is 1 m low ends at once
+    (BeyondMimic's z test); a fallen start with the same error ends only after τ_bad = 3 s."""
+    env = make_env(["termination=beyondmimic_recovery"], num_envs=2)
+    s = exact_reset(env, 100)
+    s.recovery_episode = np.array([True, False])
+    s.body_pos_w = s.body_pos_w.copy()
+    s.body_pos_w[:, s.anchor, 2] -= 1.0
+    tm = env.terminations
+    tm.reset(np.arange(2))
+    first = [None, None]
+    for k in range(1, 200):
+        done = tm.compute(s)
+        for i in range(2):
+            if done[i] and first[i] is None:
+                first[i] = k
+    assert first == [round(3.0 / env.dt), 1]
 
 
 def test_termination_shares_are_logged_by_episode_kind(make_env):

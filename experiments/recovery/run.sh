@@ -17,6 +17,8 @@ declare -A V=(
   [recover_ramp]="+experiment=ablation_recover +reward.terms.action_rate.ramp_steps=3600 +reward.terms.penalty_action_rate_before_stand.ramp_steps=3600"
   [recover_std_patience]="+experiment=ablation_recover algo.init_std_joint_reach=0.082 termination.terms.bad_tracking.patience_episodes=all"
   [recover_std_share]="+experiment=ablation_recover algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.5"
+  [beyondmimic_kfa_term]="+experiment=ablation_beyondmimic termination=kfa_paper"
+  [recover_bm_term]="+experiment=ablation_recover termination=beyondmimic_recovery"
   [kfa]="+experiment=kfa"
   [kfa_std_share]="+experiment=kfa algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.5"
   [authors_969]="+experiment=kfa_authors_969"
@@ -25,7 +27,7 @@ declare -A V=(
   [kfa_fastsac]="+experiment=kfa_fastsac observation=holosoma_wbt"
 )
 variants=("$@")
-[ ${#variants[@]} -eq 0 ] && variants=(recover recover_std recover_share recover_ramp recover_std_patience recover_std_share kfa kfa_std_share authors_969 authors_969_std_share recover_fastsac kfa_fastsac)
+[ ${#variants[@]} -eq 0 ] && variants=(recover recover_std recover_share recover_ramp recover_std_patience recover_std_share beyondmimic_kfa_term recover_bm_term kfa kfa_std_share authors_969 authors_969_std_share recover_fastsac kfa_fastsac)
 tag=default
 extra=()
 if [ "$motion" != default ]; then

@@ -8,8 +8,9 @@ more than ε below the reference, ``stood`` = only once they are at most ε belo
 ``ramp_steps`` (rewards: in training, the weight grows linearly from 0 to its value over the first
 ``ramp_steps`` control steps; an rsl-rl iteration is ``num_steps_per_env`` of them),
 ``patience_s`` and ``patience_episodes`` (terminations: ``recovery`` = the patience applies only
-in episodes that started fallen, the others end at the first bad step; ``all``), ``noise``
-(observations). Every plugin is a pure function ``fn(state, params) -> array`` over all
+in episodes that started fallen, the others end at the first bad step; ``all``), ``episodes``
+(terminations: ``tracking`` or ``recovery`` = the term ends only episodes of that kind; ``all``,
+the default), ``noise`` (observations). Every plugin is a pure function ``fn(state, params) -> array`` over all
 environments, in the array namespace of the state (numpy or torch, :mod:`kfa.xp`); the managers
 keep that namespace and device.
 """
@@ -29,10 +30,11 @@ from kfa.registry import REGISTRY
 from kfa.xp import asarray_like, namespace
 
 PATIENCE_EPISODES = ("all", "recovery")
+EPISODE_KINDS = ("all", "tracking", "recovery")  # a termination term's ``episodes``
 MANAGER_KEYS = {"reward": {"weight": float, "gate": str, "stand_epsilon": float, "ramp_steps": int},
-                "termination": {"patience_s": float, "patience_episodes": str},
+                "termination": {"patience_s": float, "patience_episodes": str, "episodes": str},
                 "observation": {"noise": float}}
-CHOICES = {"gate": GATES, "patience_episodes": PATIENCE_EPISODES}
+CHOICES = {"gate": GATES, "patience_episodes": PATIENCE_EPISODES, "episodes": EPISODE_KINDS}
 MANAGER_RANGES = {"weight": FINITE, "stand_epsilon": Range(ge=0, unit="m"), "ramp_steps": Range(ge=0),
                   "patience_s": Range(ge=0, unit="s"), "noise": Range(ge=0)}
 EPSILON_GATES = ("below_reference", "stood")  # the gates stand_epsilon applies to
@@ -243,7 +245,8 @@ class TerminationManager:
     """OR of termination terms; a term with ``patience_s`` fires after that many seconds of its
     condition holding without a break (the recovery tolerance L(k) ≥ τ_bad of method.md §6): in
     every episode (``patience_episodes: all``, the default) or only in episodes that started
-    fallen (``recovery``; the others end at the first bad step)."""
+    fallen (``recovery``; the others end at the first bad step). A term with ``episodes:
+    tracking`` (``recovery``) ends only episodes that started from the reference (fallen)."""
 
     def __init__(self, cfg, num_envs: int, dt: float) -> None:
         self.terms = build_terms("termination", cfg.get("terms"), "termination.terms")
@@ -266,6 +269,9 @@ class TerminationManager:
             if t.settings.get("patience_episodes", "all") == "recovery":
                 patience = patience * xp.astype(state.recovery_episode, state.joint_pos.dtype)
             fire = (c * self.dt >= patience - 1e-9) & bad
+            kind = t.settings.get("episodes", "all")
+            if kind != "all":
+                fire = fire & (state.recovery_episode if kind == "recovery" else ~state.recovery_episode)
             self.last[t.name] = fire
             done |= fire
         return done
