@@ -12,6 +12,7 @@ defaults:
   - init_state: reference
   - recovery: none
   - domain_rand: none
+  - assist: none
   - algo: rsl_ppo
   - eval: default
   - logger: none

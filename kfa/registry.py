@@ -30,7 +30,8 @@ from kfa import DISTRIBUTION
 from kfa.errors import ConfigError, ParamError
 from kfa.ranges import check_fields, is_recording
 
-KINDS = ("reward", "termination", "observation", "sampler", "init_state", "algorithm", "motion_format", "event")
+KINDS = ("reward", "termination", "observation", "sampler", "init_state", "algorithm", "motion_format", "event",
+         "assist")
 ENTRY_POINT_GROUP = "kfa.plugins"
 
 

@@ -77,6 +77,32 @@ def test_a_standing_robot_stands_alike_on_both(robot, stiff, sims):
     assert (a[1][-1, :, 0, 2] > 0.7).all() and (b[1][-1, :, 0, 2] > 0.7).all()  # the pelvis is still up
 
 
+def test_body_forces_act_alike_on_both(robot, stiff):
+    """set_body_forces (the get-up assist's upward push, kfa.env.assist): the same world-frame forces
+    on pelvis and torso move a standing robot alike on both backends over 0.5 s, and they do move
+    it (1.35 m·g in all lifts it off the floor)."""
+    model, layout = stiff
+    sims = BatchedSim(model, N, 4, 1), WarpSim(model, N, 4, DEVICE)
+    try:
+        ids = np.array([model.body("pelvis").id, model.body("torso_link").id])
+        force = np.zeros((N, 2, 3))
+        force[:, :, 2] = float(model.body_mass.sum()) * 9.81 * np.array([0.0, 0.225, 0.45, 0.675])[:, None]
+        pelvis = []
+        for s in sims:
+            s.set_state(np.arange(N), np.tile(robot.default_qpos(), (N, 1)), np.zeros((N, model.nv)))
+            s.set_body_forces(ids, force)
+            for _ in range(25):
+                s.step(np.tile(robot.default_joint_pos, (N, 1)))
+            sd = s.sensordata if isinstance(s.sensordata, np.ndarray) else s.sensordata.cpu().numpy().astype(float)
+            pelvis.append(sd[:, layout.pos][:, 0, 2])  # the first tracked body: the pelvis
+        np.testing.assert_allclose(pelvis[1], pelvis[0], atol=2e-3)
+        lift = pelvis[0] - pelvis[0][0]
+        assert lift[3] > 0.3 and abs(lift[1]) < 0.01, lift
+    finally:
+        for s in sims:
+            s.close()
+
+
 def test_reference_replays_agree_until_contacts_diverge(robot, default_motion, stiff, sims):
     ref = Reference.build(robot, default_motion, 0.02)
     t0 = np.array([0, 150, 300, 450])

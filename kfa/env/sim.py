@@ -18,6 +18,7 @@ from kfa.geometry import quat_apply_inv
 from kfa.robot import set_pd_gains
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL  # rollout's default: the PD targets alone
 
 
 @dataclass
@@ -122,6 +123,7 @@ class BatchedSim:
         self._state_out = np.zeros((num_envs, decimation, self.nstate))
         self._sens_out = np.zeros((num_envs, decimation, model.nsensordata))
         self._pool = rollout.Rollout(nthread=self.nthread) if self.nthread > 1 else None
+        self._xfrc: np.ndarray | None = None  # (N, decimation, nu + 6·nbody) controls with body forces, once used
         self.models: list[mujoco.MjModel] = [model] * num_envs
         free = np.flatnonzero(model.jnt_type == mujoco.mjtJoint.mjJNT_FREE)
         self.root_qpos_adr = int(model.jnt_qposadr[free[0]]) if len(free) else None
@@ -179,15 +181,31 @@ class BatchedSim:
             quat = self.state[env_ids, self.qpos_slice][:, a:a + 4]
             qv[env_ids, v + 3:v + 6] += quat_apply_inv(quat / np.linalg.norm(quat, axis=-1, keepdims=True), ang_vel_w)
 
+    def set_body_forces(self, body_ids: np.ndarray, force_w: np.ndarray) -> None:
+        """Hold (N, nb, 3) world-frame forces (N) at the centres of mass of ``body_ids`` (MuJoCo's
+        ``xfrc_applied``) during every following control step, until set again. Before the first
+        call, steps pass the PD targets alone (the same physics as without this method)."""
+        m = self.model
+        if self._xfrc is None:
+            self._xfrc = np.zeros((self.num_envs, self.decimation, m.nu + 6 * m.nbody))
+        xf = self._xfrc[:, :, m.nu:].reshape(self.num_envs, self.decimation, m.nbody, 6)
+        xf[...] = 0.0
+        xf[:, :, body_ids, :3] = np.asarray(force_w)[:, None]
+
     def step(self, targets: np.ndarray) -> None:
         """Hold PD targets (N, nu) for ``decimation`` physics steps in every environment."""
-        self._ctrl[:] = targets[:, None, :]
+        if self._xfrc is None:
+            control, spec = self._ctrl, CONTROL_SPEC
+            control[:] = targets[:, None, :]
+        else:
+            control, spec = self._xfrc, CONTROL_SPEC | mujoco.mjtState.mjSTATE_XFRC_APPLIED
+            control[:, :, :self.model.nu] = targets[:, None, :]
         if self._pool is not None:
-            self._pool.rollout(self.models, self.datas, self.state, self._ctrl,
+            self._pool.rollout(self.models, self.datas, self.state, control, control_spec=spec,
                                nstep=self.decimation, state=self._state_out, sensordata=self._sens_out,
                                skip_checks=True)
         else:
-            rollout.rollout(self.models, self.datas[0], self.state, self._ctrl,
+            rollout.rollout(self.models, self.datas[0], self.state, control, control_spec=spec,
                             nstep=self.decimation, state=self._state_out, sensordata=self._sens_out,
                             skip_checks=True)
         self.state[:] = self._state_out[:, -1]

@@ -92,6 +92,7 @@ class WarpSim:
         self.qvel = wp.to_torch(self.d.qvel)
         self.ctrl = wp.to_torch(self.d.ctrl)
         self.sensordata = wp.to_torch(self.d.sensordata)
+        self.xfrc_applied = wp.to_torch(self.d.xfrc_applied)  # (N, nbody, 6): world-frame force, torque
         self._overflow = wp.to_torch(self.d.overflow)
         self._reset_mask = torch.zeros(num_envs, dtype=torch.bool, device=self.torch_device)
         self._reset_wp = wp.from_torch(self._reset_mask)
@@ -216,6 +217,12 @@ class WarpSim:
             a = self.root_qpos_adr + 3
             quat = quat_normalize(self.qpos[ids, a:a + 4])
             self.qvel[ids, v + 3:v + 6] += quat_apply_inv(quat, self.to_device(ang_vel_w))
+
+    def set_body_forces(self, body_ids, force_w) -> None:
+        """As :meth:`kfa.env.sim.BatchedSim.set_body_forces`: (N, nb, 3) world-frame forces (N) at
+        the centres of mass of ``body_ids``, held until set again."""
+        self.xfrc_applied.zero_()
+        self.xfrc_applied[:, self.to_device(np.asarray(body_ids, dtype=np.int64)), :3] = self.to_device(force_w)
 
     def set_state(self, env_ids, qpos, qvel) -> None:
         """Reset the worlds ``env_ids`` (``mujoco_warp.reset_data``: time, warm start, actuator state),

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from omegaconf import OmegaConf
 
+from kfa.env.assist import Assist
 from kfa.env.events import EventManager, domain_rand_config
 from kfa.env.recovery import RecoveryConfig, StartMix, fallen_source, recovery_config
 from kfa.env.reference import Reference
@@ -108,13 +109,15 @@ class StepResult:
 class TrackingEnv:
     def __init__(self, robot, motion, env: EnvConfig, reward: Any, termination: Any, observation: Any,
                  sampler: Any, init_state: Any, seed: int = 0, training: bool = True, recovery: Any = None,
-                 final_obs: bool = False, domain_rand: Any = None, init_noise_scale: float = 1.0) -> None:
+                 final_obs: bool = False, domain_rand: Any = None, init_noise_scale: float = 1.0,
+                 assist: Any = None) -> None:
         """``init_noise_scale``: multiplies the init-state sources' noise at every automatic reset
         (evaluation's ``eval.init_noise_scale``; 0: exactly on the reference). ``final_obs``: also return, in ``step``'s ``info["final_obs"]``, the observation groups
         before the automatic reset (rows of done environments; off-policy learners bootstrap
         time-outs from them). ``domain_rand``: a ``domain_rand`` config node (``num_variants``,
         ``events``) or its checked ``(DomainRandConfig, terms)``; None or no events: no
-        randomisation (``events`` is None). ``sampler`` and ``init_state`` are config nodes or a run
+        randomisation (``events`` is None). ``assist``: an ``assist`` config node or checked
+        Choice (kfa.env.assist), applied in training envs only. ``sampler`` and ``init_state`` are config nodes or a run
         spec's checked :class:`~kfa.registry.Choice`, ``recovery`` a node or a RecoveryConfig."""
         to_dict = lambda c: OmegaConf.to_container(c, resolve=True) if not isinstance(c, dict) else dict(c)  # noqa: E731
         self.cfg = env
@@ -172,6 +175,8 @@ class TrackingEnv:
             self.state = self.state.map_arrays(dev)
         # a stream of its own, spawned after the others: without events nothing else changes
         self.events = EventManager(dr_cfg, dr_terms, self.sim, robot, self.dt, rng.spawn(1)[0]) if dr_terms else None
+        self.assist = Assist(REGISTRY.chosen("assist", assist, "assist"), model, self.num_envs) \
+            if training and assist else None
         self._r_motion = rng.spawn(1)[0]  # frame-0 starts and holds; spawned last, so the other streams stay as they were
         self._step_counts = [0, 0, 0, 0]  # env-steps, 1_rc, below-reference and recovery-episode steps since the last log (on device)
         self.nonfinite_resets = 0
@@ -315,6 +320,8 @@ class TrackingEnv:
         if self.events is not None:  # interval events (pushes), then delayed and biased PD targets
             self.events.interval()
             targets = self.events.pd_targets(targets)
+        if self.assist is not None:  # the get-up force of this control step (training only)
+            self.sim.set_body_forces(self.assist.body_ids, self.assist.forces(s))
         self.sim.step(targets)
         diverged = self.sim.diverged(self.cfg.nonfinite_qvel)
         n_diverged = int(self.xp.sum(self.xp.astype(diverged, self.xp.int64)))
@@ -358,6 +365,9 @@ class TrackingEnv:
         ids = np.flatnonzero(to_numpy(done))
         if len(ids):
             info["log"] = self._episode_log(ids, truncated, diverged, motion_end)
+            if self.assist is not None:
+                self.assist.episodes_ended(ids, to_numpy(s.recovery_episode)[ids])
+                info["log"].update(self.assist.log())
         if self.rewards.probe_metrics:  # the reward-scale report just completed (kfa.training.reward_scale)
             info.setdefault("log", {}).update(self.rewards.probe_metrics)
         moved = np.union1d(ids, replaced)

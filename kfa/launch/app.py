@@ -12,7 +12,7 @@ import hashlib
 import logging
 import random
 import warnings
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
 
@@ -200,6 +200,17 @@ def write_run_header(cfg: DictConfig, run_dir: Path, algo: Any = None) -> None:
     write_json(run_dir / "provenance.json", {**provenance(), **algo_provenance(algo)})
 
 
+def assist_record(ctx: RunContext) -> dict[str, Any] | None:
+    """What ``metrics.json`` keeps of the training assist (kfa.env.assist; None: trained without).
+    Evaluation never applies it."""
+    if ctx.spec.assist is None:
+        return None
+    env = ctx.training_env
+    if env is not None and env.assist is not None:
+        return {"name": ctx.spec.assist.plugin.name, **env.assist.record()}
+    return {"name": ctx.spec.assist.plugin.name, **asdict(ctx.spec.assist.params), "in_evaluation": False}
+
+
 def algo_provenance(algo: Any) -> dict[str, Any]:
     record = getattr(algo, "provenance_record", None)
     return record() if record is not None else {}
@@ -257,6 +268,7 @@ def evaluate_and_write(ctx: RunContext, algo: Any, heldout: Any, run_dir: Path, 
         "inputs": input_files(spec, heldout[2] if heldout is not None else None, ctx.motion),
         "seed": int(cfg.seed),
         "budget": {"label": budget, "ran": effective_budget(spec, algo), **summary},
+        "assist": assist_record(ctx),
         **(extra or {}),
         **result,
     }

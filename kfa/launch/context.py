@@ -45,6 +45,7 @@ class RunContext:
         ``init_scale``) scaled init-state noise; ``recovery`` (a RecoveryConfig) replaces the run's
         (evaluation's tracking and recovery trials); ``final_obs`` adds the pre-reset observations to
         each step's info (off-policy learners). Training environments get the ``domain_rand`` events.
+        Training environments get the training assist (``assist``), evaluation ones never.
         Evaluation environments always simulate on CPU MuJoCo (``env.backend`` applies to training;
         ``backend`` overrides it)."""
         spec = self.spec
@@ -58,7 +59,8 @@ class RunContext:
                           spec.observation, spec.sampler, spec.init_state, seed=self.seed + seed_offset,
                           training=training, recovery=recovery if recovery is not None else spec.recovery,
                           final_obs=final_obs, domain_rand=spec.domain_rand if randomise else None,
-                          init_noise_scale=1.0 if init_scale is None else float(init_scale))
+                          init_noise_scale=1.0 if init_scale is None else float(init_scale),
+                          assist=spec.assist if training else None)
         if training and num_envs is None:
             self.training_env = env
             self._probe_reward_scale(env)

@@ -2,7 +2,7 @@
 
 Core nodes (robot, motion, env, eval, compute) are dataclasses, so a misspelt key or a wrong type
 fails while Hydra composes the config. Plugin nodes (reward, termination, observation, sampler,
-init_state, recovery.fallen, domain_rand.events, algo, logger) are validated against each plugin's own parameter dataclass by
+init_state, recovery.fallen, domain_rand.events, algo, assist, logger) are validated against each plugin's own parameter dataclass by
 :func:`validate_config` before anything is simulated.
 """
 
@@ -46,6 +46,7 @@ class KfaConfig:
     recovery: RecoveryConfig = field(default_factory=RecoveryConfig)
     domain_rand: DomainRandConfig = field(default_factory=DomainRandConfig)
     algo: Any = None
+    assist: Any = None  # kfa.env.assist: {} (none) or {name: <assist plugin>, <params>}
     logger: Any = None
     # keys an experiment needs from the command line: {dotted key: what to give}; each must be non-null
     requires: dict[str, str] = field(default_factory=dict)
@@ -79,6 +80,10 @@ def validate_config(cfg: DictConfig) -> RunSpec:
     recovery = recovery_config(cfg.recovery)
     domain_rand = domain_rand_config(cfg.get("domain_rand"))
     algo = REGISTRY.named("algorithm", cfg.algo, "algo")
+    assist = REGISTRY.named("assist", cfg.assist, "assist") if cfg.get("assist") else None
+    if assist is not None and recovery.p_reference >= 1.0:
+        raise ConfigError("assist: it pushes recovery episodes only, and this run has none (recovery.p_reference = 1); "
+                          "use it with a recovery experiment (e.g. +experiment=ablation_recover assist=hoist)")
     name = cfg.logger.get("name") if cfg.logger is not None else None
     if name not in LOGGERS:
         raise ConfigError(f"logger.name: unknown logger {name!r}; known: {list(LOGGERS)}")
@@ -92,7 +97,7 @@ def validate_config(cfg: DictConfig) -> RunSpec:
                    motion=motion, env=env, eval=eval_cfg, recovery=recovery, domain_rand=domain_rand,
                    reward=managers["reward"], termination=managers["termination"],
                    observation=managers["observation"], sampler=sampler, init_state=init_state, algo=algo,
-                   logger=str(name))
+                   assist=assist, logger=str(name))
 
 
 def check_algorithm_compute(cfg: DictConfig) -> None:

@@ -71,4 +71,5 @@ class RunSpec:
     sampler: Choice
     init_state: Choice
     algo: Choice
+    assist: Choice | None  # the training assist (kfa.env.assist), None: none
     logger: str  # none | tensorboard | wandb
