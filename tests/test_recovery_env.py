@@ -80,6 +80,24 @@ def test_a_gated_reward_counts_only_where_its_gate_is_open(make_env):
     np.testing.assert_allclose(total, [-29 * env.dt, -87 * env.dt, -29 * env.dt])
 
 
+def anchor_1m_low(s):
+    """The state with every env's anchor 1 m below the reference (bad tracking, low height)."""
+    s.body_pos_w = s.body_pos_w.copy()
+    s.body_pos_w[:, s.anchor, 2] -= 1.0
+    return s
+
+
+def first_firing(tm, s, steps: int) -> list:
+    """Per env, the first of ``steps`` control steps at which ``tm`` ends the episode (None: never)."""
+    first = [None] * s.num_envs
+    for k in range(1, steps + 1):
+        done = tm.compute(s)
+        for i in range(s.num_envs):
+            if done[i] and first[i] is None:
+                first[i] = k
+    return first
+
+
 @pytest.mark.parametrize("episodes,fires_at", [("recovery", [3, 1]), ("all", [3, 3])])
 def test_patience_applies_to_recovery_episodes_only(make_env, episodes, fires_at):
     env = make_env(num_envs=2)
@@ -87,15 +105,7 @@ def test_patience_applies_to_recovery_episodes_only(make_env, episodes, fires_at
     s.recovery_episode = np.array([True, False])
     cfg = {"terms": {"bad_tracking": {"patience_s": 3 * env.dt, "patience_episodes": episodes}}}
     tm = TerminationManager(cfg, 2, env.dt)
-    s.body_pos_w = s.body_pos_w.copy()
-    s.body_pos_w[:, s.anchor, 2] -= 1.0  # anchor 1 m below the reference: bad tracking in both
-    first = [None, None]
-    for k in range(1, 6):
-        done = tm.compute(s)
-        for i in range(2):
-            if done[i] and first[i] is None:
-                first[i] = k
-    assert first == fires_at
+    assert first_firing(tm, anchor_1m_low(s), 5) == fires_at
 
 
 @pytest.mark.parametrize("episodes,fires_at", [("tracking", [None, 1]), ("recovery", [1, None]), ("all", [1, 1])])
@@ -106,15 +116,7 @@ def test_a_termination_can_end_one_kind_of_episode_only(make_env, episodes, fire
     s = exact_reset(env, 100)
     s.recovery_episode = np.array([True, False])
     tm = TerminationManager({"terms": {"anchor_height_error": {"threshold": 0.25, "episodes": episodes}}}, 2, env.dt)
-    s.body_pos_w = s.body_pos_w.copy()
-    s.body_pos_w[:, s.anchor, 2] -= 1.0  # anchor 1 m below the reference in both
-    first = [None, None]
-    for k in range(1, 6):
-        done = tm.compute(s)
-        for i in range(2):
-            if done[i] and first[i] is None:
-                first[i] = k
-    assert first == fires_at
+    assert first_firing(tm, anchor_1m_low(s), 5) == fires_at
 
 
 def test_beyondmimic_recovery_ends_tracking_on_height_and_recovery_after_its_patience(make_env):
@@ -123,17 +125,8 @@ def test_beyondmimic_recovery_ends_tracking_on_height_and_recovery_after_its_pat
     env = make_env(["termination=beyondmimic_recovery"], num_envs=2)
     s = exact_reset(env, 100)
     s.recovery_episode = np.array([True, False])
-    s.body_pos_w = s.body_pos_w.copy()
-    s.body_pos_w[:, s.anchor, 2] -= 1.0
-    tm = env.terminations
-    tm.reset(np.arange(2))
-    first = [None, None]
-    for k in range(1, 200):
-        done = tm.compute(s)
-        for i in range(2):
-            if done[i] and first[i] is None:
-                first[i] = k
-    assert first == [round(3.0 / env.dt), 1]
+    env.terminations.reset(np.arange(2))
+    assert first_firing(env.terminations, anchor_1m_low(s), 199) == [round(3.0 / env.dt), 1]
 
 
 def test_termination_shares_are_logged_by_episode_kind(make_env):
