@@ -292,9 +292,10 @@ def test_round_trip_native_and_onnx_metrics_are_equal(tmp_path, algo, request):
 
 def _onnx_setup(tmp_path, path: Path, *extra: str):
     from kfa.launch.app import setup
+    from kfa.launch.schema import validate_config
 
     cfg = compose(["+experiment=eval_onnx_policy", "compute=smoke", f"algo.path={path}", *extra])
-    return setup(cfg, tmp_path / "run", progress=False)
+    return setup(validate_config(cfg), tmp_path / "run", progress=False)
 
 
 def test_onnx_policy_runs_a_kfa_export_with_units_converted(tmp_path, make_env):
@@ -360,8 +361,9 @@ def test_missing_recorded_motion_falls_back_to_the_baked_reference(tmp_path, mak
 
 def test_app_exports_only_for_algorithms_with_onnx_module_and_a_bad_module_only_warns(tmp_path):
     from kfa.launch.app import setup, write_policy_onnx
+    from kfa.launch.schema import validate_config
 
-    ctx, _ = setup(compose(["+experiment=ablation_beyondmimic", "compute=smoke"]), tmp_path / "run", progress=False)
+    ctx, _ = setup(validate_config(compose(["+experiment=ablation_beyondmimic", "compute=smoke"])), tmp_path / "run", progress=False)
 
     class NoExport:
         pass

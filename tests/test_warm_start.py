@@ -26,8 +26,9 @@ def released() -> Path:
 
 def setup_run(overrides: list[str], tmp_path: Path):
     from kfa.launch.app import setup
+    from kfa.launch.schema import validate_config
 
-    return setup(compose(overrides), tmp_path / "run", progress=False)
+    return setup(validate_config(compose(overrides)), tmp_path / "run", progress=False)
 
 
 # -- the learner ------------------------------------------------------------------------------

@@ -17,6 +17,7 @@ import torch
 from omegaconf import OmegaConf
 
 from kfa.launch.app import setup
+from kfa.launch.schema import validate_config
 
 
 def main() -> None:
@@ -32,7 +33,7 @@ def main() -> None:
     ckpt = args.run / "train" / args.checkpoint if args.checkpoint else ckpts[-1]
     if not ckpt.is_file():
         ap.error(f"{ckpt}: no such checkpoint; there are {[p.name for p in ckpts]}")
-    ctx, algo = setup(OmegaConf.load(args.run / "resolved_config.yaml"), args.run, progress=False)
+    ctx, algo = setup(validate_config(OmegaConf.load(args.run / "resolved_config.yaml")), args.run, progress=False)
     algo.load_checkpoint(ckpt)
     learner = algo.learner
     env = ctx.make_env(num_envs=args.envs, training=False)

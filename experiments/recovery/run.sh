@@ -22,6 +22,8 @@ declare -A V=(
   [beyondmimic_kfa_term_grsi]="+experiment=ablation_beyondmimic termination=kfa_paper recovery=grsi"
   [beyondmimic_kfa_term_grsi_share]="+experiment=ablation_beyondmimic termination=kfa_paper recovery=grsi recovery.tracking_step_share=0.5"
   [recover_share_restart]="+experiment=ablation_recover recovery.tracking_step_share=0.5 env.end_of_motion=restart"
+  [recover_std_share07]="+experiment=ablation_recover algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.7"
+  [recover_std_share_hoist]="+experiment=ablation_recover algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.5 assist=hoist"
   [kfa]="+experiment=kfa"
   [kfa_std_share]="+experiment=kfa algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.5"
   [authors_969]="+experiment=kfa_authors_969"
@@ -30,7 +32,7 @@ declare -A V=(
   [kfa_fastsac]="+experiment=kfa_fastsac observation=holosoma_wbt"
 )
 variants=("$@")
-[ ${#variants[@]} -eq 0 ] && variants=(recover recover_std recover_share recover_ramp recover_std_patience recover_std_share beyondmimic_kfa_term beyondmimic_kfa_term_grsi beyondmimic_kfa_term_grsi_share recover_share_restart recover_bm_term kfa kfa_std_share authors_969 authors_969_std_share recover_fastsac kfa_fastsac)
+[ ${#variants[@]} -eq 0 ] && variants=(recover recover_std recover_share recover_ramp recover_std_patience recover_std_share beyondmimic_kfa_term beyondmimic_kfa_term_grsi beyondmimic_kfa_term_grsi_share recover_share_restart recover_std_share07 recover_std_share_hoist recover_bm_term kfa kfa_std_share authors_969 authors_969_std_share recover_fastsac kfa_fastsac)
 tag=default
 extra=()
 if [ "$motion" != default ]; then
