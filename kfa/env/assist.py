@@ -25,6 +25,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from kfa.env.sim import body_id
 from kfa.errors import ConfigError, ParamError
 from kfa.ranges import ranged
 from kfa.xp import namespace, to_numpy
@@ -85,36 +86,38 @@ class AssistSchedule:
             self._ended = self._stood = 0
 
 
-def _body_id(model: mujoco.MjModel, name: str) -> int:
-    bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, str(name))
-    if bid < 0:
-        names = [model.body(i).name for i in range(1, model.nbody)]
-        raise ConfigError(f"assist.bodies: the robot has no body {name!r}; bodies: {names}")
-    return int(bid)
-
-
 class Assist:
     """The assist of one training env: per control step, the (N, nb, 3) world-frame forces (N)
     on ``body_ids`` (:meth:`forces`), and the episode bookkeeping of the adaptive schedule."""
 
     def __init__(self, choice: Any, model: mujoco.MjModel, num_envs: int) -> None:
         self.fn, self.p = choice.plugin.obj, choice.params
-        self.body_ids = np.array([_body_id(model, b) for b in self.p.bodies], dtype=int)
+        try:
+            self.body_ids = np.array([body_id(model, b) for b in self.p.bodies], dtype=int)
+        except ConfigError as exc:
+            raise ConfigError(f"assist.bodies: {exc}") from None
         self.weight = float(np.sum(model.body_mass)) * GRAVITY  # N
         self.schedule = AssistSchedule(self.p)
         self._stood = np.zeros(num_envs, dtype=bool)
-        self._active = 0.0  # env-steps with a force since the last log
+        self._active = 0  # env-steps with a force since the last log
         self._steps = 0
+
+    @property
+    def force_per_body(self) -> float:
+        """The upward force (N) on each body of a pushed environment at the schedule's scale now."""
+        return float(self.schedule.scale * self.p.weight_fraction * self.weight / len(self.body_ids))
 
     def forces(self, state) -> Any:
         """(N, nb, 3) upward forces (N, world frame) for this control step, in the state's namespace
-        (numpy or torch); advances the schedule by one step."""
-        self._stood |= to_numpy(state.recovery_episode) & (to_numpy(state.gate("stood")) > 0)
+        (numpy or torch); advances the schedule by one step. No host copies on a device backend,
+        except the stand-up flags of the adaptive schedule."""
+        if self.p.schedule == "adaptive":
+            self._stood |= to_numpy(state.recovery_episode) & (to_numpy(state.gate("stood")) > 0)
         factor = self.fn(state, self.p)  # (N,) in [0, 1]
         xp = namespace(factor)
-        per_body = self.schedule.scale * self.p.weight_fraction * self.weight / len(self.body_ids)
+        per_body = self.force_per_body
         if self.schedule.scale > 0:
-            self._active += float(to_numpy(factor > 0).sum())
+            self._active = self._active + xp.sum(xp.astype(factor > 0, xp.int64))  # on the device until logged
         self._steps += state.num_envs
         self.schedule.step()
         f = xp.astype(factor, state.joint_pos.dtype) * per_body
@@ -130,12 +133,11 @@ class Assist:
     def log(self) -> dict[str, float]:
         """``Assist/*`` of the steps since the last call: the scale, the share of env-steps with a
         force, and (adaptive) the last window's stand-up rate."""
-        out = {"Assist/scale": float(self.schedule.scale), "Assist/force_per_body_N":
-               float(self.schedule.scale * self.p.weight_fraction * self.weight / len(self.body_ids)),
-               "Assist/active_step_share": self._active / max(self._steps, 1)}
+        out = {"Assist/scale": float(self.schedule.scale), "Assist/force_per_body_N": self.force_per_body,
+               "Assist/active_step_share": float(self._active) / max(self._steps, 1)}
         if self.p.schedule == "adaptive" and np.isfinite(self.schedule.stand_rate):
             out["Assist/stand_rate"] = float(self.schedule.stand_rate)
-        self._active = 0.0
+        self._active = 0
         self._steps = 0
         return out
 

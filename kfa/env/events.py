@@ -39,6 +39,7 @@ import mujoco
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
+from kfa.env.sim import body_id
 from kfa.errors import ConfigError, PluginError
 from kfa.ranges import Range, check_value, ranged
 from kfa.registry import REGISTRY, validate_params
@@ -269,11 +270,7 @@ class EventManager:
     # -- helpers for event plugins --------------------------------------------------------------
     def body_id(self, name: str) -> int:
         """Body id of ``name`` in the simulated model (one-line error naming the known bodies)."""
-        bid = mujoco.mj_name2id(self.sim.model, mujoco.mjtObj.mjOBJ_BODY, str(name))
-        if bid < 0:
-            names = [self.sim.model.body(i).name for i in range(1, self.sim.model.nbody)]
-            raise ConfigError(f"body {name!r} is not in the robot model; bodies: {names}")
-        return int(bid)
+        return body_id(self.sim.model, name)
 
     def joint_index(self, patterns) -> np.ndarray:
         """Robot joint indices (robot order) matching the regular expressions ``patterns``."""

@@ -14,6 +14,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
+from kfa.errors import ConfigError
 from kfa.geometry import quat_apply_inv
 from kfa.robot import set_pd_gains
 
@@ -35,6 +36,15 @@ class SensorLayout:
     contact: np.ndarray  # (C, 3) net contact force, world frame
     contact_bodies: list[str]
     com: np.ndarray  # (3,) whole-robot centre of mass (subtree of the root body), world frame
+
+
+def body_id(model: mujoco.MjModel, name: str) -> int:
+    """Body id of ``name`` in a simulated model (one-line ConfigError naming the known bodies)."""
+    bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, str(name))
+    if bid < 0:
+        names = [model.body(i).name for i in range(1, model.nbody)]
+        raise ConfigError(f"body {name!r} is not in the robot model; bodies: {names}")
+    return int(bid)
 
 
 def contact_bodies(model: mujoco.MjModel, floor_geom: str) -> list[str]:
