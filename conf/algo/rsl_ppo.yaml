@@ -8,6 +8,9 @@ max_time_s: null  # wall-clock budget in s: training stops after the iteration t
 # in place of runner.actor.distribution_cfg.init_std; 0.082 (e^-2.5) matches FastSAC's initial exploration
 # (E[ΣΔa²] ≈ 1.9 rad² instead of 14.5 at init_std 0.5; docs/recovery.md). null: init_std for every joint
 init_std_joint_reach: null
+# batch: rsl-rl's advantage standardisation over the rollout; per_episode_kind: tracking and recovery
+# transitions standardised apart (kfa's, for the recovery task: docs/recovery.md)
+advantage_normalization: batch
 init_from: null  # warm start: a kfa rsl_ppo run folder or checkpoint (actor, critic and normalisers; a fresh optimiser and iteration count)
 runner:
   num_steps_per_env: ${compute.num_steps_per_env}

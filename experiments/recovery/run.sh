@@ -4,6 +4,8 @@
 # Usage, from anywhere:  bash experiments/recovery/run.sh [SEEDS] [MOTION] [VARIANT ...]
 #   SEEDS: space-separated seeds (default "0"); MOTION: a motion file or "default";
 #   VARIANT: names from the table below (default: all of them).
+# curriculum_*: two stages at the same total budget of 300 PPO iterations: the first N iterations of
+#   beyondmimic_kfa_term (tracking only, run it first), then 300 - N iterations of the recovery row.
 # Each run lands in outputs/recovery/<motion tag>/<variant>_s<seed>/; collect.py builds the tables.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/../.." && pwd)
@@ -24,6 +26,11 @@ declare -A V=(
   [recover_share_restart]="+experiment=ablation_recover recovery.tracking_step_share=0.5 env.end_of_motion=restart"
   [recover_std_share07]="+experiment=ablation_recover algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.7"
   [recover_std_share_hoist]="+experiment=ablation_recover algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.5 assist=hoist"
+  [curriculum_150]="+experiment=ablation_recover recovery.tracking_step_share=0.5 algo.init_from=@stage1@/model_150.pt compute.iterations=150"
+  [curriculum_250]="+experiment=ablation_recover recovery.tracking_step_share=0.5 algo.init_from=@stage1@/model_250.pt compute.iterations=50"
+  [recover_std_share_pk]="+experiment=ablation_recover algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.5 algo.advantage_normalization=per_episode_kind"
+  [curriculum_250_pk]="+experiment=ablation_recover recovery.tracking_step_share=0.5 algo.init_from=@stage1@/model_250.pt compute.iterations=50 algo.advantage_normalization=per_episode_kind"
+  [curriculum_150_pk]="+experiment=ablation_recover recovery.tracking_step_share=0.5 algo.init_from=@stage1@/model_150.pt compute.iterations=150 algo.advantage_normalization=per_episode_kind"
   [kfa]="+experiment=kfa"
   [kfa_std_share]="+experiment=kfa algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.5"
   [authors_969]="+experiment=kfa_authors_969"
@@ -32,7 +39,7 @@ declare -A V=(
   [kfa_fastsac]="+experiment=kfa_fastsac observation=holosoma_wbt"
 )
 variants=("$@")
-[ ${#variants[@]} -eq 0 ] && variants=(recover recover_std recover_share recover_ramp recover_std_patience recover_std_share beyondmimic_kfa_term beyondmimic_kfa_term_grsi beyondmimic_kfa_term_grsi_share recover_share_restart recover_std_share07 recover_std_share_hoist recover_bm_term kfa kfa_std_share authors_969 authors_969_std_share recover_fastsac kfa_fastsac)
+[ ${#variants[@]} -eq 0 ] && variants=(recover recover_std recover_share recover_ramp recover_std_patience recover_std_share beyondmimic_kfa_term beyondmimic_kfa_term_grsi beyondmimic_kfa_term_grsi_share recover_share_restart recover_std_share07 recover_std_share_hoist recover_bm_term curriculum_150 curriculum_250 recover_std_share_pk curriculum_250_pk curriculum_150_pk kfa kfa_std_share authors_969 authors_969_std_share recover_fastsac kfa_fastsac)
 tag=default
 extra=()
 if [ "$motion" != default ]; then
@@ -48,8 +55,10 @@ for seed in $seeds; do
     rm -rf "$out"
     echo "== $v seed $seed ($tag) -> $out"
     start=$(date +%s)
+    # the two-stage variants start from the first stage's checkpoints (beyondmimic_kfa_term, same seed)
+    args=${V[$v]//@stage1@/$repo/outputs/recovery/$tag/beyondmimic_kfa_term_s$seed/train}
     # shellcheck disable=SC2086
-    python -m kfa.run ${V[$v]} "seed=$seed" "${extra[@]}" "hydra.run.dir=$out"
+    python -m kfa.run $args "seed=$seed" "${extra[@]}" "hydra.run.dir=$out"
     echo "$v seed $seed: $(( $(date +%s) - start )) s"
   done
 done

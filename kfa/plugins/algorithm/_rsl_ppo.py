@@ -13,9 +13,10 @@ import torch
 
 from kfa.errors import ConfigError
 from kfa.plugins.algorithm._rsl_base import RslAlgorithm
-from kfa.plugins.algorithm.rsl_ppo import Params
+from kfa.plugins.algorithm.rsl_ppo import ADVANTAGE_NORMALIZATION, Params
 from kfa.training.checkpoints import INIT_FROM, init_from_record, resolve_init_from
 
+PER_KIND_PPO = "kfa.plugins.algorithm._per_kind_ppo:PerKindPPO"
 WARM_START = {"actor": True, "critic": True, "optimizer": False, "iteration": False}  # rsl-rl load_cfg of init_from
 
 
@@ -26,11 +27,19 @@ class RslPpo(RslAlgorithm):
 
     def __init__(self, params: Params, ctx: Any) -> None:
         super().__init__(params, ctx)
+        check_advantage_normalization(params)
         self.source = resolve_init_from(params.init_from) if params.init_from else None
         if self.source is not None and self.source[1] == "onnx":
             raise ConfigError(f"{INIT_FROM}: {self.source[0]}: rsl_ppo starts only from kfa rsl_ppo runs; an ONNX actor "
                               f"(holosoma's FastSAC: LayerNorm, SiLU, tanh-squashed, a state-dependent σ) has no "
                               f"rsl-rl MLPModel counterpart: use algo=fast_sac")
+
+    def runner_cfg(self, env) -> dict[str, Any]:
+        """rsl-rl's train_cfg; ``advantage_normalization=per_episode_kind`` swaps in kfa's PerKindPPO."""
+        cfg = super().runner_cfg(env)
+        if self.p.advantage_normalization == "per_episode_kind":
+            cfg["algorithm"]["class_name"] = PER_KIND_PPO
+        return cfg
 
     def check_init_from(self) -> None:
         """Fail before anything is written if ``algo.init_from`` does not fit these networks."""
@@ -65,3 +74,18 @@ class RslPpo(RslAlgorithm):
 
     def train_record(self, runner: Any, env: Any) -> dict[str, Any]:
         return self.provenance_record()
+
+
+def check_advantage_normalization(p: Params) -> None:
+    """One line for an unknown ``algo.advantage_normalization`` or one that rsl-rl's settings contradict."""
+    if p.advantage_normalization not in ADVANTAGE_NORMALIZATION:
+        raise ConfigError(f"algo.advantage_normalization: expected one of {list(ADVANTAGE_NORMALIZATION)}, "
+                          f"got {p.advantage_normalization!r}")
+    alg = (p.runner or {}).get("algorithm") or {}
+    if p.advantage_normalization == "per_episode_kind":
+        if alg.get("class_name", "PPO") != "PPO":
+            raise ConfigError(f"algo.advantage_normalization=per_episode_kind replaces rsl-rl's PPO; "
+                              f"algo.runner.algorithm.class_name is {alg.get('class_name')!r}")
+        if alg.get("normalize_advantage_per_mini_batch"):
+            raise ConfigError("algo.advantage_normalization=per_episode_kind standardises whole rollouts: "
+                              "set algo.runner.algorithm.normalize_advantage_per_mini_batch=false")

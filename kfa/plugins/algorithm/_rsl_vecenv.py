@@ -12,7 +12,8 @@ from tensordict import TensorDict
 class RslVecEnv(VecEnv):
     """Observations as a TensorDict of the env's groups; ``extras['time_outs']`` marks truncations
     (bootstrapped by PPO), ``extras['final_obs']`` the observations before the automatic reset
-    (when the env was made with ``final_obs=True``; rsl-rl's SAC needs them), ``extras['log']`` carries per-episode term statistics."""
+    (when the env was made with ``final_obs=True``; rsl-rl's SAC needs them), ``extras['log']`` carries per-episode term statistics,
+    ``extras['episode_kind']`` is True where the step belonged to a recovery episode (before its reset)."""
 
     def __init__(self, env, device: str = "cpu", cfg: dict | None = None) -> None:
         self.env = env
@@ -45,9 +46,10 @@ class RslVecEnv(VecEnv):
 
     def step(self, actions: torch.Tensor):
         a = actions.detach()  # the MuJoCo Warp backend takes tensors on its device; CPU MuJoCo numpy
+        kind = torch.as_tensor(self.env.state.recovery_episode, device=self.device).clone()  # before the step's resets
         res = self.env.step(a.cpu().numpy().astype(np.float64) if self.env.xp is np else a)
         done = res.terminated | res.truncated
-        extras = {"time_outs": torch.as_tensor(res.truncated, device=self.device)}
+        extras = {"time_outs": torch.as_tensor(res.truncated, device=self.device), "episode_kind": kind}
         if "final_obs" in res.info:  # rows of done environments: the observation before the reset
             extras["final_obs"] = self._obs(res.info["final_obs"])
         if "log" in res.info:

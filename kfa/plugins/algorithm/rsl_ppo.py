@@ -10,6 +10,8 @@ from kfa.plugins.algorithm.rsl_ranges import RUNNER_RANGES
 from kfa.ranges import ranged
 from kfa.registry import deferred, register
 
+ADVANTAGE_NORMALIZATION = ("batch", "per_episode_kind")
+
 
 @dataclass
 class Params:
@@ -20,6 +22,9 @@ class Params:
     # limit) / env.action_scale, instead of runner.actor.distribution_cfg.init_std for every joint;
     # 0.082 (e^-2.5) matches FastSAC's initial exploration (docs/recovery.md); null: rsl-rl's init_std
     init_std_joint_reach: Optional[float] = ranged(None, gt=0)
+    # batch: rsl-rl's advantage standardisation over the whole rollout; per_episode_kind: over the
+    # tracking and the recovery transitions separately (kfa's, for the recovery task; docs/recovery.md)
+    advantage_normalization: str = "batch"
     init_from: Optional[str] = None  # warm start: a kfa rsl_ppo run folder or checkpoint (actor, critic, normalisers; fresh optimiser and iteration count)
     runner: dict[str, Any] = ranged(factory=dict, paths=RUNNER_RANGES)
 
