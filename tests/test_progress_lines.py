@@ -13,6 +13,7 @@ from conftest import REPO, run_kfa
 pytestmark = pytest.mark.slow
 QUICK = ["eval.video=false", "eval.plot=false", "eval.recovery_trials=0"]
 RSL_LINE = re.compile(r"train: iteration (\d+)/\d+, mean reward (\S+), episode length (\S+) steps")
+ETA = re.compile(r"train: .*, \d+ s, ETA (\d+ (?:s|min)|[\d.]+ h|–)$", re.M)
 FAST_LINE = re.compile(r"train: env step (\d+)/\d+, \d+ updates, mean return (\S+), episode length (\S+) steps")
 
 
@@ -33,6 +34,8 @@ def _check_rsl_lines(run_dir: Path, iterations: int) -> None:
     assert any(math.isfinite(r.get("Training/mean_reward", math.nan)) for r in rows.values())
     for n, reward, ep_len in lines:  # "iteration n/N" is the n-th iteration: row n - 1
         assert (reward, ep_len) == _shown(rows[int(n) - 1]), f"iteration {n}"
+    etas = ETA.findall((run_dir / "run.log").read_text())
+    assert len(etas) == iterations and etas[-1] == "0 s"  # nothing left after the last
 
 
 def test_rsl_ppo_progress_shows_the_iteration_it_names(smoke_run):
@@ -58,3 +61,4 @@ def test_fast_sac_progress_at_a_logged_step_shows_that_step(tmp_path):
     assert any(math.isfinite(r.get("Training/mean_reward", math.nan)) for r in rows.values())
     for step, row in rows.items():
         assert lines[step] == _shown(row), f"env step {step}"
+    assert ETA.findall((out / "run.log").read_text())[-1] == "0 s"

@@ -4,6 +4,7 @@ name: fast_sac
 device: ${compute.device}
 max_steps: ${compute.fast_sac.max_steps}  # vectorised env steps (each adds env.num_envs transitions)
 max_time_s: null  # wall-clock budget in s: stop after the step that crosses it
+save_every_s: ${oc.select:compute.save_every_s,null}  # wall-clock checkpoints: one at least this often, s (compute=cpu_long: 600; null: by interval only)
 learning_starts: 10  # env steps before the first update
 batch_size: ${compute.fast_sac.batch_size}  # transitions per update, batch_size // num_envs from each env
 num_updates: ${compute.fast_sac.num_updates}  # critic updates per env step

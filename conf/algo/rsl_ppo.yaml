@@ -4,6 +4,7 @@ name: rsl_ppo
 max_iterations: ${compute.iterations}
 device: ${compute.device}
 max_time_s: null  # wall-clock budget in s: training stops after the iteration that crosses it (benchmarks/learning.py)
+save_every_s: ${oc.select:compute.save_every_s,null}  # wall-clock checkpoints: one at least this often, s (compute=cpu_long: 600; null: by interval only)
 # initial std per joint = this × the joint's reach (rad, default pose to its farthest limit) / env.action_scale,
 # in place of runner.actor.distribution_cfg.init_std; 0.082 (e^-2.5) matches FastSAC's initial exploration
 # (E[ΣΔa²] ≈ 1.9 rad² instead of 14.5 at init_std 0.5; docs/recovery.md). null: init_std for every joint

@@ -21,6 +21,7 @@ name: rsl_sac
 max_iterations: ${compute.iterations}
 device: ${compute.device}
 max_time_s: null  # wall-clock budget in s: training stops after the iteration that crosses it
+save_every_s: ${oc.select:compute.save_every_s,null}  # wall-clock checkpoints: one at least this often, s (compute=cpu_long: 600; null: by interval only)
 replay_steps_per_env: 1000  # replay capacity = this x env.num_envs transitions (last ~40 iterations)
 warmup_steps_per_env: 0  # steps per env of uniform random actions before the first update (0: none)
 # Squashed action bounds (actions are PD-target offsets from the default pose, x env.action_scale):

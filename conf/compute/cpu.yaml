@@ -8,6 +8,7 @@ torch_threads: 2
 iterations: 300
 num_steps_per_env: 24
 save_interval: 50
+save_every_s: null  # algo.save_every_s: a checkpoint at least this often (s); null: every save_interval only
 actor_hidden_dims: [256, 128, 64]
 critic_hidden_dims: [256, 128, 64]
 init_std: 0.5

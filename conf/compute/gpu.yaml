@@ -8,6 +8,7 @@ torch_threads: 4
 iterations: 30000
 num_steps_per_env: 24
 save_interval: 500
+save_every_s: 1800  # algo.save_every_s: a checkpoint at least every 30 min besides every save_interval
 actor_hidden_dims: [512, 256, 128]
 critic_hidden_dims: [512, 256, 128]
 init_std: 1.0

@@ -40,6 +40,7 @@ class ComputeConfig:
     iterations: int = ranged(100, ge=1)
     num_steps_per_env: int = ranged(24, ge=1)
     save_interval: int = ranged(50, ge=1)
+    save_every_s: Optional[float] = ranged(None, gt=0, unit="s")  # algo.save_every_s: wall-clock checkpoints (cpu_long: 600)
     actor_hidden_dims: list[int] = ranged(factory=lambda: [256, 128, 64], ge=1)
     critic_hidden_dims: list[int] = ranged(factory=lambda: [256, 128, 64], ge=1)
     init_std: float = ranged(0.5, gt=0)

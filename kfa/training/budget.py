@@ -1,4 +1,5 @@
-"""The wall-clock budget of a training run (``algo.max_time_s``) and rsl-rl's ``learn`` loop with a stop hook."""
+"""The wall-clock side of a training run: its budget (``algo.max_time_s``), checkpoints every so many
+seconds (``algo.save_every_s``), the ETA of progress lines, and rsl-rl's ``learn`` loop with a stop hook."""
 
 from __future__ import annotations
 
@@ -27,6 +28,31 @@ class WallClock:
         return self.limit_s is not None and self.elapsed >= self.limit_s
 
 
+class CheckpointClock:
+    """Checkpoints by wall-clock (``algo.save_every_s``; ``None``: only the algorithm's step or
+    iteration interval): :meth:`due` once ``every_s`` have passed since the start or the last
+    :meth:`saved`, so a killed run loses at most that much training."""
+
+    def __init__(self, every_s: float | None) -> None:
+        if every_s is not None and every_s <= 0:
+            raise ConfigError(f"algo.save_every_s: must be > 0 s or null, got {every_s}")
+        self.every_s = every_s
+        self.last = time.monotonic()
+
+    def due(self) -> bool:
+        return self.every_s is not None and time.monotonic() - self.last >= self.every_s
+
+    def saved(self) -> None:
+        self.last = time.monotonic()
+
+
+def eta(done: int, todo: int, elapsed_s: float) -> str:
+    """``"ETA 12 min"``: the time ``todo`` more units take at the mean rate of the ``done`` ones so far."""
+    if done <= 0:
+        return "ETA –"
+    left = elapsed_s / done * max(0, todo)
+    return f"ETA {left:.0f} s" if left < 120 else f"ETA {left / 60:.0f} min" if left < 7200 else f"ETA {left / 3600:.1f} h"
+
 
 class _StopTraining(Exception):
     pass
@@ -34,11 +60,12 @@ class _StopTraining(Exception):
 
 
 def learn_within_budget(runner: Any, num_learning_iterations: int, init_at_random_ep_len: bool,
-                        stop_after: Callable[[int], bool]) -> int | None:
+                        stop_after: Callable[[int], bool], checkpoints: CheckpointClock | None = None) -> int | None:
     """rsl-rl's own ``runner.learn`` (on- or off-policy) with one hook: after iteration ``it`` is
     logged, its metrics.jsonl row is written and ``stop_after(it)`` is asked; when true (and ``it`` is not the last), ``model_<it>.pt``
     is saved and the loop ends as a normal end (the log writer is stopped, not aborted). Returns
-    the iteration it stopped after, or None when it ran to the end."""
+    the iteration it stopped after, or None when it ran to the end. With ``checkpoints``, a logged
+    iteration also saves ``model_<it>.pt`` when the clock says one is due."""
     logger = runner.logger
     log_fn, abort_fn = logger.log, logger.abort_logging_writer
     stopped: dict[str, int | None] = {"it": None}
@@ -47,6 +74,12 @@ def learn_within_budget(runner: Any, num_learning_iterations: int, init_at_rando
         log_fn(**kwargs)
         getattr(logger.writer, "flush_row", lambda: None)()  # the row is complete: on disk before a kill
         it = kwargs["it"]
+        if checkpoints is not None and logger.writer is not None:
+            if it % runner.cfg["save_interval"] == 0:  # rsl-rl saves this one right after the log
+                checkpoints.saved()
+            elif checkpoints.due():
+                runner.save(os.path.join(logger.log_dir, f"model_{it}.pt"))
+                checkpoints.saved()
         if it + 1 < kwargs["total_it"] and stop_after(it):
             if logger.writer is not None:
                 runner.save(os.path.join(logger.log_dir, f"model_{it}.pt"))

@@ -21,7 +21,7 @@ from kfa.fastsac.replay import ReplayBuffer
 from kfa.files import atomic_write
 from kfa.plugins.algorithm.fast_sac import Params
 from kfa.policies.holosoma_onnx import PolicyFileError, extract_motion, load_policy
-from kfa.training.budget import WallClock
+from kfa.training.budget import CheckpointClock, WallClock, eta
 from kfa.training.checkpoints import find_checkpoint, init_from_record, keep_checkpoint, resolve_init_from
 from kfa.training.log_writers import make_log_writer
 from kfa.xp import to_numpy
@@ -269,7 +269,7 @@ class FastSac:
         writer = make_log_writer(ctx, train_dir)
         watch = SupportWatch(p.gamma, p.support_margin, p.support_from_reward)
         stats = _EpisodeStats(env.num_envs)
-        clock = WallClock(p.max_time_s)
+        clock, checkpoints = WallClock(p.max_time_s), CheckpointClock(p.save_every_s)
         losses: dict[str, list[torch.Tensor]] = collections.defaultdict(list)
         bar = tqdm(total=p.max_steps, initial=min(start, p.max_steps), desc="train (FastSAC)",
                    disable=not ctx.progress, unit="step", dynamic_ncols=True)
@@ -298,12 +298,14 @@ class FastSac:
                     bar.set_postfix(reward=f"{row.get('Training/mean_reward', float('nan')):.2f}",
                                     ep_len=f"{row.get('Training/mean_episode_length', float('nan')):.0f}")
                 if not ctx.progress and (step % every == 0 or step == p.max_steps):
-                    log.info("train: env step %d/%d, %d updates, mean return %.2f, episode length %.0f steps, %.0f s",
+                    log.info("train: env step %d/%d, %d updates, mean return %.2f, episode length %.0f steps, %.0f s, %s",
                              step, p.max_steps, learner.critic_updates,
                              np.mean(stats.returns) if stats.returns else float("nan"),
-                             np.mean(stats.lengths) if stats.lengths else float("nan"), clock.elapsed)
-                if step % p.save_interval == 0:
+                             np.mean(stats.lengths) if stats.lengths else float("nan"), clock.elapsed,
+                             eta(step - start, p.max_steps - step, clock.elapsed))
+                if step % p.save_interval == 0 or checkpoints.due():
                     self._save(learner, replay, step, sampler, train_dir)
+                    checkpoints.saved()
             if step > start:
                 self._save(learner, replay, step, sampler, train_dir)
             if clock.spent and step < p.max_steps:

@@ -22,7 +22,7 @@ import kfa
 from kfa.errors import ConfigError
 from kfa.plugins.algorithm._rsl_progress import after_each_logged_iteration
 from kfa.plugins.algorithm._rsl_vecenv import RslVecEnv
-from kfa.training.budget import WallClock, learn_within_budget
+from kfa.training.budget import CheckpointClock, WallClock, eta, learn_within_budget
 from kfa.training.checkpoints import find_checkpoint, keep_checkpoint, runner_from_checkpoint
 from kfa.training.log_writers import log_writer_cfg
 
@@ -106,7 +106,7 @@ class RslAlgorithm:
         env = self.ctx.make_env(training=True, final_obs=self.final_obs)
         console = self.ctx.run_dir / "train" / "console.log"
         console.parent.mkdir(parents=True, exist_ok=True)
-        clock = WallClock(self.p.max_time_s)
+        clock, checkpoints = WallClock(self.p.max_time_s), CheckpointClock(self.p.save_every_s)
         console_log = open(console, "a")
         with contextlib.redirect_stdout(console_log):  # rsl-rl prints models and a block per iteration
             runner = self.build_runner(env)
@@ -134,8 +134,10 @@ class RslAlgorithm:
             bar.set_postfix(reward=f"{reward:.2f}", ep_len=f"{ep_len:.0f}", **self.progress_postfix(loss))
             bar.update(1)
             if not self.ctx.progress and ((it + 1) % every == 0 or it + 1 == self.p.max_iterations):
-                log.info("train: iteration %d/%d, mean reward %.2f, episode length %.0f steps, %.0f s",
-                         it + 1, self.p.max_iterations, reward, ep_len, time.monotonic() - t_start)
+                spent = time.monotonic() - t_start
+                log.info("train: iteration %d/%d, mean reward %.2f, episode length %.0f steps, %.0f s, %s",
+                         it + 1, self.p.max_iterations, reward, ep_len, spent,
+                         eta(it + 1 - start, self.p.max_iterations - it - 1, spent))
             ran["last"] = it
 
         unhook = after_each_logged_iteration(runner, on_logged)
@@ -143,7 +145,7 @@ class RslAlgorithm:
         try:
             with contextlib.redirect_stdout(console_log):
                 if todo > 0:
-                    stopped = learn_within_budget(runner, todo, start == 0, lambda it: clock.spent)
+                    stopped = learn_within_budget(runner, todo, start == 0, lambda it: clock.spent, checkpoints)
         finally:
             unhook()
             bar.close()

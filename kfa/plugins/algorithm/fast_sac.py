@@ -40,6 +40,7 @@ class Params(LearnerConfig):
     device: str = "cpu"
     max_steps: int = ranged(1000, ge=1)  # vectorised env steps (each adds num_envs transitions)
     max_time_s: Optional[float] = ranged(None, gt=0, unit="s")  # wall-clock budget in s (null: none)
+    save_every_s: Optional[float] = ranged(None, gt=0, unit="s")  # also a checkpoint once this long since the last (null: the step or iteration interval only)
     learning_starts: int = ranged(10, ge=0)  # env steps collected into the replay before the first update
     batch_size: int = ranged(8192, ge=1)  # transitions per update over all environments (batch_size // num_envs from each)
     num_updates: int = ranged(4, ge=1)  # critic updates per env step

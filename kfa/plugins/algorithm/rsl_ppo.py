@@ -18,6 +18,7 @@ class Params:
     max_iterations: int = ranged(100, ge=1)  # total iterations (a resumed run continues to this number)
     device: str = "cpu"
     max_time_s: Optional[float] = ranged(None, gt=0, unit="s")  # wall-clock budget: stop after the iteration that crosses it (null: none)
+    save_every_s: Optional[float] = ranged(None, gt=0, unit="s")  # also a checkpoint once this long since the last (null: the step or iteration interval only)
     # the actor's initial std per joint: this × the joint's reach (rad, default pose to its farthest
     # limit) / env.action_scale, instead of runner.actor.distribution_cfg.init_std for every joint;
     # 0.082 (e^-2.5) matches FastSAC's initial exploration (docs/recovery.md); null: rsl-rl's init_std

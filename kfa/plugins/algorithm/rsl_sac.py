@@ -26,6 +26,7 @@ class Params:
     max_iterations: int = ranged(100, ge=1)  # total iterations (a resumed run continues to this number)
     device: str = "cpu"
     max_time_s: Optional[float] = ranged(None, gt=0, unit="s")  # wall-clock budget: stop after the iteration that crosses it (null: none)
+    save_every_s: Optional[float] = ranged(None, gt=0, unit="s")  # also a checkpoint once this long since the last (null: the step or iteration interval only)
     replay_steps_per_env: int = ranged(1000, ge=1)  # replay capacity = this × num_envs transitions
     warmup_steps_per_env: int = ranged(0, ge=0)  # uniform random actions for this many steps per env before the first update
     # squashed action bounds (env action units): null = per joint ±(largest distance from the default
