@@ -3,7 +3,6 @@ step interval, so a killed long run loses at most that much; and the cpu_long pr
 
 import pytest
 import torch
-
 from conftest import REPO, compose, run_kfa
 
 pytestmark = pytest.mark.slow
