@@ -17,7 +17,7 @@ from kfa.motion.ground import GroundHeights, ground_heights
 from kfa.motion.io import load_motion, save_motion
 from kfa.motion.kinematics import body_poses, forward_kinematics, reuse_poses
 from kfa.motion.motion import Motion
-from kfa.plugins.motion_format.lafan_csv import LAFAN_FPS
+from kfa.registry import REGISTRY
 from kfa.robot import default_robot
 
 FORMATS = {"beyondmimic": "beyondmimic", "gmr": "gmr_qpos", "gmr_qpos": "gmr_qpos", "lafan_csv": "lafan_csv"}
@@ -43,17 +43,22 @@ def check_output(inp: str | Path, out: str | Path) -> None:
         raise KfaError(f"{out}: output path is the input file; choose another path (inputs are never modified)")
 
 
+def _format_plugin(fmt: str):
+    if fmt not in FORMATS:
+        raise KfaError(f"unknown output format {fmt!r}; known: {sorted(FORMATS)}")
+    return REGISTRY.get("motion_format", FORMATS[fmt]).obj
+
+
 def written_fps(fmt: str) -> float | None:
     """The frame rate that format ``fmt`` (a key of FORMATS) always writes, resampling any other
-    (LAFAN CSV: 30 fps), or None when it writes the clip's own rate."""
-    if FORMATS.get(fmt) != "lafan_csv":
-        return None
-    return LAFAN_FPS
+    (its plugin's ``written_fps``; LAFAN CSV: 30 fps), or None when it writes the clip's own rate."""
+    return getattr(_format_plugin(fmt), "written_fps", None)
 
 
 def output_suffix(fmt: str) -> str:
-    """File suffix of format ``fmt`` (a key of FORMATS): ``.csv`` for LAFAN CSV, else ``.npz``."""
-    return ".csv" if FORMATS.get(fmt) == "lafan_csv" else ".npz"
+    """File suffix of format ``fmt`` (a key of FORMATS): its plugin's first ``suffixes`` entry
+    (``.csv`` for LAFAN CSV, ``.npz`` for the others)."""
+    return _format_plugin(fmt).suffixes[0]
 
 
 def write_clip(motion: Motion, path: str | Path, robot, fmt: str = "beyondmimic") -> None:

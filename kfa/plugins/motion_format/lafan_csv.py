@@ -18,6 +18,7 @@ LAFAN_FPS = 30.0
 @register("motion_format", "lafan_csv")
 class LafanCsv:
     suffixes = (".csv",)
+    written_fps = LAFAN_FPS  # every clip is written at 30 fps (resampled)
     signature = "rows of root xyz, quat xyzw, 29 joints"
 
     @staticmethod
