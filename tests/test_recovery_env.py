@@ -192,3 +192,21 @@ def test_evaluation_envs_keep_the_configured_p_reference(make_env):
                     "recovery.tracking_step_share=0.8"], num_envs=2, training=False)
     env.step(np.zeros((2, 29)))
     assert not env.start_mix.adaptive and env.start_mix.p == 0.5
+
+
+def test_fallen_starts_wait_the_configured_training_steps_then_follow_p_reference(make_env):
+    """recovery.fallen_starts_after_steps=N: in training, no episode starts fallen during the first N
+    control steps (p = 1, logged so), afterwards the configured p applies; evaluation envs ignore it."""
+    over = ["recovery=grsi", "recovery.fallen.num_states=4", "recovery.fallen.seed=7", "recovery.p_reference=0.2",
+            "recovery.fallen_starts_after_steps=30", "env.episode_length_s=0.1"]  # 5-step episodes: many starts
+    env = make_env(over, num_envs=8)
+    early, late, logged = [], [], []
+    for k in range(60):
+        res = env.step(np.zeros((8, 29)))
+        (early if k < 29 else late).append(bool(np.any(env.state.recovery_episode)))
+        if "log" in res.info and k < 29:
+            logged.append(res.info["log"]["Recovery/p_reference"])
+    assert not any(early) and any(late) and logged and set(logged) == {1.0}
+    assert env.start_mix.p == 0.2
+    evaluation = make_env(over, num_envs=8, training=False)
+    assert evaluation.start_mix.p == 0.2 and not evaluation.start_mix.counting

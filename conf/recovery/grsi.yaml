@@ -19,3 +19,7 @@ tracking_step_share: null
 share_gain: 0.01  # p changes by share_gain × (target − this step's tracking share) per control step
 p_reference_min: 0.05
 p_reference_max: 0.95
+# a curriculum from tracking to recovery in one run: the first N training control steps (an rsl-rl
+# iteration is num_steps_per_env of them) start every episode from the reference, then p_reference
+# applies; 0: from the start (the paper's). Evaluation ignores it (docs/recovery.md)
+fallen_starts_after_steps: 0

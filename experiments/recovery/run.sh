@@ -4,6 +4,7 @@
 # Usage, from anywhere:  bash experiments/recovery/run.sh [SEEDS] [MOTION] [VARIANT ...]
 #   SEEDS: space-separated seeds (default "0"); MOTION: a motion file or "default";
 #   VARIANT: names from the table below (default: all of them).
+# recover_delay_pk: the same in one run (recovery.fallen_starts_after_steps=6000: 250 iterations of reference starts).
 # curriculum_*: two stages at the same total budget of 300 PPO iterations: the first N iterations of
 #   beyondmimic_kfa_term (tracking only, run it first), then 300 - N iterations of the recovery row.
 # Each run lands in outputs/recovery/<motion tag>/<variant>_s<seed>/; collect.py builds the tables.
@@ -33,7 +34,10 @@ declare -A V=(
   [curriculum_150_pk]="+experiment=ablation_recover recovery.tracking_step_share=0.5 algo.init_from=@stage1@/model_150.pt compute.iterations=150 algo.advantage_normalization=per_episode_kind"
   [recover_pk]="+experiment=ablation_recover algo.advantage_normalization=per_episode_kind"
   [recover_share_pk]="+experiment=ablation_recover recovery.tracking_step_share=0.5 algo.advantage_normalization=per_episode_kind"
+  [beyondmimic_kfa_term_grsi_share_std]="+experiment=ablation_beyondmimic termination=kfa_paper recovery=grsi recovery.tracking_step_share=0.5 algo.init_std_joint_reach=0.082"
+  [recover_delay_pk]="+experiment=ablation_recover recovery.tracking_step_share=0.5 recovery.fallen_starts_after_steps=6000 algo.advantage_normalization=per_episode_kind"
   [kfa]="+experiment=kfa"
+  [kfa_curriculum_250_pk]="+experiment=kfa recovery.tracking_step_share=0.5 algo.init_from=@stage1@/model_250.pt compute.iterations=50 algo.advantage_normalization=per_episode_kind"
   [kfa_std_share]="+experiment=kfa algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.5"
   [kfa_std_share_pk]="+experiment=kfa algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.5 algo.advantage_normalization=per_episode_kind"
   [authors_969]="+experiment=kfa_authors_969"
@@ -42,7 +46,7 @@ declare -A V=(
   [kfa_fastsac]="+experiment=kfa_fastsac observation=holosoma_wbt"
 )
 variants=("$@")
-[ ${#variants[@]} -eq 0 ] && variants=(recover recover_std recover_share recover_ramp recover_std_patience recover_std_share beyondmimic_kfa_term beyondmimic_kfa_term_grsi beyondmimic_kfa_term_grsi_share recover_share_restart recover_std_share07 recover_std_share_hoist recover_bm_term curriculum_150 curriculum_250 recover_std_share_pk curriculum_250_pk curriculum_150_pk recover_pk recover_share_pk kfa kfa_std_share kfa_std_share_pk authors_969 authors_969_std_share recover_fastsac kfa_fastsac)
+[ ${#variants[@]} -eq 0 ] && variants=(recover recover_std recover_share recover_ramp recover_std_patience recover_std_share beyondmimic_kfa_term beyondmimic_kfa_term_grsi beyondmimic_kfa_term_grsi_share recover_share_restart recover_std_share07 recover_std_share_hoist recover_bm_term curriculum_150 curriculum_250 recover_std_share_pk curriculum_250_pk curriculum_150_pk recover_pk recover_share_pk beyondmimic_kfa_term_grsi_share_std recover_delay_pk kfa kfa_std_share kfa_std_share_pk kfa_curriculum_250_pk authors_969 authors_969_std_share recover_fastsac kfa_fastsac)
 tag=default
 extra=()
 if [ "$motion" != default ]; then

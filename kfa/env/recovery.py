@@ -26,6 +26,10 @@ class RecoveryConfig:
     share_gain: float = ranged(0.01, gt=0, le=1)
     p_reference_min: float = ranged(0.05, ge=0, le=1)
     p_reference_max: float = ranged(0.95, ge=0, le=1)
+    # a curriculum from tracking to recovery in one run: the first N training control steps start every
+    # episode from the reference (p = 1), then p_reference (or the adapted share) takes over; 0: from
+    # the start (the paper's). Evaluation ignores it; a resumed run counts again from 0
+    fallen_starts_after_steps: int = ranged(0, ge=0)
 
 
 def recovery_config(node: Any) -> RecoveryConfig:
@@ -44,19 +48,34 @@ def recovery_config(node: Any) -> RecoveryConfig:
 
 class StartMix:
     """The probability p of a reference start: ``p_reference``, or, with ``tracking_step_share``,
-    adapted step by step towards that share of env-steps in tracking episodes (training only)."""
+    adapted step by step towards that share of env-steps in tracking episodes (training only).
+    In training, p is 1 for the first ``fallen_starts_after_steps`` control steps."""
 
     def __init__(self, cfg: RecoveryConfig, training: bool) -> None:
         self.cfg = cfg
         self.adaptive = training and cfg.tracking_step_share is not None and cfg.p_reference < 1.0
-        self.p = cfg.p_reference
+        self.delay = cfg.fallen_starts_after_steps if training and cfg.p_reference < 1.0 else 0
+        self.steps = 0
+        self._p = cfg.p_reference
+
+    @property
+    def p(self) -> float:
+        return 1.0 if self.steps < self.delay else self._p
+
+    @property
+    def counting(self) -> bool:
+        """Whether :meth:`update` changes anything (an adapted share or a delay still running)."""
+        return self.adaptive or self.steps < self.delay
 
     def update(self, tracking_share: float) -> None:
         """One control step in which ``tracking_share`` of the envs were in tracking episodes."""
+        if self.steps < self.delay:
+            self.steps += 1
+            return
         if self.adaptive:
             c = self.cfg
-            self.p = min(c.p_reference_max, max(c.p_reference_min,
-                                                self.p + c.share_gain * (c.tracking_step_share - tracking_share)))
+            self._p = min(c.p_reference_max, max(c.p_reference_min,
+                                                 self._p + c.share_gain * (c.tracking_step_share - tracking_share)))
 
 
 def fallen_source(cfg: RecoveryConfig, robot, reference, rng) -> Any:

@@ -360,7 +360,7 @@ class TrackingEnv:
         counts[2] = counts[2] + xp.sum(xp.astype(s.shoulder_gap > s.stand_epsilon, xp.int64))
         in_recovery = xp.sum(xp.astype(s.recovery_episode, xp.int64))
         counts[3] = counts[3] + in_recovery
-        if self.start_mix.adaptive:
+        if self.start_mix.counting:
             self.start_mix.update(1.0 - float(in_recovery) / s.num_envs)
         ids = np.flatnonzero(to_numpy(done))
         if len(ids):
