@@ -1,5 +1,7 @@
-"""algo.advantage_normalization=per_episode_kind: rsl-rl's PPO with the rollout advantages
-standardised within tracking and within recovery transitions (kfa/plugins/algorithm/_per_kind_ppo.py)."""
+"""kfa's episode-kind-aware PPO (kfa/plugins/algorithm/_per_kind_ppo.py):
+algo.advantage_normalization=per_episode_kind standardises the rollout advantages within tracking
+and within recovery transitions; algo.actor_normalizer_episodes=tracking updates the actor's
+observation statistics from tracking transitions only."""
 
 import pytest
 import torch
@@ -59,7 +61,23 @@ def test_each_kind_is_standardised_apart_and_the_rest_is_rsl_rls_ppo(robot, defa
     assert max(abs(float(b[m].mean())) for m in (kinds, ~kinds)) > 0.05  # rsl-rl's own leaves the kinds apart
 
 
+def test_tracking_only_actor_statistics_leave_out_the_fallen_observations(robot, default_motion, tmp_path):
+    alg, kinds = _rollout(compose([*RECOVER, "algo.actor_normalizer_episodes=tracking"]), robot, default_motion,
+                          tmp_path)
+    assert not alg.per_kind_advantages  # rsl-rl's own advantages unless asked for
+    actor, critic = alg.actor.obs_normalizer, alg.critic.obs_normalizer
+    obs = alg.storage.observations.flatten(0, 1)["policy"]
+    tracking = obs[~kinds.flatten(0, 1).squeeze(-1)]
+    assert 0 < len(tracking) < len(obs)
+    alg.update()
+    assert int(actor.count) == len(tracking) and int(critic.count) == len(obs)
+    torch.testing.assert_close(actor.mean, tracking.mean(0))  # the first update: exactly the tracking batch
+    assert not torch.allclose(actor.mean, obs.mean(0))
+
+
 @pytest.mark.parametrize("override, message", [
+    ("algo.actor_normalizer_episodes=recovery",
+     r"algo.actor_normalizer_episodes: expected one of \['all', 'tracking'\], got 'recovery'"),
     ("algo.advantage_normalization=per_kind",
      r"algo.advantage_normalization: expected one of \['batch', 'per_episode_kind'\], got 'per_kind'"),
     ("+algo.runner.algorithm.normalize_advantage_per_mini_batch=true",

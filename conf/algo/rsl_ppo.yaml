@@ -12,6 +12,9 @@ init_std_joint_reach: null
 # batch: rsl-rl's advantage standardisation over the rollout; per_episode_kind: tracking and recovery
 # transitions standardised apart (kfa's, for the recovery task: docs/recovery.md)
 advantage_normalization: batch
+# all: rsl-rl's actor observation statistics from every transition; tracking: from tracking-episode
+# transitions only (kfa's, for the recovery task: docs/recovery.md)
+actor_normalizer_episodes: all
 init_from: null  # warm start: a kfa rsl_ppo run folder or checkpoint (actor, critic and normalisers; a fresh optimiser and iteration count)
 runner:
   num_steps_per_env: ${compute.num_steps_per_env}

@@ -13,7 +13,7 @@ import torch
 
 from kfa.errors import ConfigError
 from kfa.plugins.algorithm._rsl_base import RslAlgorithm
-from kfa.plugins.algorithm.rsl_ppo import ADVANTAGE_NORMALIZATION, Params
+from kfa.plugins.algorithm.rsl_ppo import ACTOR_NORMALIZER_EPISODES, ADVANTAGE_NORMALIZATION, Params
 from kfa.training.checkpoints import INIT_FROM, init_from_record, resolve_init_from
 
 PER_KIND_PPO = "kfa.plugins.algorithm._per_kind_ppo:PerKindPPO"
@@ -35,10 +35,13 @@ class RslPpo(RslAlgorithm):
                               f"rsl-rl MLPModel counterpart: use algo=fast_sac")
 
     def runner_cfg(self, env) -> dict[str, Any]:
-        """rsl-rl's train_cfg; ``advantage_normalization=per_episode_kind`` swaps in kfa's PerKindPPO."""
+        """rsl-rl's train_cfg; ``advantage_normalization=per_episode_kind`` or
+        ``actor_normalizer_episodes=tracking`` swap in kfa's PerKindPPO."""
         cfg = super().runner_cfg(env)
-        if self.p.advantage_normalization == "per_episode_kind":
-            cfg["algorithm"]["class_name"] = PER_KIND_PPO
+        per_kind = self.p.advantage_normalization == "per_episode_kind"
+        if per_kind or self.p.actor_normalizer_episodes != "all":
+            cfg["algorithm"].update(class_name=PER_KIND_PPO, per_kind_advantages=per_kind,
+                                    actor_normalizer_episodes=self.p.actor_normalizer_episodes)
         return cfg
 
     def check_init_from(self) -> None:
@@ -81,11 +84,16 @@ def check_advantage_normalization(p: Params) -> None:
     if p.advantage_normalization not in ADVANTAGE_NORMALIZATION:
         raise ConfigError(f"algo.advantage_normalization: expected one of {list(ADVANTAGE_NORMALIZATION)}, "
                           f"got {p.advantage_normalization!r}")
+    if p.actor_normalizer_episodes not in ACTOR_NORMALIZER_EPISODES:
+        raise ConfigError(f"algo.actor_normalizer_episodes: expected one of {list(ACTOR_NORMALIZER_EPISODES)}, "
+                          f"got {p.actor_normalizer_episodes!r}")
     alg = (p.runner or {}).get("algorithm") or {}
-    if p.advantage_normalization == "per_episode_kind":
-        if alg.get("class_name", "PPO") != "PPO":
-            raise ConfigError(f"algo.advantage_normalization=per_episode_kind replaces rsl-rl's PPO; "
+    for key, value, default in (("advantage_normalization", p.advantage_normalization, "batch"),
+                                ("actor_normalizer_episodes", p.actor_normalizer_episodes, "all")):
+        if value != default and alg.get("class_name", "PPO") != "PPO":
+            raise ConfigError(f"algo.{key}={value} replaces rsl-rl's PPO; "
                               f"algo.runner.algorithm.class_name is {alg.get('class_name')!r}")
+    if p.advantage_normalization == "per_episode_kind":
         if alg.get("normalize_advantage_per_mini_batch"):
             raise ConfigError("algo.advantage_normalization=per_episode_kind standardises whole rollouts: "
                               "set algo.runner.algorithm.normalize_advantage_per_mini_batch=false")

@@ -11,6 +11,7 @@ from kfa.ranges import ranged
 from kfa.registry import deferred, register
 
 ADVANTAGE_NORMALIZATION = ("batch", "per_episode_kind")
+ACTOR_NORMALIZER_EPISODES = ("all", "tracking")
 
 
 @dataclass
@@ -26,6 +27,9 @@ class Params:
     # batch: rsl-rl's advantage standardisation over the whole rollout; per_episode_kind: over the
     # tracking and the recovery transitions separately (kfa's, for the recovery task; docs/recovery.md)
     advantage_normalization: str = "batch"
+    # all: rsl-rl's actor observation statistics from every transition; tracking: from tracking
+    # transitions only (fallen states do not move a tracking policy's inputs; docs/recovery.md)
+    actor_normalizer_episodes: str = "all"
     init_from: Optional[str] = None  # warm start: a kfa rsl_ppo run folder or checkpoint (actor, critic, normalisers; fresh optimiser and iteration count)
     runner: dict[str, Any] = ranged(factory=dict, paths=RUNNER_RANGES)
 
