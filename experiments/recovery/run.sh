@@ -40,6 +40,7 @@ declare -A V=(
   [curriculum_250_pk_tn]="+experiment=ablation_recover recovery.tracking_step_share=0.5 algo.init_from=@stage1@/model_250.pt compute.iterations=50 algo.advantage_normalization=per_episode_kind algo.actor_normalizer_episodes=tracking"
   [recover_delay_pk_tn]="+experiment=ablation_recover recovery.tracking_step_share=0.5 recovery.fallen_starts_after_steps=6000 algo.advantage_normalization=per_episode_kind algo.actor_normalizer_episodes=tracking"
   [kfa]="+experiment=kfa"
+  [kfa_delay_pk_tn]="+experiment=kfa recovery.tracking_step_share=0.5 recovery.fallen_starts_after_steps=6000 algo.advantage_normalization=per_episode_kind algo.actor_normalizer_episodes=tracking"
   [kfa_curriculum_250_pk]="+experiment=kfa recovery.tracking_step_share=0.5 algo.init_from=@stage1@/model_250.pt compute.iterations=50 algo.advantage_normalization=per_episode_kind"
   [kfa_std_share]="+experiment=kfa algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.5"
   [kfa_std_share_pk]="+experiment=kfa algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.5 algo.advantage_normalization=per_episode_kind"
@@ -49,7 +50,7 @@ declare -A V=(
   [kfa_fastsac]="+experiment=kfa_fastsac observation=holosoma_wbt"
 )
 variants=("$@")
-[ ${#variants[@]} -eq 0 ] && variants=(recover recover_std recover_share recover_ramp recover_std_patience recover_std_share beyondmimic_kfa_term beyondmimic_kfa_term_grsi beyondmimic_kfa_term_grsi_share recover_share_restart recover_std_share07 recover_std_share_hoist recover_bm_term curriculum_150 curriculum_250 recover_std_share_pk curriculum_250_pk curriculum_150_pk recover_pk recover_share_pk beyondmimic_kfa_term_grsi_share_std recover_delay_pk curriculum_250_tn curriculum_250_pk_tn recover_delay_pk_tn kfa kfa_std_share kfa_std_share_pk kfa_curriculum_250_pk authors_969 authors_969_std_share recover_fastsac kfa_fastsac)
+[ ${#variants[@]} -eq 0 ] && variants=(recover recover_std recover_share recover_ramp recover_std_patience recover_std_share beyondmimic_kfa_term beyondmimic_kfa_term_grsi beyondmimic_kfa_term_grsi_share recover_share_restart recover_std_share07 recover_std_share_hoist recover_bm_term curriculum_150 curriculum_250 recover_std_share_pk curriculum_250_pk curriculum_150_pk recover_pk recover_share_pk beyondmimic_kfa_term_grsi_share_std recover_delay_pk curriculum_250_tn curriculum_250_pk_tn recover_delay_pk_tn kfa kfa_std_share kfa_std_share_pk kfa_delay_pk_tn kfa_curriculum_250_pk authors_969 authors_969_std_share recover_fastsac kfa_fastsac)
 tag=default
 extra=()
 if [ "$motion" != default ]; then
