@@ -382,8 +382,9 @@ def test_bad_fast_sac_settings_fail_in_one_line_before_anything_is_written(tmp_p
 
 def _experiments() -> list[str]:
     names = sorted(p.stem for p in (REPO / "conf" / "experiment").glob("*.yaml"))
-    # eval_onnx_policy trains nothing; finetune_969 is fast_sac already and needs algo.init_from (test_warm_start.py)
-    return [n for n in names if n not in ("eval_onnx_policy", "finetune_969")]
+    # eval_onnx_policy trains nothing; finetune_969 is fast_sac already and needs algo.init_from (test_warm_start.py);
+    # recover_tracking_first sets rsl_ppo's episode-kind options (test_per_kind_advantages.py)
+    return [n for n in names if n not in ("eval_onnx_policy", "finetune_969", "recover_tracking_first")]
 
 
 @pytest.mark.parametrize("experiment", _experiments())
