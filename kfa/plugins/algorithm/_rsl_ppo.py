@@ -27,7 +27,7 @@ class RslPpo(RslAlgorithm):
 
     def __init__(self, params: Params, ctx: Any) -> None:
         super().__init__(params, ctx)
-        check_advantage_normalization(params)
+        check_episode_kind_options(params)
         self.source = resolve_init_from(params.init_from) if params.init_from else None
         if self.source is not None and self.source[1] == "onnx":
             raise ConfigError(f"{INIT_FROM}: {self.source[0]}: rsl_ppo starts only from kfa rsl_ppo runs; an ONNX actor "
@@ -79,8 +79,9 @@ class RslPpo(RslAlgorithm):
         return self.provenance_record()
 
 
-def check_advantage_normalization(p: Params) -> None:
-    """One line for an unknown ``algo.advantage_normalization`` or one that rsl-rl's settings contradict."""
+def check_episode_kind_options(p: Params) -> None:
+    """One line for an unknown ``algo.advantage_normalization`` or ``actor_normalizer_episodes``,
+    or for one that rsl-rl's settings contradict."""
     if p.advantage_normalization not in ADVANTAGE_NORMALIZATION:
         raise ConfigError(f"algo.advantage_normalization: expected one of {list(ADVANTAGE_NORMALIZATION)}, "
                           f"got {p.advantage_normalization!r}")
