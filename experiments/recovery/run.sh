@@ -47,10 +47,11 @@ declare -A V=(
   [authors_969]="+experiment=kfa_authors_969"
   [authors_969_std_share]="+experiment=kfa_authors_969 algo.init_std_joint_reach=0.082 recovery.tracking_step_share=0.5"
   [recover_fastsac]="+experiment=ablation_recover algo=fast_sac algo.support_from_reward=true observation=holosoma_wbt"
+  [recover_fastsac_share]="+experiment=ablation_recover algo=fast_sac algo.support_from_reward=true observation=holosoma_wbt recovery.tracking_step_share=0.5"
   [kfa_fastsac]="+experiment=kfa_fastsac observation=holosoma_wbt"
 )
 variants=("$@")
-[ ${#variants[@]} -eq 0 ] && variants=(recover recover_std recover_share recover_ramp recover_std_patience recover_std_share beyondmimic_kfa_term beyondmimic_kfa_term_grsi beyondmimic_kfa_term_grsi_share recover_share_restart recover_std_share07 recover_std_share_hoist recover_bm_term curriculum_150 curriculum_250 recover_std_share_pk curriculum_250_pk curriculum_150_pk recover_pk recover_share_pk beyondmimic_kfa_term_grsi_share_std recover_delay_pk curriculum_250_tn curriculum_250_pk_tn recover_delay_pk_tn kfa kfa_std_share kfa_std_share_pk kfa_delay_pk_tn kfa_curriculum_250_pk authors_969 authors_969_std_share recover_fastsac kfa_fastsac)
+[ ${#variants[@]} -eq 0 ] && variants=(recover recover_std recover_share recover_ramp recover_std_patience recover_std_share beyondmimic_kfa_term beyondmimic_kfa_term_grsi beyondmimic_kfa_term_grsi_share recover_share_restart recover_std_share07 recover_std_share_hoist recover_bm_term curriculum_150 curriculum_250 recover_std_share_pk curriculum_250_pk curriculum_150_pk recover_pk recover_share_pk beyondmimic_kfa_term_grsi_share_std recover_delay_pk curriculum_250_tn curriculum_250_pk_tn recover_delay_pk_tn kfa kfa_std_share kfa_std_share_pk kfa_delay_pk_tn kfa_curriculum_250_pk authors_969 authors_969_std_share recover_fastsac recover_fastsac_share kfa_fastsac)
 tag=default
 extra=()
 if [ "$motion" != default ]; then
