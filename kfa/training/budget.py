@@ -74,13 +74,14 @@ def learn_within_budget(runner: Any, num_learning_iterations: int, init_at_rando
         log_fn(**kwargs)
         getattr(logger.writer, "flush_row", lambda: None)()  # the row is complete: on disk before a kill
         it = kwargs["it"]
-        if checkpoints is not None and logger.writer is not None:
+        stop = it + 1 < kwargs["total_it"] and stop_after(it)
+        if checkpoints is not None and logger.writer is not None and not stop:  # a stop saves below
             if it % runner.cfg["save_interval"] == 0:  # rsl-rl saves this one right after the log
                 checkpoints.saved()
             elif checkpoints.due():
                 runner.save(os.path.join(logger.log_dir, f"model_{it}.pt"))
                 checkpoints.saved()
-        if it + 1 < kwargs["total_it"] and stop_after(it):
+        if stop:
             if logger.writer is not None:
                 runner.save(os.path.join(logger.log_dir, f"model_{it}.pt"))
             stopped["it"] = it
