@@ -62,6 +62,11 @@ def main() -> None:
     ap.add_argument("later", type=Path, help="a checkpoint of the run that started from it")
     ap.add_argument("--out", type=Path, default=Path("outputs/recovery/normalizer_swap"))
     a = ap.parse_args()
+    for p in (a.tracking, a.later):
+        if not p.is_file():
+            ap.error(f"{p}: no such checkpoint")
+    if not (a.later.resolve().parents[1] / "resolved_config.yaml").is_file():
+        ap.error(f"{a.later}: not in a run folder's train/ (no resolved_config.yaml two levels up)")
     first, second = (torch.load(p, weights_only=False, map_location="cpu") for p in (a.tracking, a.later))
     t, s = first["actor_state_dict"], second["actor_state_dict"]
     later_run = a.later.resolve().parents[1]
