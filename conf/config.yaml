@@ -9,6 +9,7 @@ defaults:
   - termination: kfa_paper
   - observation: beyondmimic
   - sampler: uniform
+  - clip_sampler: uniform
   - init_state: reference
   - recovery: none
   - domain_rand: none

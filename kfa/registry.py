@@ -31,7 +31,7 @@ from kfa.errors import ConfigError, ParamError
 from kfa.ranges import check_fields, is_recording
 
 KINDS = ("reward", "termination", "observation", "sampler", "init_state", "algorithm", "motion_format", "event",
-         "assist")
+         "assist", "clip_sampler")
 ENTRY_POINT_GROUP = "kfa.plugins"
 
 

@@ -8,8 +8,9 @@ from kfa.registry import KINDS, REGISTRY, Registry, validate_params
 
 def test_all_kinds_and_in_tree_plugins_are_registered():
     assert set(KINDS) == {"reward", "termination", "observation", "sampler", "init_state", "algorithm", "motion_format",
-                          "event", "assist"}
+                          "event", "assist", "clip_sampler"}
     assert REGISTRY.names("assist") == ["hoist"]
+    assert REGISTRY.names("clip_sampler") == ["duration_adaptive", "failure_adaptive", "uniform", "weights"]
     assert {"feet_slip", "action_rate", "undesired_contacts"} <= set(REGISTRY.names("reward"))
     assert {"uniform", "beyondmimic_adaptive"} <= set(REGISTRY.names("sampler"))
     assert {"rsl_ppo", "reference_replay"} <= set(REGISTRY.names("algorithm"))

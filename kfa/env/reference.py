@@ -1,8 +1,14 @@
-"""The reference motion at control rate, with body states for the tracked bodies (world frame)."""
+"""The reference motion at control rate, with body states for the tracked bodies (world frame).
+
+A motion library (kfa.motion.library) is one reference store: its clips' frames one after another,
+with each clip's first frame (``clip_start``) and frame count (``clip_frames``). A frame index
+``t`` into the arrays is global; clip ``c`` owns frames ``clip_start[c] .. clip_start[c] +
+clip_frames[c] - 1``. A single clip is the library of one clip, starting at 0.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -31,10 +37,40 @@ class Reference:
     root_quat: np.ndarray
     root_lin_vel: np.ndarray
     root_ang_vel_b: np.ndarray
+    clip_start: np.ndarray = field(default=None)  # (K,) int: each clip's first frame
+    clip_frames: np.ndarray = field(default=None)  # (K,) int: each clip's frame count
+    clip_names: list[str] = field(default_factory=list)
+    clip_weights: np.ndarray = field(default=None)  # (K,) the manifest's weights (1 without one)
+
+    def __post_init__(self) -> None:
+        if self.clip_start is None:
+            self.clip_start = np.zeros(1, dtype=int)
+            self.clip_frames = np.array([self.num_frames])
+            self.clip_names = self.clip_names or [str(self.motion.source)]
+        if self.clip_weights is None:
+            self.clip_weights = np.ones(len(self.clip_start))
 
     @property
     def num_frames(self) -> int:
         return self.joint_pos.shape[0]
+
+    @property
+    def num_clips(self) -> int:
+        return len(self.clip_start)
+
+    @property
+    def clip_last(self) -> np.ndarray:
+        """(K,) each clip's last global frame."""
+        return self.clip_start + self.clip_frames - 1
+
+    def clip_of(self, frames: np.ndarray) -> np.ndarray:
+        """The clip index of each global frame."""
+        return np.searchsorted(self.clip_start, np.asarray(frames, dtype=int), side="right") - 1
+
+    def nbytes(self) -> int:
+        """Bytes held by the per-frame arrays (the motion's own arrays included)."""
+        arrays = [getattr(self, k) for k in ARRAYS] + [self.motion.root_pos, self.motion.root_quat, self.motion.joint_pos]
+        return int(sum(a.nbytes for a in arrays))
 
     def qpos(self, robot) -> np.ndarray:
         """(T, nq) MuJoCo qpos of the reference on ``robot`` (free joint, then the joints)."""
@@ -68,6 +104,29 @@ class Reference:
             root_lin_vel=fk.lin_vel[:, root],
             root_ang_vel_b=quat_apply_inv(motion.root_quat, fk.ang_vel[:, root]),
         )
+
+
+    @classmethod
+    def build_library(cls, robot, library, control_dt: float) -> "Reference":
+        """One reference store of every clip of ``library`` (kfa.motion.library.MotionLibrary),
+        each built as :meth:`build`; a library of one clip is exactly ``build`` of that clip."""
+        parts = [cls.build(robot, m, control_dt) for m in library.clips]
+        if len(parts) == 1:
+            parts[0].clip_names = list(library.names)
+            parts[0].clip_weights = np.asarray(library.weights, dtype=float)
+            return parts[0]
+        frames = np.array([p.num_frames for p in parts])
+        cat = {k: np.concatenate([getattr(p, k) for p in parts]) for k in ARRAYS}
+        first = parts[0].motion
+        motion = replace(first, root_pos=cat["root_pos"], root_quat=cat["root_quat"], joint_pos=cat["joint_pos"],
+                         source=str(library.source), meta={"clips": list(library.names)})
+        return cls(motion=motion, **cat, clip_start=np.concatenate([[0], np.cumsum(frames)[:-1]]).astype(int),
+                   clip_frames=frames, clip_names=list(library.names),
+                   clip_weights=np.asarray(library.weights, dtype=float))
+
+
+ARRAYS = ("joint_pos", "joint_vel", "body_pos", "body_quat", "body_lin_vel", "body_ang_vel", "root_pos", "root_quat",
+          "root_lin_vel", "root_ang_vel_b")
 
 
 def recorded_joint_vel(robot, motion: Motion, control_dt: float) -> np.ndarray | None:

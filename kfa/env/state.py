@@ -56,7 +56,8 @@ class TrackingState:
     prev_body_pos_w: np.ndarray = field(default=None)  # (N, B, 3) one control step earlier
     prev_com_w: np.ndarray = field(default=None)  # (N, 3) one control step earlier
     # reference at the current frame of each environment
-    time_idx: np.ndarray = field(default=None)  # (N,) int
+    time_idx: np.ndarray = field(default=None)  # (N,) int: global frame of the reference store (kfa.env.reference)
+    clip: np.ndarray = field(default=None)  # (N,) int: the library clip of that frame (0 for a single clip)
     ref_joint_pos: np.ndarray = field(default=None)
     ref_joint_vel: np.ndarray = field(default=None)
     ref_body_pos_w: np.ndarray = field(default=None)

@@ -26,6 +26,7 @@ from omegaconf import OmegaConf
 
 from kfa.env.assist import Assist
 from kfa.env.events import EventManager, domain_rand_config
+from kfa.env.library_sampler import LibrarySampler
 from kfa.env.recovery import RecoveryConfig, StartMix, fallen_source, recovery_config
 from kfa.env.reference import Reference
 from kfa.env.sim import BatchedSim, build_sim_model
@@ -33,6 +34,7 @@ from kfa.env.sim_warp import WarpSim
 from kfa.env.state import TrackingState
 from kfa.env.terms import ObservationManager, RewardManager, TerminationManager
 from kfa.errors import ConfigError
+from kfa.motion.library import MotionLibrary
 from kfa.ranges import ranged
 from kfa.registry import REGISTRY, validate_params
 from kfa.xp import to_numpy
@@ -110,15 +112,18 @@ class TrackingEnv:
     def __init__(self, robot, motion, env: EnvConfig, reward: Any, termination: Any, observation: Any,
                  sampler: Any, init_state: Any, seed: int = 0, training: bool = True, recovery: Any = None,
                  final_obs: bool = False, domain_rand: Any = None, init_noise_scale: float = 1.0,
-                 assist: Any = None) -> None:
+                 assist: Any = None, clip_sampler: Any = None) -> None:
         """``init_noise_scale``: multiplies the init-state sources' noise at every automatic reset
         (evaluation's ``eval.init_noise_scale``; 0: exactly on the reference). ``final_obs``: also return, in ``step``'s ``info["final_obs"]``, the observation groups
         before the automatic reset (rows of done environments; off-policy learners bootstrap
         time-outs from them). ``domain_rand``: a ``domain_rand`` config node (``num_variants``,
         ``events``) or its checked ``(DomainRandConfig, terms)``; None or no events: no
         randomisation (``events`` is None). ``assist``: an ``assist`` config node or checked
-        Choice (kfa.env.assist), applied in training envs only. ``sampler`` and ``init_state`` are config nodes or a run
-        spec's checked :class:`~kfa.registry.Choice`, ``recovery`` a node or a RecoveryConfig."""
+        Choice (kfa.env.assist), applied in training envs only. ``sampler``, ``clip_sampler`` and ``init_state`` are config
+        nodes or a run spec's checked :class:`~kfa.registry.Choice`, ``recovery`` a node or a RecoveryConfig.
+        ``motion``: a Motion, a MotionLibrary (kfa.motion.library; episodes draw a clip with
+        ``clip_sampler``, default uniform, then a frame in it with ``sampler``) or an already built
+        Reference of this robot at this control rate (shared between envs)."""
         to_dict = lambda c: OmegaConf.to_container(c, resolve=True) if not isinstance(c, dict) else dict(c)  # noqa: E731
         self.cfg = env
         self.robot = robot
@@ -126,7 +131,12 @@ class TrackingEnv:
         self.final_obs = final_obs
         self.num_envs = env.num_envs
         self.dt = env.physics_dt * env.decimation
-        self.ref = Reference.build(robot, motion, self.dt)
+        if isinstance(motion, Reference):
+            self.ref = motion
+        elif isinstance(motion, MotionLibrary):
+            self.ref = Reference.build_library(robot, motion, self.dt)
+        else:
+            self.ref = Reference.build(robot, motion, self.dt)
         self.max_episode_steps = int(round(env.episode_length_s / self.dt))
         rng = np.random.default_rng(seed)
         r_sampler, r_init, r_obs, r_fallen, self._r_start = rng.spawn(5)
@@ -146,8 +156,11 @@ class TrackingEnv:
         self.rewards = RewardManager(to_dict(reward), self.num_envs, self.dt, training=training)
         self.terminations = TerminationManager(to_dict(termination), self.num_envs, self.dt)
         self.observations = ObservationManager(to_dict(observation), r_obs)
-        plugin, params = REGISTRY.chosen("sampler", sampler, "sampler")
-        self.sampler = plugin.obj(params, self.ref.num_frames, 1.0 / self.dt, r_sampler, reference=self.ref)
+        clips = REGISTRY.chosen("clip_sampler", clip_sampler, "clip_sampler") if clip_sampler is not None else None
+        self.sampler = LibrarySampler(REGISTRY.chosen("sampler", sampler, "sampler"), clips, self.ref,
+                                      self.ref.clip_weights, 1.0 / self.dt, r_sampler)
+        self._clip_first, self._clip_last = dev(self.ref.clip_start), dev(self.ref.clip_last)
+        self._episode_t0 = np.zeros(self.num_envs, dtype=int)  # global start frame of each episode (host)
         plugin, params = REGISTRY.chosen("init_state", init_state, "init_state")
         self.init_state = plugin.obj(params, robot, self.ref, r_init)
         self.init_noise_scale = float(init_noise_scale)
@@ -167,7 +180,8 @@ class TrackingEnv:
             shoulder_threshold=self.recovery.shoulder_threshold, stand_epsilon=self.recovery.stand_epsilon,
             action=np.zeros((self.num_envs, J)), prev_action=np.zeros((self.num_envs, J)),
             prev_prev_action=np.zeros((self.num_envs, J)),
-            time_idx=np.zeros(self.num_envs, dtype=int), episode_step=np.zeros(self.num_envs, dtype=int),
+            time_idx=np.zeros(self.num_envs, dtype=int), clip=np.zeros(self.num_envs, dtype=int),
+            episode_step=np.zeros(self.num_envs, dtype=int),
             recovery_episode=np.zeros(self.num_envs, dtype=bool),
         )
         self.state.body_index(self.state.shoulder_bodies)  # robot.shoulder_bodies must be tracked
@@ -265,15 +279,19 @@ class TrackingEnv:
             self.set_episode_state(ids[tracking], t0[tracking], qpos, qvel, np.zeros(int(tracking.sum()), dtype=bool))
         if fallen.any():
             self.state.time_idx[ids[fallen]] = self.sim.to_device(t0[fallen])
+            self.state.clip[ids[fallen]] = self.sim.to_device(self.ref.clip_of(t0[fallen]))
         return ids[tracking]
 
     def set_episode_state(self, ids: np.ndarray, t0: np.ndarray, qpos: np.ndarray, qvel: np.ndarray,
                           fallen: np.ndarray) -> None:
         """Put ``ids`` in the given physics state (qpos (n, nq), qvel (n, nv); world frame, wxyz)
-        at reference frames ``t0``; ``fallen`` marks recovery episodes. Shared state is refreshed
-        by the caller (``reset`` does both)."""
+        at reference frames ``t0`` (global frames of the reference store); ``fallen`` marks
+        recovery episodes. Shared state is refreshed by the caller (``reset`` does both)."""
         self.sim.set_state(ids, qpos, qvel)
-        self.state.time_idx[ids] = self.sim.to_device(np.asarray(t0))
+        t0 = np.asarray(t0, dtype=int)
+        self.state.time_idx[ids] = self.sim.to_device(t0)
+        self.state.clip[ids] = self.sim.to_device(self.ref.clip_of(t0))
+        self._episode_t0[ids] = t0
         self.state.recovery_episode[ids] = self.sim.to_device(np.asarray(fallen))
         self.terminations.reset(ids)
 
@@ -332,8 +350,8 @@ class TrackingEnv:
         step = 1
         if self.training and self.cfg.freeze_at_frame_zero_prob > 0:  # the reference holds at frame 0
             held = self.sim.to_device(self._r_motion.random(self.num_envs) < self.cfg.freeze_at_frame_zero_prob)
-            step = self.xp.where((s.time_idx == 0) & held, 0, 1)
-        s.time_idx = self.xp.clip(s.time_idx + step, max=self.ref.num_frames - 1)
+            step = self.xp.where((s.time_idx == self._clip_first[s.clip]) & held, 0, 1)
+        s.time_idx = self.xp.minimum(s.time_idx + step, self._clip_last[s.clip])
         self._refresh_state()
         return diverged
 
@@ -342,7 +360,7 @@ class TrackingEnv:
         s, xp = self.state, self.xp
         diverged = self.advance(actions)
         failed = self.terminations.compute(s) | diverged
-        at_end = s.time_idx >= self.ref.num_frames - 1
+        at_end = s.time_idx >= self._clip_last[s.clip]
         motion_end = at_end & ~failed if self.cfg.end_of_motion == "terminate" else xp.zeros_like(at_end)
         terminated = failed | motion_end  # terminate: holosoma's motion_ends, a termination (no bootstrap)
         restart = at_end & ~terminated if self.cfg.end_of_motion == "restart" else xp.zeros_like(at_end)
@@ -364,6 +382,7 @@ class TrackingEnv:
             self.start_mix.update(1.0 - float(in_recovery) / s.num_envs)
         ids = np.flatnonzero(to_numpy(done))
         if len(ids):
+            self._clips_ended(ids, to_numpy(failed)[ids])
             info["log"] = self._episode_log(ids, truncated, diverged, motion_end)
             if self.assist is not None:
                 self.assist.episodes_ended(ids, to_numpy(s.recovery_episode)[ids])
@@ -382,6 +401,19 @@ class TrackingEnv:
             self._refresh_state(kept)
         self.observe()
         return StepResult(self.obs, reward, terminated, truncated, info)
+
+    def _clips_ended(self, ids: np.ndarray, failed: np.ndarray) -> None:
+        """Tell the clip sampler which clips the episodes ``ids`` ended on, whether a termination
+        ended them, and the share of their possible frames (start to the clip's end, at most the
+        episode length) they tracked."""
+        if self.sampler.single:
+            return
+        s = self.state
+        clips = to_numpy(s.clip)[ids]
+        t0 = self._episode_t0[ids]
+        possible = np.minimum(self.ref.clip_last[clips] - t0, self.max_episode_steps)
+        progress = (to_numpy(s.time_idx)[ids] - t0) / np.maximum(possible, 1)
+        self.sampler.episodes_ended(clips, failed, progress)
 
     def _episode_log(self, ids: np.ndarray, truncated: np.ndarray, diverged: np.ndarray,
                      motion_end: np.ndarray) -> dict[str, float]:

@@ -67,8 +67,16 @@ class EvalConfig:
     contact_height_threshold: float = ranged(0.03, ge=0, unit="m")  # a reference foot this close to the floor is in contact
     domain_rand: bool = False  # true: evaluation environments get the run's domain_rand events too
     push: Any = field(default_factory=lambda: asdict(PushEvalConfig()))  # push trials (PushEvalConfig; off: no magnitudes)
+    clips: Any = "all"  # a motion library: all | N (clips drawn with the run's seed) | [clip names]; one clip: ignored
 
     def __post_init__(self) -> None:
+        c = self.clips
+        ok = c == "all" or (isinstance(c, int) and not isinstance(c, bool) and c >= 1) or \
+            (isinstance(c, (list, tuple)) and len(c) > 0 and all(isinstance(n, str) for n in c))
+        if not ok:
+            raise ParamError("clips", f"expected all, a number >= 1 or a non-empty list of clip names, got {c!r}")
+        if isinstance(c, tuple):
+            self.clips = list(c)
         if not isinstance(self.push, PushEvalConfig):  # a config node: checked with its own key
             self.push = validate_params(PushEvalConfig, self.push, "eval.push")
 

@@ -62,6 +62,16 @@ def format_table(rows: list[tuple[str, dict[str, Any]]], budget: str) -> str:
         lines.append(f"| {name} | {m['e_mpboe']:.2f} | {m['successes']}/{m['num_trials']} | {m['smoothness']:.3f} "
                      f"| {m['mean_tracked_s']:.2f} | {m['clip_s']:.2f} | {contact_col} | {rec_cols} |")
     for name, m in rows:
+        if m.get("per_clip"):
+            lines += ["", f"Per clip of {name} ({len(m['per_clip'])} clips of the motion library; the row above pools "
+                          "every trial):", "",
+                      "| clip | E_mpboe (1e-2 rad) | Succ. | tracked (s) | clip (s) | Contact |",
+                      "| --- | --- | --- | --- | --- | --- |"]
+            for clip, c in m["per_clip"].items():
+                contact = "–" if c["contact_phase"] is None else f"{c['contact_phase']:.2f}"
+                lines.append(f"| {clip} | {c['e_mpboe']:.2f} | {c['successes']}/{c['num_trials']} "
+                             f"| {c['mean_tracked_s']:.2f} | {c['clip_s']:.2f} | {contact} |")
+    for name, m in rows:
         contact, err = m.get("contact_phase"), m.get("body_pos_error_m")
         if contact:
             feet = ", ".join(f"{f} {v:.2f} (robot in contact {contact['robot_contact_share'][f]:.2f}, reference "

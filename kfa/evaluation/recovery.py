@@ -62,15 +62,18 @@ def check_recovery_seed(eval_cfg, recovery_cfg) -> None:
 
 def evaluate_recovery(make_env: Callable[[int], Any], policy: Callable[[Any], np.ndarray], eval_cfg,
                       qpos: np.ndarray, source: np.ndarray, progress: bool = True,
-                      on_step: Callable[[Any, np.ndarray], None] | None = None) -> dict[str, Any]:
-    """Run one recovery trial per fallen state ``qpos`` (n, nq; root xy placed on the reference).
+                      on_step: Callable[[Any, np.ndarray], None] | None = None,
+                      t0: np.ndarray | None = None) -> dict[str, Any]:
+    """Run one recovery trial per fallen state ``qpos`` (n, nq; root xy placed on the reference)
+    against the reference from ``eval.start_frame`` (``t0``: each trial's global start frame, e.g.
+    on its clip of a motion library).
     ``on_step(state, counted)`` sees every step with the (N,) trials whose shoulders have not yet
     come within stand_epsilon of the reference height (the get-up window, that step included)."""
     n = len(qpos)
     env = make_env(n)
     try:
         dt = env.dt
-        t0 = np.full(n, eval_cfg.start_frame)
+        t0 = np.full(n, eval_cfg.start_frame) if t0 is None else np.asarray(t0, dtype=int)
         start = qpos.copy()
         start[:, 0:2] += env.ref.root_pos[t0, 0:2]
         env.reset(np.arange(n), t0, states=(start, np.zeros((n, env.robot.model.nv))))
@@ -98,7 +101,9 @@ def evaluate_recovery(make_env: Callable[[int], Any], policy: Callable[[Any], np
             qpos_trace.append(env.sim.qpos.copy())
             frames.append(s.time_idx.copy())
             env.observe()
+        clip_names = env.ref.clip_names
         trials = [{"trial": i, "source": int(source[i]), "recovered": bool(began[i] >= 0),
+                   **({"clip": clip_names[int(env.ref.clip_of(t0[i:i + 1])[0])]} if env.ref.num_clips > 1 else {}),
                    "time_s": float(began[i] * dt) if began[i] >= 0 else None,
                    "stood": bool(stood[i] >= 0), "stood_s": float(stood[i] * dt) if stood[i] >= 0 else None,
                    "final_shoulder_gap_m": float(env.state.shoulder_gap[i]),

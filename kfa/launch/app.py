@@ -21,6 +21,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from kfa.errors import ConfigError, KfaError
+from kfa.evaluation.library import evaluate_library, recovery_start_frames
 from kfa.evaluation.protocol import evaluate, format_table
 from kfa.evaluation.recovery import check_recovery_seed, evaluate_recovery, heldout_states
 from kfa.evaluation.render import render_side_by_side
@@ -30,7 +31,8 @@ from kfa.files import atomic_write, write_json
 from kfa.launch.context import RunContext
 from kfa.launch.spec import RunSpec
 from kfa.motion.default_motion import SHIPPED as DEFAULT_MOTION
-from kfa.motion.io import load_motion, resolve_motion_path
+from kfa.motion.io import resolve_motion_path
+from kfa.motion.library import MotionLibrary, is_library_path, load_library
 from kfa.motion.padding import pad_default_pose
 from kfa.provenance import provenance
 from kfa.robot import robot_from_config
@@ -66,7 +68,12 @@ def _file_record(path: str | Path) -> dict[str, Any]:
 
 def motion_record(motion) -> dict[str, Any]:
     """The motion a run used: its file (path, SHA-256) when it came from one, else its source text
-    (e.g. a reference recorded in a policy file) and the SHA-256 of its qpos array."""
+    (e.g. a reference recorded in a policy file) and the SHA-256 of its qpos array. A library: its
+    folder or manifest, and each clip's name, weight, tags and record."""
+    if isinstance(motion, MotionLibrary):
+        return {"path": str(Path(motion.source).resolve()), "library": True, "skipped": list(motion.skipped),
+                "clips": [{"name": n, "weight": w, "tags": t, **motion_record(m)}
+                          for n, w, t, m in zip(motion.names, motion.weights, motion.tags, motion.clips)]}
     src = Path(str(motion.source))
     if src.is_file():
         return _file_record(src)
@@ -116,10 +123,10 @@ def write_training_curves(ctx: RunContext, run_dir: Path) -> None:
 
 def write_sampler_state(ctx: RunContext, run_dir: Path) -> None:
     """``sampler.json`` and ``sampler_weights.png``: the training sampler's final weights."""
-    snapshot = getattr(getattr(ctx.training_env, "sampler", None), "snapshot", None)
-    if snapshot is None:
+    sampler = getattr(ctx.training_env, "sampler", None)
+    if sampler is None or not sampler.has_snapshot:
         return
-    snap = snapshot()
+    snap = sampler.snapshot()
     write_json(run_dir / "sampler.json", snap)
     dt = ctx.spec.env.physics_dt * ctx.spec.env.decimation
     atomic_write(run_dir / "sampler_weights.png",
@@ -148,16 +155,15 @@ def setup(spec: RunSpec, run_dir: Path, progress: bool = True) -> tuple[RunConte
     """Everything of a checked run (``validate_config``) that can still fail on bad input, before
     any file is written: the robot, the motion, the algorithm, the terms' names, the seeds."""
     robot = robot_from_config(spec.robot)
-    motion = load_motion(str(spec.motion.path or DEFAULT_MOTION), robot, fmt=spec.motion.format)
-    before, after = spec.motion.prepend_default_pose_s, spec.motion.append_default_pose_s
-    if before > 0 or after > 0:
-        motion = pad_default_pose(motion, robot, before, after)
-    ctx = RunContext(spec=spec, robot=robot, motion=motion, run_dir=run_dir, progress=progress)
+    ctx = RunContext(spec=spec, robot=robot, motion=run_motion(spec, robot), run_dir=run_dir, progress=progress)
     algo = spec.algo.plugin.obj(spec.algo.params, ctx)  # may adjust ctx (e.g. a released policy's gains and motion)
     frames = probe_terms(ctx)
     if not 0 <= spec.eval.start_frame <= frames - 2:
-        raise ConfigError(f"eval.start_frame: must be in [0, {frames - 2}] for {ctx.motion.source} ({frames} frames), "
-                          f"got {spec.eval.start_frame}")
+        shortest = " (its shortest clip)" if ctx.library is not None else ""
+        raise ConfigError(f"eval.start_frame: must be in [0, {frames - 2}] for {ctx.motion.source}{shortest} ({frames} "
+                          f"frames), got {spec.eval.start_frame}")
+    if ctx.library is not None:
+        eval_clips(ctx)  # names and counts checked before anything runs
     check_recovery_seed(spec.eval, spec.recovery)
     check_resume = getattr(algo, "check_resume", None)
     if spec.resume is not None and check_resume is not None:
@@ -168,14 +174,39 @@ def setup(spec: RunSpec, run_dir: Path, progress: bool = True) -> tuple[RunConte
     return ctx, algo
 
 
+def run_motion(spec: RunSpec, robot) -> Any:
+    """The run's motion: one clip (a Motion), or a MotionLibrary of a folder or manifest
+    (kfa.motion.library), each clip with the default-pose padding of ``motion.*_default_pose_s``."""
+    library = load_library(spec.motion.path or DEFAULT_MOTION, robot, fmt=spec.motion.format,
+                           tags=spec.motion.tags, skip_bad=spec.motion.skip_bad)
+    before, after = spec.motion.prepend_default_pose_s, spec.motion.append_default_pose_s
+    if before > 0 or after > 0:
+        library.clips = [pad_default_pose(m, robot, before, after) for m in library.clips]
+    return library if is_library_path(spec.motion.path or DEFAULT_MOTION) else library.clips[0]
+
+
+def eval_clips(ctx: RunContext) -> list[int]:
+    """The library clips evaluation scores (``eval.clips``: all, a number N of them drawn with the
+    run's seed, or a list of names), in library order."""
+    lib, chosen = ctx.library, ctx.spec.eval.clips
+    if chosen == "all":
+        return list(range(lib.num_clips))
+    if isinstance(chosen, int):
+        if chosen > lib.num_clips:
+            raise ConfigError(f"eval.clips: {chosen} clips asked, {lib.source} has {lib.num_clips}")
+        return sorted(np.random.default_rng(ctx.spec.seed).choice(lib.num_clips, size=chosen, replace=False).tolist())
+    return sorted({lib.index(str(n), "eval.clips") for n in chosen})
+
+
 def probe_terms(ctx: RunContext) -> int:
     """Build a one-environment env and take one step, so that every body and joint name in the
     reward, termination and observation terms is resolved (errors name the term) before any
-    file is written. Returns the number of reference frames at the control rate."""
+    file is written. Returns the number of reference frames at the control rate (of the shortest
+    clip of a library)."""
     env = ctx.make_env(num_envs=1, training=True, backend="mujoco")  # names resolve alike on every backend
     try:
         env.step(np.zeros((1, env.num_actions)))
-        return env.ref.num_frames
+        return int(env.ref.clip_frames.min())
     finally:
         env.close()
 
@@ -187,8 +218,15 @@ def prepare_run(spec: RunSpec, run_dir: Path, progress: bool, budget: str) -> tu
     seed_everything(spec.seed)
     ctx, algo = setup(spec, run_dir, progress)
     heldout = heldout_states(ctx.robot, spec.eval, spec.recovery, progress) if spec.eval.recovery_trials > 0 else None
-    log.info("motion %s: %d frames at %g fps; algorithm %s; %s", ctx.motion.source, ctx.motion.num_frames,
-             ctx.motion.fps, spec.algo.plugin.name, budget)
+    if ctx.library is not None:
+        ref = ctx.reference()
+        log.info("motion library %s: %d clips, %d frames at %g fps (reference store %.1f MB%s); algorithm %s; %s",
+                 ctx.library.source, ref.num_clips, ref.num_frames, 1.0 / (spec.env.physics_dt * spec.env.decimation),
+                 ref.nbytes() / 2**20, f", {len(ctx.library.skipped)} skipped" if ctx.library.skipped else "",
+                 spec.algo.plugin.name, budget)
+    else:
+        log.info("motion %s: %d frames at %g fps; algorithm %s; %s", ctx.motion.source, ctx.motion.num_frames,
+                 ctx.motion.fps, spec.algo.plugin.name, budget)
     return ctx, algo, heldout
 
 
@@ -245,19 +283,25 @@ def evaluate_and_write(ctx: RunContext, algo: Any, heldout: Any, run_dir: Path, 
         meters["tracking"] = RewardMeter(reward_sets, eval_cfg.num_trials, dt)
         if heldout is not None:
             meters["recovery"] = RewardMeter(reward_sets, len(heldout[0]), dt)
-    result = evaluate(lambda n, s: ctx.make_env(num_envs=n, training=False, init_scale=s, seed_offset=10_000,
-                                                recovery=tracking_only),
-                      algo.policy(), eval_cfg, seed=int(cfg.seed), progress=progress,
-                      on_step=meters["tracking"].add if meters else None)
+    def tracking(clip: int | None) -> dict[str, Any]:
+        return evaluate(lambda n, s: ctx.make_env(num_envs=n, training=False, init_scale=s, seed_offset=10_000,
+                                                  recovery=tracking_only, clip=clip),
+                        algo.policy(), eval_cfg, seed=int(cfg.seed), progress=progress,
+                        on_step=meters["tracking"].add if meters else None)
+
+    clips = eval_clips(ctx) if ctx.library is not None else None
+    result = tracking(None) if clips is None else evaluate_library(tracking, clips, ctx.library.names)
     trace = result.pop("_pos_err_trace")
     trial0 = result.pop("_trial0_qpos"), result.pop("_trial0_ref_qpos")
     recovery_video = None
     if heldout is not None:
         qpos, source, states_file = heldout
+        starts = None if clips is None else recovery_start_frames(ctx.reference().clip_start, clips, len(qpos),
+                                                                   eval_cfg.start_frame)
         rec = evaluate_recovery(lambda n: ctx.make_env(num_envs=n, training=False, init_scale=0.0, seed_offset=20_000,
                                                        recovery=tracking_only),
                                 algo.policy(), eval_cfg, qpos, source, progress=progress,
-                                on_step=meters["recovery"].add if "recovery" in meters else None)
+                                on_step=meters["recovery"].add if "recovery" in meters else None, t0=starts)
         recovery_video = rec.pop("_video_qpos"), rec.pop("_video_ref_qpos")
         rec["states_file"] = states_file
         result["recovery"] = rec

@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from omegaconf import DictConfig
 
+from kfa.env.reference import Reference
 from kfa.env.tracking_env import TrackingEnv
 from kfa.launch.spec import RunSpec
+from kfa.motion.library import MotionLibrary
 from kfa.training.reward_scale import RewardScaleProbe, report_writer
 
 
@@ -17,11 +19,17 @@ from kfa.training.reward_scale import RewardScaleProbe, report_writer
 class RunContext:
     spec: RunSpec  # the checked run (kfa.launch.spec): what the core reads
     robot: Any
-    motion: Any
+    motion: Any  # a Motion, or a MotionLibrary of several clips (kfa.motion.library)
     run_dir: Path
     progress: bool = True
     training_env: TrackingEnv | None = None  # the last full-size training env made (its sampler's final state)
     reward_scale: RewardScaleProbe | None = None  # the first training env's reward-scale probe
+    _references: dict = field(default_factory=dict, repr=False)  # a library's reference stores, built once
+
+    @property
+    def library(self) -> MotionLibrary | None:
+        """The motion library of a run over several clips, else None."""
+        return self.motion if isinstance(self.motion, MotionLibrary) else None
 
     @property
     def cfg(self) -> DictConfig:
@@ -39,7 +47,7 @@ class RunContext:
 
     def make_env(self, num_envs: int | None = None, training: bool = True, init_scale: float | None = None,
                  seed_offset: int = 0, recovery: Any = None, final_obs: bool = False,
-                 backend: str | None = None) -> TrackingEnv:
+                 backend: str | None = None, clip: int | None = None) -> TrackingEnv:
         """A fresh TrackingEnv from the run's config. Evaluation uses ``training=False``: no
         observation noise, no domain randomisation (unless ``eval.domain_rand`` is true) and (with
         ``init_scale``) scaled init-state noise; ``recovery`` (a RecoveryConfig) replaces the run's
@@ -47,7 +55,8 @@ class RunContext:
         each step's info (off-policy learners). Training environments get the ``domain_rand`` events.
         Training environments get the training assist (``assist``), evaluation ones never.
         Evaluation environments always simulate on CPU MuJoCo (``env.backend`` applies to training;
-        ``backend`` overrides it)."""
+        ``backend`` overrides it). ``clip``: an env on that clip of the run's library alone
+        (evaluation per clip)."""
         spec = self.spec
         overrides: dict[str, Any] = {}
         if backend is not None or not training:
@@ -55,16 +64,31 @@ class RunContext:
         if num_envs is not None:
             overrides["num_envs"] = int(num_envs)
         randomise = training or spec.eval.domain_rand
-        env = TrackingEnv(self.robot, self.motion, replace(spec.env, **overrides), spec.reward, spec.termination,
+        env = TrackingEnv(self.robot, self.reference(clip), replace(spec.env, **overrides), spec.reward, spec.termination,
                           spec.observation, spec.sampler, spec.init_state, seed=self.seed + seed_offset,
                           training=training, recovery=recovery if recovery is not None else spec.recovery,
                           final_obs=final_obs, domain_rand=spec.domain_rand if randomise else None,
                           init_noise_scale=1.0 if init_scale is None else float(init_scale),
-                          assist=spec.assist if training else None)
+                          assist=spec.assist if training else None, clip_sampler=spec.clip_sampler)
         if training and num_envs is None:
             self.training_env = env
             self._probe_reward_scale(env)
         return env
+
+    def reference(self, clip: int | None = None) -> Any:
+        """What the env tracks: the run's motion itself (one clip), or a library's reference store
+        (or one clip of it), built once per run and shared by every env."""
+        library = self.library
+        if library is None:
+            return self.motion
+        if clip is not None and not 0 <= clip < library.num_clips:
+            raise IndexError(f"clip {clip} of a library of {library.num_clips}")
+        key = (id(library), clip)  # the robot's kinematics, not its gains, shape the reference
+        if key not in self._references:
+            dt = self.spec.env.physics_dt * self.spec.env.decimation
+            self._references[key] = Reference.build_library(
+                self.robot, library if clip is None else library.subset([clip]), dt)
+        return self._references[key]
 
     def _probe_reward_scale(self, env: TrackingEnv) -> None:
         """Measure the reward scale over the first iteration of the first training env made

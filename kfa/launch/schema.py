@@ -42,6 +42,7 @@ class KfaConfig:
     termination: Any = None
     observation: Any = None
     sampler: Any = None
+    clip_sampler: Any = None
     init_state: Any = None
     recovery: RecoveryConfig = field(default_factory=RecoveryConfig)
     domain_rand: DomainRandConfig = field(default_factory=DomainRandConfig)
@@ -76,6 +77,7 @@ def validate_config(cfg: DictConfig) -> RunSpec:
     for g, body in (managers["observation"].get("groups") or {}).items():
         build_terms("observation", body.get("terms"), f"observation.groups.{g}.terms")
     sampler = REGISTRY.named("sampler", cfg.sampler, "sampler")
+    clip_sampler = REGISTRY.named("clip_sampler", cfg.get("clip_sampler") or {"name": "uniform"}, "clip_sampler")
     init_state = REGISTRY.named("init_state", cfg.init_state, "init_state")
     recovery = recovery_config(cfg.recovery)
     domain_rand = domain_rand_config(cfg.get("domain_rand"))
@@ -97,7 +99,7 @@ def validate_config(cfg: DictConfig) -> RunSpec:
                    motion=motion, env=env, eval=eval_cfg, recovery=recovery, domain_rand=domain_rand,
                    reward=managers["reward"], termination=managers["termination"],
                    observation=managers["observation"], sampler=sampler, init_state=init_state, algo=algo,
-                   assist=assist, logger=str(name))
+                   assist=assist, clip_sampler=clip_sampler, logger=str(name))
 
 
 def check_algorithm_compute(cfg: DictConfig) -> None:

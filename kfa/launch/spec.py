@@ -5,7 +5,7 @@ evaluation, ``kfa.eval``, the sweep pre-flight) reads it instead of parsing conf
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Optional
 
@@ -28,6 +28,10 @@ class MotionConfig:
     # frame back (holosoma's motion command, 2.0 s each for the authors; kfa.motion.padding)
     prepend_default_pose_s: float = ranged(0.0, ge=0, unit="s")
     append_default_pose_s: float = ranged(0.0, ge=0, unit="s")
+    # a folder or manifest of clips (kfa.motion.library): keep the clips with any of these tags,
+    # and skip unreadable clips (warned) instead of refusing the run
+    tags: list[str] = field(default_factory=list)
+    skip_bad: bool = False
 
 
 @dataclass
@@ -73,4 +77,5 @@ class RunSpec:
     init_state: Choice
     algo: Choice
     assist: Choice | None  # the training assist (kfa.env.assist), None: none
+    clip_sampler: Choice  # which library clip an episode starts on (one clip: no effect)
     logger: str  # none | tensorboard | wandb

@@ -126,6 +126,9 @@ def export_policy(path: str | Path, module: torch.nn.Module, env, cfg: DictConfi
     from onnx import helper
 
     path = Path(path)
+    if env.ref.num_clips > 1:
+        raise KfaError(f"a policy over a motion library ({env.ref.num_clips} clips) cannot bake one reference into "
+                       "policy.onnx; evaluate it with python -m kfa.eval; ONNX export of library policies is not supported yet")
     policy = copy.deepcopy(module).to("cpu").eval()
     D = int(env.obs["policy"].shape[1])
     J = int(env.num_actions)

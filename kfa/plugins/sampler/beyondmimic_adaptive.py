@@ -53,6 +53,10 @@ class AdaptiveSampler:
         counts = np.bincount(np.asarray(failed_frames, dtype=int) // self.bin_len, minlength=self.num_bins)
         self.failures = (1 - self.p.alpha) * self.failures + self.p.alpha * counts[: self.num_bins]
 
+    def update_idle(self, steps: int) -> None:
+        """``steps`` updates without a failure at once (the EMA decays by (1 − α)^steps)."""
+        self.failures *= (1 - self.p.alpha) ** int(steps)
+
     def stats(self) -> dict[str, float]:
         prob = self.probabilities()
         entropy = -np.sum(prob * np.log(prob + 1e-12)) / np.log(max(self.num_bins, 2))

@@ -94,6 +94,13 @@ class LowKineticEnergySampler:
         if self._updates % self.p.history_every == 0:
             self.history.append((self._updates, self.weights.copy()))
 
+    def update_idle(self, steps: int) -> None:
+        """``steps`` updates without a failure at once (the weights stay; the history records them)."""
+        end, every = self._updates + int(steps), self.p.history_every
+        for step in range((self._updates // every + 1) * every, end + 1, every):
+            self.history.append((step, self.weights.copy()))
+        self._updates = end
+
     def stats(self) -> dict[str, float]:
         prob = self.probabilities()
         entropy = -np.sum(prob * np.log(prob + 1e-12)) / np.log(max(len(prob), 2))

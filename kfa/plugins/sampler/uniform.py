@@ -27,3 +27,6 @@ class UniformSampler:
 
     def stats(self) -> dict[str, float]:
         return {}
+
+    def update_idle(self, steps: int) -> None:
+        """``steps`` updates without a failure (unused)."""
