@@ -134,9 +134,15 @@ def parse_reward_sets(text: str) -> list[str]:
 
 
 def _with_push_defaults(cfg: DictConfig) -> DictConfig:
-    """Run folders written before ``eval.push`` and ``eval.domain_rand`` existed get their defaults,
-    so that ``eval.push.*`` overrides apply to them too."""
+    """Run folders written before ``eval.push``, ``eval.domain_rand``, ``eval.clips`` and
+    ``motion.tags``/``skip_bad`` existed get their defaults, so that overrides apply to them too."""
 
+    if "eval" in cfg and isinstance(cfg.eval, DictConfig) and "clips" not in cfg.eval:
+        OmegaConf.update(cfg, "eval.clips", "all", force_add=True)  # run folders from before motion libraries
+    if "motion" in cfg and isinstance(cfg.motion, DictConfig):
+        for key, value in (("tags", []), ("skip_bad", False)):
+            if key not in cfg.motion:
+                OmegaConf.update(cfg, f"motion.{key}", value, force_add=True)
     if "eval" in cfg and isinstance(cfg.eval, DictConfig):
         if "push" not in cfg.eval:
             OmegaConf.update(cfg, "eval.push", asdict(PushEvalConfig()), force_add=True)
@@ -219,7 +225,7 @@ def _check_push_times(ctx) -> None:
     eval_cfg = ctx.spec.eval
     env = ctx.make_env(num_envs=1, training=False)
     try:
-        steps = evaluated_steps(eval_cfg, env.ref.num_frames)
+        steps = evaluated_steps(eval_cfg, int(env.ref.clip_frames.min()))  # a library: its shortest clip
         _, skipped = push_steps(eval_cfg, env.dt, steps)
         if skipped:
             raise ConfigError(f"eval.push.times_s: {skipped} s not before the end of the evaluated clip "

@@ -374,7 +374,7 @@ class HolosomaController:
     """kfa policy callable (env → actions (N, J) in kfa's action units) running a holosoma policy.
 
     Observations are built from ``env.state`` (world-frame body states, wxyz) and the policy's own
-    baked reference at ``env.state.time_idx`` (clamped to its last frame); the PD target
+    baked reference at the env's frame within its clip (clamped to its last frame); the PD target
     policy default + a is converted to a_env = (policy default + a − robot default) / action_scale.
     """
 
@@ -387,7 +387,7 @@ class HolosomaController:
     def observation(self, env) -> tuple[np.ndarray, np.ndarray]:
         """(N, 5J+9) float32 observations and the (N,) reference frames fed as ``time_step``."""
         s, ref, idx = env.state, self.ref, self.idx
-        t = np.clip(s.time_idx, 0, ref.num_frames - 1)
+        t = np.clip(s.time_idx - env.ref.clip_start[s.clip], 0, ref.num_frames - 1)  # the frame within its clip
         last = (env.action_scale * s.action + env.robot.default_joint_pos - self.default_robot_order)[:, idx]
         last = np.where((s.episode_step == 0)[:, None], 0.0, last)
         ang_vel_b = quat_apply_inv(s.body_quat_w[:, s.root], s.body_ang_vel_w[:, s.root])

@@ -123,7 +123,7 @@ class KfaController:
 
     def __call__(self, env) -> np.ndarray:
         obs = self.observation(env)
-        a = self.policy.run(obs, env.state.time_idx, self.output)
+        a = self.policy.run(obs, env.state.time_idx - env.ref.clip_start[env.state.clip], self.output)
         if self.output == "actions":  # PD offset (rad) → the training env's units
             a = a / self.scale
         if np.array_equal(env.action_scale, self.scale) and np.array_equal(env.robot.default_joint_pos, self.default):

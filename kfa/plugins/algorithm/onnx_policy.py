@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Any, Optional
 
 from kfa.errors import ConfigError
+from kfa.motion.library import MotionLibrary
 from kfa.policies.holosoma_onnx import HolosomaController, extract_motion, load_policy, policy_robot
 from kfa.policies.kfa_onnx import KfaController, is_kfa_export, recorded_motion
 from kfa.registry import register
@@ -43,6 +44,9 @@ class OnnxPolicy:
             ctx.motion, self.reference = recorded_motion(self.file, ctx.robot)
         elif not ctx.cfg.motion.path:
             ctx.motion, self.reference = extract_motion(self.file, ctx.robot), "baked into the policy"
+        elif not self.kfa_export and isinstance(ctx.motion, MotionLibrary):
+            warnings.warn(f"{self.file.path.name}: the policy observes its own baked reference, whatever clip of "
+                          f"{ctx.motion.source} evaluation measures against", stacklevel=2)
         elif not self.kfa_export:  # a kfa export observes the run's reference through kfa's terms
             baked = self.file.reference()
             if abs(ctx.motion.duration - (baked.num_frames - 1) / baked.fps) > 1e-6:
