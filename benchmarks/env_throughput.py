@@ -21,6 +21,13 @@ on a GPU ≥ 200k env steps/s at 4096 envs with the BeyondMimic terms. Without C
 warp, says so, and takes few steps (CPU warp is a correctness path: ~100 env steps/s on 2 cores).
 
     python benchmarks/env_throughput.py --backend mujoco_warp --envs 1024 4096 8192
+
+``--library N`` measures the same env over a motion library of N clips (slices of the default
+motion, 2–11 s from different offsets; kfa.motion.library) against the env on the one default clip,
+both in the same run: the ratio library / one clip is what drawing clips, per-clip frame samplers
+and per-clip ends cost. Target ≥ 0.95 at N = 100.
+
+    python benchmarks/env_throughput.py --library 100
 """
 
 from __future__ import annotations
@@ -31,8 +38,27 @@ import time
 import numpy as np
 
 
+def slices_library(robot, n: int):
+    """A MotionLibrary of ``n`` slices of the default motion (lengths 2–11 s, offsets spread over it)."""
+    from dataclasses import replace
+
+    from kfa.motion import load_motion
+    from kfa.motion.default_motion import SHIPPED
+    from kfa.motion.library import MotionLibrary
+
+    m = load_motion(SHIPPED, robot)
+    rng = np.random.default_rng(0)
+    clips = []
+    for i in range(n):
+        length = min(m.num_frames, int(rng.uniform(2.0, 11.0) * m.fps))
+        a = int(rng.integers(0, m.num_frames - length + 1))
+        clips.append(replace(m, root_pos=m.root_pos[a:a + length], root_quat=m.root_quat[a:a + length],
+                             joint_pos=m.joint_pos[a:a + length], source=f"slice_{i}", meta={}))
+    return MotionLibrary(clips, [f"slice_{i}" for i in range(n)], [1.0] * n, [[] for _ in range(n)], "slices")
+
+
 def build(num_envs: int, threads: int, experiment: str, domain_rand: str = "none", backend: str = "mujoco",
-          device: str = "cpu"):
+          device: str = "cpu", library: int = 0):
     from hydra import compose, initialize_config_module
 
     from kfa.launch.context import RunContext
@@ -47,13 +73,14 @@ def build(num_envs: int, threads: int, experiment: str, domain_rand: str = "none
                                            f"compute.sim_threads={threads}", f"domain_rand={domain_rand}",
                                            f"env.backend={backend}", f"env.device={device}"])
     robot = robot_from_config(cfg.robot)
-    ctx = RunContext(spec=validate_config(cfg), robot=robot, motion=load_motion(SHIPPED, robot), run_dir=None)
+    motion = slices_library(robot, library) if library else load_motion(SHIPPED, robot)
+    ctx = RunContext(spec=validate_config(cfg), robot=robot, motion=motion, run_dir=None)
     return ctx.make_env(training=True)
 
 
 def measure(num_envs: int, steps: int, threads: int, repeats: int, experiment: str,
-            domain_rand: str = "none") -> tuple[float, float, int]:
-    env = build(num_envs, threads, experiment, domain_rand)
+            domain_rand: str = "none", library: int = 0) -> tuple[float, float, int]:
+    env = build(num_envs, threads, experiment, domain_rand, library=library)
     rng = np.random.default_rng(0)
     actions = rng.uniform(-0.2, 0.2, size=(steps, num_envs, env.num_actions))
     for k in range(20):
@@ -148,9 +175,13 @@ def main() -> None:
                     help="also measure with domain_rand=NAME (conf/domain_rand/NAME.yaml), beside domain_rand=none")
     ap.add_argument("--backend", choices=["mujoco", "mujoco_warp"], default="mujoco")
     ap.add_argument("--device", default=None, help="mujoco_warp: cpu | cuda (default: cuda when available)")
+    ap.add_argument("--library", type=int, default=0, metavar="N",
+                    help="also measure over a library of N clips, against the one default clip, in the same run")
     args = ap.parse_args()
     if args.backend == "mujoco_warp":
         return main_warp(args)
+    if args.library:
+        return main_library(args)
     sets = ["none"] if args.domain_rand in (None, "none") else ["none", args.domain_rand]
     print(f"experiment={args.experiment}")
     print(f"{'envs':>6} {'domain_rand':>12} {'kfa env steps/s':>16} {'raw rollout steps/s':>20} {'ratio':>7} {'resets':>7}")
@@ -158,6 +189,21 @@ def main() -> None:
         for dr in sets:
             env_sps, raw_sps, resets = measure(n, args.steps, args.threads, args.repeats, args.experiment, dr)
             print(f"{n:>6} {dr:>12} {env_sps:>16.0f} {raw_sps:>20.0f} {env_sps / raw_sps:>7.2f} {resets:>7}", flush=True)
+
+
+def main_library(args) -> None:
+    """One clip against a library of ``--library`` clips, alternating, best of ``--repeats`` each."""
+    if args.library < 1:
+        raise SystemExit("--library: expected a number of clips >= 1")
+    print(f"experiment={args.experiment}, library of {args.library} clips (slices of the default motion)")
+    print(f"{'envs':>6} {'one clip steps/s':>17} {'library steps/s':>16} {'ratio':>7} {'raw rollout steps/s':>20}")
+    for n in args.envs:
+        one = lib = raw = 0.0
+        for _ in range(args.repeats):  # alternate, so that drift in the machine's speed hits both alike
+            a, r, _ = measure(n, args.steps, args.threads, 1, args.experiment)
+            b, r2, _ = measure(n, args.steps, args.threads, 1, args.experiment, library=args.library)
+            one, lib, raw = max(one, a), max(lib, b), max(raw, r, r2)
+        print(f"{n:>6} {one:>17.0f} {lib:>16.0f} {lib / one:>7.2f} {raw:>20.0f}", flush=True)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """``python -m kfa.compare``: compare run folders and multirun sweeps as one Table-3-shaped table.
 
     python -m kfa.compare outputs/ablation/default [more run or sweep folders ...] [--out DIR]
-        [--baseline GROUP] [--ignore KEY ...] [--strict]
+        [--baseline GROUP] [--ignore KEY ...] [--strict] [--per-clip]
 
 Prints the table (markdown) with its notes and writes ``compare.md``, ``compare.csv`` and
 ``compare.png`` into ``--out`` (default: the current directory). Runs are grouped by their resolved
@@ -27,8 +27,8 @@ PROG = "kfa.compare"
 def cmd_compare(a: argparse.Namespace) -> int:
     found = collect(a.paths, a.ignore, a.strict)
     summary = summarize(found.groups, a.baseline)
-    written = write_report(summary, a.out, found.ignored)
-    sys.stdout.write(markdown(summary, found.ignored))
+    written = write_report(summary, a.out, found.ignored, a.per_clip)
+    sys.stdout.write(markdown(summary, found.ignored, a.per_clip))
     print(f"\nwrote {', '.join(str(p) for p in written)}")
     return 0
 
@@ -47,6 +47,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--baseline", metavar="GROUP", help="add per-row deltas against this group (its label or run name)")
     p.add_argument("--ignore", action="append", default=[], metavar="KEY",
                    help="also leave this dotted config key out of the grouping (repeatable), e.g. algo.path")
+    p.add_argument("--per-clip", action="store_true",
+                   help="add a table per group of the motion-library clips (runs over a library; aggregates otherwise)")
     p.add_argument("--strict", action="store_true",
                    help="a config key only some runs record separates them even across kfa commits")
     p.set_defaults(func=cmd_compare)

@@ -85,7 +85,19 @@ def _columns(s: Summary) -> list[tuple[str, Callable[[Row], str]]]:
     return cols
 
 
-def markdown(s: Summary, ignored: list[Path] = ()) -> str:
+def per_clip_lines(s: Summary) -> list[str]:
+    """``## Per clip``: one table per group over a motion library (its clips' pooled results)."""
+    lines: list[str] = []
+    for r in (r for r in s.rows if r.per_clip):
+        lines += ["", f"### {r.label} ({len(r.per_clip)} clips)", "",
+                  "| clip | E_mpboe (1e-2 rad) | Succ. | tracked (s) | clip (s) | Contact |", "|" + " --- |" * 6]
+        for clip, c in r.per_clip.items():
+            lines.append(f"| {clip.replace('|', '/')} | {_stat(c['e_mpboe'], 2)} | {_ratio(c['successes'], c['trials'])} "
+                         f"| {_stat(c['tracked_s'], 2)} | {c['clip_s']:.2f} | {_stat(c['contact_phase'], 2)} |")
+    return ["", "## Per clip", *lines] if lines else []
+
+
+def markdown(s: Summary, ignored: list[Path] = (), per_clip: bool = False) -> str:
     cols = _columns(s)
     done = sum(len(r.seeds) for r in s.rows)
     missing = sum(len(r.missing) for r in s.rows)
@@ -93,6 +105,8 @@ def markdown(s: Summary, ignored: list[Path] = ()) -> str:
              "", "| " + " | ".join(c for c, _ in cols) + " |", "|" + " --- |" * len(cols)]
     lines += ["| " + " | ".join(fn(r).replace("|", "\\|") for _, fn in cols) + " |" for r in s.rows]
     lines += ["", definitions(s)]
+    if per_clip:
+        lines += per_clip_lines(s) or ["", "## Per clip", "", "No run of these groups was evaluated on a motion library."]
     if s.notes:
         lines += ["", "## Notes", "", *s.notes]
     if missing:
@@ -259,8 +273,8 @@ def write_outputs(out: Path, writers: dict[str, Callable[[Path], None]]) -> list
     return written
 
 
-def write_report(s: Summary, out: Path, ignored: list[Path] = ()) -> list[Path]:
-    md, table = markdown(s, ignored), to_csv(s)
+def write_report(s: Summary, out: Path, ignored: list[Path] = (), per_clip: bool = False) -> list[Path]:
+    md, table = markdown(s, ignored, per_clip), to_csv(s)
     return write_outputs(out, {
         "compare.md": lambda p: p.write_text(md, encoding="utf-8"),
         "compare.csv": lambda p: p.write_text(table, encoding="utf-8"),

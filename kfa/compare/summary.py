@@ -56,6 +56,7 @@ class Row:
     flags: list[str] = field(default_factory=list)
     deltas: dict[str, float | None] = field(default_factory=dict)
     baseline: bool = False
+    per_clip: dict[str, dict[str, Any]] = field(default_factory=dict)  # motion-library runs: {clip: pooled values}
 
     @property
     def complete(self) -> bool:
@@ -151,11 +152,26 @@ def group_row(g: Group, props: dict[str, Callable[[Run], str]]) -> Row:
         row.recovery_trials = int(sum(r["num_trials"] for r in recs))
         row.recovery_std = float(np.std([r["recovered"] / max(r["num_trials"], 1) for r in recs]))
         row.recovery_time_s = _recovery_time(recs)
+    row.per_clip = pool_clips(ms)
     for name, fn in props.items():
         setattr(row, name, "; ".join(sorted({fn(r) for r in g.runs})))
     if g.missing:
         row.flags.append(f"{len(g.missing)} missing")
     return row
+
+
+def pool_clips(ms: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """Per clip of a motion library, over the runs that evaluated it: E_mpboe, tracked seconds and
+    contact phase as mean ± std over seeds, successes k/n summed ({} for single-clip runs)."""
+    clips: dict[str, list[dict[str, Any]]] = {}
+    for m in ms:
+        for name, c in (m.get("per_clip") or {}).items():
+            clips.setdefault(name, []).append(c)
+    return {name: {"e_mpboe": Stat.of([c["e_mpboe"] for c in cs]), "tracked_s": Stat.of([c["mean_tracked_s"] for c in cs]),
+                   "contact_phase": Stat.of([c["contact_phase"] for c in cs if c.get("contact_phase") is not None]),
+                   "successes": sum(c["successes"] for c in cs), "trials": sum(c["num_trials"] for c in cs),
+                   "clip_s": float(cs[0]["clip_s"])}
+            for name, cs in clips.items()}
 
 
 def _delta(a: float | None, b: float | None) -> float | None:

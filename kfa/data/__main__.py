@@ -50,6 +50,7 @@ from kfa.data.stats import clips_csv, group_table, markdown, to_csv, write_text
 from kfa.errors import KfaError
 from kfa.motion.ground import GROUND_MODES, ground_heights
 from kfa.motion.io import detect_format
+from kfa.motion.library import MANIFEST_NAME, ClipEntry, write_manifest
 from kfa.motion.motion import Motion
 from kfa.policies.holosoma_onnx import write_extracted_motion
 
@@ -278,7 +279,25 @@ def cmd_process(a: argparse.Namespace) -> int:
         for note in q.notes:
             print(f"  WARNING {f}: {note}", file=sys.stderr)
     _report_failures(res.failed)
+    if a.manifest:
+        write_library_manifest(a)
     return 1 if res.failed or flagged else 0
+
+
+def write_library_manifest(a: argparse.Namespace) -> None:
+    """``OUT_DIR/manifest.yaml``: every motion file in OUT_DIR, tagged Ground or Jump by ``classify``
+    (weight 1), so that ``motion.path=OUT_DIR`` trains over the folder with ``motion.tags``."""
+    out = Path(a.output)
+    files = find_motion_files([str(out)])
+    fn = partial(classify_clip, contact=ContactParams(), robot_name=a.robot)
+    res = run_many(fn, [(f,) for f in files], a.jobs, desc="classify", progress=not a.quiet, robot=a.robot)
+    entries = [ClipEntry(Path(f), Path(f).relative_to(out).with_suffix("").as_posix(), 1.0, [c.label])
+               for f, c in res.results]
+    write_manifest(out / MANIFEST_NAME, entries)
+    labels = [e.tags[0] for e in entries]
+    print(f"{out / MANIFEST_NAME}: {len(entries)} clips ({labels.count('Ground')} Ground, {labels.count('Jump')} Jump)"
+          + (f"; {len(res.failed)} not classified, left out" if res.failed else ""))
+    _report_failures(res.failed)
 
 
 def _files(a: argparse.Namespace) -> list[Path]:
@@ -386,6 +405,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--to", choices=sorted(FORMATS), help="output format (default beyondmimic; lafan_csv writes .csv at 30 fps)")
     s.add_argument("--fps", type=float, help="resample the input to this rate first")
     s.add_argument("--force", action="store_true", help="redo clips whose output exists")
+    s.add_argument("--manifest", action="store_true",
+                   help=f"also write OUT_DIR/{MANIFEST_NAME}: a motion library of the written clips, tagged Ground/Jump")
     _add_height(s)  # its --preset also picks the smoothing preset
     _add_smooth(s, preset=False)
     s.set_defaults(func=cmd_process)
