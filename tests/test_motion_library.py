@@ -161,8 +161,11 @@ def test_the_store_is_each_clips_reference_one_after_another(lib_dir, robot):
     for c, m in enumerate(lib.clips):
         one = Reference.build(robot, m, 0.02)
         a, n = ref.clip_start[c], ref.clip_frames[c]
+        view = ref.clip(c)
         for k in ("joint_pos", "joint_vel", "body_pos", "body_quat", "body_lin_vel"):
             np.testing.assert_array_equal(getattr(ref, k)[a:a + n], getattr(one, k))
+            np.testing.assert_array_equal(getattr(view, k), getattr(one, k))
+        assert view.num_clips == 1 and view.clip_names == [lib.names[c]] and np.shares_memory(view.body_pos, ref.body_pos)
     single = Reference.build_library(robot, MotionLibrary.single(lib.clips[0]), 0.02)
     np.testing.assert_array_equal(single.body_pos, Reference.build(robot, lib.clips[0], 0.02).body_pos)
     assert single.num_clips == 1 and ref.nbytes() > single.nbytes()

@@ -14,23 +14,12 @@ runs draw exactly the frames they drew before libraries existed.
 
 from __future__ import annotations
 
-from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
-from kfa.env.reference import ARRAYS, Reference
+from kfa.env.reference import Reference
 from kfa.registry import REGISTRY, Choice
-
-
-def clip_reference(ref: Reference, c: int) -> Reference:
-    """Clip ``c`` of a reference store as a reference of its own (views, local frames)."""
-    a, n = int(ref.clip_start[c]), int(ref.clip_frames[c])
-    part = {k: getattr(ref, k)[a:a + n] for k in ARRAYS}
-    m = ref.motion
-    motion = replace(m, root_pos=m.root_pos[a:a + n], root_quat=m.root_quat[a:a + n], joint_pos=m.joint_pos[a:a + n],
-                     source=ref.clip_names[c], meta={})
-    return Reference(motion=motion, **part, clip_names=[ref.clip_names[c]])
 
 
 class LibrarySampler:
@@ -47,7 +36,7 @@ class LibrarySampler:
             self.clips = None
             return
         streams = rng.spawn(ref.num_clips + 1)
-        self.frames = [plugin.obj(params, int(ref.clip_frames[c]), fps, streams[c], reference=clip_reference(ref, c))
+        self.frames = [plugin.obj(params, int(ref.clip_frames[c]), fps, streams[c], reference=ref.clip(c))
                        for c in range(ref.num_clips)]
         cplugin, cparams = clip_sampler or REGISTRY.named("clip_sampler", {"name": "uniform"}, "clip_sampler")
         weights = np.ones(ref.num_clips) if clip_weights is None else np.asarray(clip_weights, dtype=float)

@@ -67,10 +67,20 @@ class Reference:
         """The clip index of each global frame."""
         return np.searchsorted(self.clip_start, np.asarray(frames, dtype=int), side="right") - 1
 
+    def clip(self, c: int) -> "Reference":
+        """Clip ``c`` of the store as a reference of its own: views of its frames, local frame
+        indices, the same values as building that clip alone."""
+        a, n = int(self.clip_start[c]), int(self.clip_frames[c])
+        m = self.motion
+        motion = replace(m, root_pos=m.root_pos[a:a + n], root_quat=m.root_quat[a:a + n],
+                         joint_pos=m.joint_pos[a:a + n], source=self.clip_names[c], meta={})
+        return Reference(motion=motion, **{k: getattr(self, k)[a:a + n] for k in ARRAYS},
+                         clip_names=[self.clip_names[c]], clip_weights=self.clip_weights[c:c + 1].copy())
+
     def nbytes(self) -> int:
         """Bytes held by the per-frame arrays (the motion's own arrays included)."""
         arrays = [getattr(self, k) for k in ARRAYS] + [self.motion.root_pos, self.motion.root_quat, self.motion.joint_pos]
-        return int(sum(a.nbytes for a in arrays))
+        return int(sum(a.nbytes for a in {id(a): a for a in arrays}.values()))
 
     def qpos(self, robot) -> np.ndarray:
         """(T, nq) MuJoCo qpos of the reference on ``robot`` (free joint, then the joints)."""
@@ -109,19 +119,31 @@ class Reference:
     @classmethod
     def build_library(cls, robot, library, control_dt: float) -> "Reference":
         """One reference store of every clip of ``library`` (kfa.motion.library.MotionLibrary),
-        each built as :meth:`build`; a library of one clip is exactly ``build`` of that clip."""
-        parts = [cls.build(robot, m, control_dt) for m in library.clips]
-        if len(parts) == 1:
-            parts[0].clip_names = list(library.names)
-            parts[0].clip_weights = np.asarray(library.weights, dtype=float)
-            return parts[0]
-        frames = np.array([p.num_frames for p in parts])
-        cat = {k: np.concatenate([getattr(p, k) for p in parts]) for k in ARRAYS}
-        first = parts[0].motion
-        motion = replace(first, root_pos=cat["root_pos"], root_quat=cat["root_quat"], joint_pos=cat["joint_pos"],
-                         source=str(library.source), meta={"clips": list(library.names)})
-        return cls(motion=motion, **cat, clip_start=np.concatenate([[0], np.cumsum(frames)[:-1]]).astype(int),
-                   clip_frames=frames, clip_names=list(library.names),
+        each built as :meth:`build` and copied into preallocated arrays (peak memory: the store
+        plus one clip); a library of one clip is exactly ``build`` of that clip."""
+        if library.num_clips == 1:
+            ref = cls.build(robot, library.clips[0], control_dt)
+            ref.clip_names, ref.clip_weights = list(library.names), np.asarray(library.weights, dtype=float)
+            return ref
+        fps = 1.0 / control_dt
+        frames = np.array([m.num_frames if abs(m.fps - fps) < 1e-9 else int(np.floor(m.duration * fps + 1e-9)) + 1
+                           for m in library.clips])
+        starts = np.concatenate([[0], np.cumsum(frames)[:-1]]).astype(int)
+        store: dict[str, np.ndarray] = {}
+        for c, m in enumerate(library.clips):
+            part = cls.build(robot, m, control_dt)
+            if part.num_frames != frames[c]:
+                raise ValueError(f"{m.source}: {part.num_frames} frames at {fps:g} fps, expected {frames[c]}")
+            for k in ARRAYS:
+                a = getattr(part, k)
+                if k not in store:
+                    store[k] = np.empty((int(frames.sum()), *a.shape[1:]), dtype=a.dtype)
+                store[k][starts[c]:starts[c] + frames[c]] = a
+        first = library.clips[0]
+        motion = replace(first, fps=fps, root_pos=store["root_pos"], root_quat=store["root_quat"],
+                         joint_pos=store["joint_pos"], joint_names=list(robot.joint_names), source=str(library.source),
+                         meta={"clips": list(library.names)})
+        return cls(motion=motion, **store, clip_start=starts, clip_frames=frames, clip_names=list(library.names),
                    clip_weights=np.asarray(library.weights, dtype=float))
 
 

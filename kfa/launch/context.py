@@ -77,18 +77,18 @@ class RunContext:
 
     def reference(self, clip: int | None = None) -> Any:
         """What the env tracks: the run's motion itself (one clip), or a library's reference store
-        (or one clip of it), built once per run and shared by every env."""
+        (or one clip of it, as views), built once per run and shared by every env."""
         library = self.library
         if library is None:
             return self.motion
         if clip is not None and not 0 <= clip < library.num_clips:
             raise IndexError(f"clip {clip} of a library of {library.num_clips}")
-        key = (id(library), clip)  # the robot's kinematics, not its gains, shape the reference
+        key = id(library)  # the robot's kinematics, not its gains, shape the reference
         if key not in self._references:
             dt = self.spec.env.physics_dt * self.spec.env.decimation
-            self._references[key] = Reference.build_library(
-                self.robot, library if clip is None else library.subset([clip]), dt)
-        return self._references[key]
+            self._references[key] = Reference.build_library(self.robot, library, dt)
+        store = self._references[key]
+        return store if clip is None else store.clip(clip)  # one clip: views of the store
 
     def _probe_reward_scale(self, env: TrackingEnv) -> None:
         """Measure the reward scale over the first iteration of the first training env made

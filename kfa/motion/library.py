@@ -75,21 +75,12 @@ class MotionLibrary:
     def is_single(self) -> bool:
         return len(self.clips) == 1
 
-    def subset(self, indices: Iterable[int]) -> "MotionLibrary":
-        """The library of the clips ``indices`` (in that order)."""
-        idx = list(indices)
-        return MotionLibrary([self.clips[i] for i in idx], [self.names[i] for i in idx],
-                             [self.weights[i] for i in idx], [self.tags[i] for i in idx], self.source, self.skipped)
-
     def index(self, name: str, key: str = "eval.clips") -> int:
         """The index of the clip ``name``; an unknown name raises MotionFileError naming ``key``."""
         if name not in self.names:
             shown = self.names[:10] + (["..."] if len(self.names) > 10 else [])
             raise MotionFileError(f"{key}: no clip named {name!r} in {self.source}; clips: {shown}")
         return self.names.index(name)
-
-    def total_frames(self) -> int:
-        return sum(c.num_frames for c in self.clips)
 
 
 def motion_suffixes() -> list[str]:
