@@ -353,6 +353,35 @@ def test_a_smoke_training_over_three_clips_evaluates_each(lib_dir, tmp_path):
                          cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert bad.returncode == 2 and "eval.clips: no clip named 'nope'" in bad.stderr
     assert not (tmp_path / "e2").exists()
+    # policy.onnx takes the reference through obs; kfa.export bakes one clip in, holosoma's format
+    from kfa.policies.holosoma_onnx import load_policy
+
+    lib_file = load_policy(out / "policy.onnx")
+    assert lib_file.is_library and [i.name for i in lib_file.session.get_inputs()] == ["obs"]
+    meta = json.loads(lib_file.metadata["kfa_library"])
+    assert meta["reference_input"] == "obs" and [c["name"] for c in meta["clips"]] == m["clips"]
+    assert {"motion_command", "motion_anchor_pos_b", "motion_anchor_ori_b"} <= set(meta["reference_terms"])
+    assert not {"joint_vel", "last_action", "base_ang_vel"} & set(meta["reference_terms"])
+    with pytest.raises(Exception, match="has no baked reference"):
+        lib_file.reference()
+    exp = subprocess.run([sys.executable, "-m", "kfa.export", str(out), "--clip", "punch"], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=600)
+    assert exp.returncode == 0, exp.stderr[-2000:]
+    baked = load_policy(out / "policy_punch.onnx")
+    assert not baked.is_library and baked.reference().num_frames == 50
+    again = subprocess.run([sys.executable, "-m", "kfa.export", str(out), "--clip", "punch"], cwd=tmp_path,
+                           capture_output=True, text=True, timeout=600)
+    assert again.returncode == 2 and "exists" in again.stderr
+    unknown = subprocess.run([sys.executable, "-m", "kfa.export", str(out), "--clip", "nope"], cwd=tmp_path,
+                             capture_output=True, text=True, timeout=600)
+    assert unknown.returncode == 2 and "--clip: no clip named 'nope'" in unknown.stderr
+    ev2 = subprocess.run([sys.executable, "-m", "kfa.eval", str(out / "policy_punch.onnx"), "eval.num_trials=2",
+                          "eval.recovery_trials=0", "--out", str(tmp_path / "e3")], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=600)
+    assert ev2.returncode == 0, ev2.stderr[-2000:]
+    m3 = json.loads((tmp_path / "e3" / "metrics.json").read_text())
+    assert [t["tracked_s"] for t in m3["trials"]] == [t["tracked_s"] for t in m1["trials"]]
+    assert m3["e_mpboe"] == pytest.approx(m1["e_mpboe"], rel=1e-5)  # float32 ONNX against the torch policy
     cmp = subprocess.run([sys.executable, "-m", "kfa.compare", str(out), "--per-clip", "--out", str(tmp_path / "cmp")],
                          cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert cmp.returncode == 0, cmp.stderr
@@ -371,6 +400,9 @@ def test_a_single_clip_policy_is_scored_on_a_library(lib_dir, tmp_path):
     assert ev.returncode == 0, ev.stderr[-2000:]
     m = json.loads((tmp_path / "e" / "metrics.json").read_text())
     assert len(m["clips"]) == 2 and set(m["clips"]) <= {"walk", "sub/kick", "punch"}
+    refused = subprocess.run([sys.executable, "-m", "kfa.export", str(out), "--clip", "walk"], cwd=tmp_path,
+                             capture_output=True, text=True, timeout=600)
+    assert refused.returncode == 2 and "trained on one clip" in refused.stderr
 
 
 @pytest.mark.parametrize("override, expected", [

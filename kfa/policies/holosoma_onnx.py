@@ -96,6 +96,11 @@ class HolosomaPolicy:
         return len(self.dof_names)
 
     @property
+    def is_library(self) -> bool:
+        """A kfa export of a policy over a motion library: input ``obs`` only, no baked reference."""
+        return "kfa_library" in self.metadata
+
+    @property
     def obs_layout(self) -> list[tuple[str, int]] | None:
         """[(term, width), ...] of a kfa export's observation (metadata ``obs_layout``), else None."""
         layout = json.loads(self.metadata["obs_layout"]) if "obs_layout" in self.metadata else None
@@ -106,9 +111,11 @@ class HolosomaPolicy:
         reference frames (N,). A file whose batch dimension is fixed at 1 is run once per row."""
         obs = np.ascontiguousarray(obs, dtype=np.float32)
         ts = np.asarray(time_step, dtype=np.float32).reshape(-1, 1)
+        feed = (lambda i, j: {"obs": obs[i:j]}) if self.is_library else \
+            (lambda i, j: {"obs": obs[i:j], "time_step": ts[i:j]})  # a library file reads the reference from obs
         if self.batch is None or self.batch == obs.shape[0]:
-            return self.session.run([output], {"obs": obs, "time_step": ts})[0].astype(float)
-        return np.concatenate([self.session.run([output], {"obs": obs[i:i + 1], "time_step": ts[i:i + 1]})[0]
+            return self.session.run([output], feed(0, obs.shape[0]))[0].astype(float)
+        return np.concatenate([self.session.run([output], feed(i, i + 1))[0]
                                for i in range(obs.shape[0])]).astype(float)
 
     def _reference_at(self, t: int) -> np.ndarray | None:
@@ -126,6 +133,10 @@ class HolosomaPolicy:
         changing (the file clamps the frame index at the end of its table) and return the frames seen."""
         if self._reference is not None:
             return self._reference
+        if self.is_library:
+            raise PolicyFileError(f"{self.path}: a policy over a motion library has no baked reference; give "
+                                  "motion.path (the library, or one clip), or bake one clip with "
+                                  "python -m kfa.export RUN --clip NAME")
         J = self.num_joints
         n = _json_meta(self.path, self.metadata, "reference_frames") if "reference_frames" in self.metadata else None
         if n is not None and (isinstance(n, bool) or not isinstance(n, int) or not 0 < n <= max_frames):
@@ -211,18 +222,22 @@ def _obs_layout_width(path: Path, meta: dict[str, str]) -> int | None:
     return sum(e[1] for e in layout)
 
 
-def _check_io(path: Path, session: Any, J: int, D: int, layout: bool = False) -> int | None:
+def _check_io(path: Path, session: Any, J: int, D: int, layout: bool = False, library: bool = False) -> int | None:
     """Check input/output names, types and shapes (``obs`` width ``D``; ``layout``: D comes from
-    metadata obs_layout); return the fixed batch size (None: dynamic)."""
+    metadata obs_layout; ``library``: a kfa library export, input ``obs`` and output ``actions``
+    only); return the fixed batch size (None: dynamic)."""
     ins = {a.name: a for a in session.get_inputs()}
     outs = {a.name: a for a in session.get_outputs()}
-    if sorted(ins) != sorted(INPUTS):
-        raise PolicyFileError(f"{path}: inputs are {sorted(ins)}, expected {list(INPUTS)}")
-    missing = [n for n in OUTPUTS if n not in outs]
+    inputs, outputs = (("obs",), ("actions",)) if library else (INPUTS, OUTPUTS)
+    if sorted(ins) != sorted(inputs):
+        raise PolicyFileError(f"{path}: inputs are {sorted(ins)}, expected {list(inputs)}"
+                              + (" (a motion-library export: metadata 'kfa_library')" if library else ""))
+    missing = [n for n in outputs if n not in outs]
     if missing:
         raise PolicyFileError(f"{path}: outputs {missing} are missing (has {sorted(outs)})")
     want = {"obs": D, "time_step": 1, "actions": J, "joint_pos": J, "joint_vel": J,
             "ref_pos_xyz": 3, "ref_quat_xyzw": 4}
+    want = {k: v for k, v in want.items() if k in inputs or k in outputs}
     batches = set()
     for name, width in want.items():
         arg = ins.get(name) or outs[name]
@@ -276,7 +291,7 @@ def load_policy(path: str | Path) -> HolosomaPolicy:
                               f" for every dof_names entry ({type(exc).__name__}: {exc})") from None
     layout_width = _obs_layout_width(path, meta)
     D = obs_dim(J) if layout_width is None else layout_width
-    batch = _check_io(path, session, J, D, layout=layout_width is not None)
+    batch = _check_io(path, session, J, D, layout=layout_width is not None, library="kfa_library" in meta)
     try:
         sim = exp["simulator"]["config"]["sim"]
         control_dt = float(sim["control_decimation"]) / float(sim["fps"])

@@ -23,6 +23,7 @@ from kfa.env.terms import ObservationManager
 from kfa.errors import KfaError
 from kfa.motion.default_motion import SHIPPED
 from kfa.motion.io import load_motion
+from kfa.motion.library import load_library
 from kfa.policies.holosoma_onnx import HolosomaPolicy, PolicyFileError, extract_motion
 
 KFA_ACTIONS = "kfa_actions"  # kfa.training.export's extra output: actions in the training env's units
@@ -46,10 +47,15 @@ def is_kfa_export(policy: HolosomaPolicy) -> bool:
 def recorded_motion(policy: HolosomaPolicy, robot):
     """(Motion, description) to evaluate ``policy`` against when ``motion.path`` is null: the
     motion file recorded at export (metadata ``kfa_motion``; path null = kfa's shipped default
-    motion) when it is here, warning if its sha256 changed; otherwise the reference baked into the
-    file, with a warning naming the missing file."""
+    motion) when it is here, warning if its sha256 changed (a library export: its folder or
+    manifest, as a MotionLibrary); otherwise the reference baked into the file, with a warning
+    naming the missing file."""
     rec = _meta(policy, "kfa_motion") or {}
     path = Path(rec["path"]) if rec.get("path") else SHIPPED
+    if policy.is_library and path.exists():  # the folder or manifest of the library it was trained on
+        motion = (_meta(policy, "kfa_config") or {}).get("motion") or {}
+        return (load_library(path, robot, fmt=rec.get("format") or "auto", tags=motion.get("tags") or (),
+                             skip_bad=bool(motion.get("skip_bad"))), f"the motion library recorded in the policy ({path})")
     if path.is_file():
         digest = hashlib.sha256(path.read_bytes()).hexdigest()
         if rec.get("sha256") and digest != rec["sha256"]:

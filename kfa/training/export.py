@@ -19,6 +19,14 @@ default pose + env.action_scale · action), observation normalisation inside. Th
   group ``policy``, ``reference_frames`` (T of the baked table), ``kfa_motion`` (path, null =
   kfa's shipped default; sha256; format), ``kfa_config`` (the resolved run config),
   ``kfa_version``, ``algorithm``; ``init_from`` (path, SHA-256, kind) for a warm-started run.
+
+A policy over a motion library (kfa.motion.library) cannot bake one reference: its file has the
+single input ``obs`` (B, D), which carries the reference command through the terms that read the
+reference, and the outputs ``actions`` and ``kfa_actions``. Its metadata adds ``kfa_library``:
+``reference_input: "obs"``, ``reference_terms`` (the ``obs_layout`` entries that depend on the
+reference, found by perturbing it), ``obs_slices`` ({term: [start, stop]} columns of ``obs``) and
+the clips (name, frames). ``python -m kfa.export RUN --clip NAME`` writes the holosoma-format file
+with one clip baked in.
 """
 
 from __future__ import annotations
@@ -69,6 +77,48 @@ class _Deployed(torch.nn.Module):
         a = self.policy(obs)
         t = torch.clamp(time_step.long().squeeze(-1), 0, self.last)
         return a * self.scale, self.joint_pos[t], self.joint_vel[t], self.ref_pos[t], self.ref_quat_xyzw[t], a
+
+
+class _LibraryPolicy(torch.nn.Module):
+    """obs → actions (PD offsets, rad), kfa_actions (env units): the reference enters through obs."""
+
+    def __init__(self, policy: torch.nn.Module, scale: np.ndarray) -> None:
+        super().__init__()
+        self.policy = policy
+        self.register_buffer("scale", torch.as_tensor(np.ascontiguousarray(scale), dtype=torch.float32))
+
+    def forward(self, obs: torch.Tensor):
+        a = self.policy(obs)
+        return a * self.scale, a
+
+
+def reference_terms(env) -> list[str]:
+    """Names of the ``policy`` observation terms whose value depends on the reference: the terms
+    that change when every reference field of the current state is perturbed."""
+    view = copy.copy(env.state)
+    for k in ("ref_joint_pos", "ref_joint_vel", "ref_body_pos_w", "ref_body_lin_vel_w", "ref_body_ang_vel_w"):
+        setattr(view, k, getattr(view, k) + 0.1)
+    q = view.ref_body_quat_w
+    view.ref_body_quat_w = q[..., [1, 0, 3, 2]] * np.array([-1.0, 1.0, 1.0, -1.0])  # another unit quaternion
+    view.update_relative()
+    base = env.observations.compute(env.state, noise=False)["policy"]
+    moved = env.observations.compute(view, noise=False)["policy"]
+    out, start = [], 0
+    for name, width in env.observations.layout("policy"):
+        if not np.allclose(base[:, start:start + width], moved[:, start:start + width]):
+            out.append(name)
+        start += width
+    env.observe()  # the env's own observation again
+    return out
+
+
+def obs_slices(env) -> dict[str, list[int]]:
+    """{term: [start, stop]}: the columns of the ``policy`` observation each term fills."""
+    out, start = {}, 0
+    for name, width in env.observations.layout("policy"):
+        out[name] = [start, start + int(width)]
+        start += int(width)
+    return out
 
 
 def _motion_record(cfg: DictConfig) -> dict[str, Any]:
@@ -126,9 +176,6 @@ def export_policy(path: str | Path, module: torch.nn.Module, env, cfg: DictConfi
     from onnx import helper
 
     path = Path(path)
-    if env.ref.num_clips > 1:
-        raise KfaError(f"a policy over a motion library ({env.ref.num_clips} clips) cannot bake one reference into "
-                       "policy.onnx; evaluate it with python -m kfa.eval; ONNX export of library policies is not supported yet")
     policy = copy.deepcopy(module).to("cpu").eval()
     D = int(env.obs["policy"].shape[1])
     J = int(env.num_actions)
@@ -143,19 +190,31 @@ def export_policy(path: str | Path, module: torch.nn.Module, env, cfg: DictConfi
     if not isinstance(want, torch.Tensor) or tuple(want.shape) != (len(sample), J):
         got = tuple(want.shape) if isinstance(want, torch.Tensor) else type(want).__name__
         raise ExportError(f"{algorithm_name}.onnx_module: maps (B, {D}) to {got}, expected (B, {J}) actions")
-    wrapper = _Deployed(policy, env.action_scale, env.ref, env.state.anchor).eval()
-    names = [*OUTPUTS, KFA_ACTIONS]
+    library = env.ref.num_clips > 1
+    if library:
+        wrapper, inputs, names, args = _LibraryPolicy(policy, env.action_scale).eval(), ["obs"], ["actions", KFA_ACTIONS], \
+            (obs[:1],)
+    else:
+        wrapper, inputs, names = _Deployed(policy, env.action_scale, env.ref, env.state.anchor).eval(), list(INPUTS), \
+            [*OUTPUTS, KFA_ACTIONS]
+        args = (obs[:1], torch.zeros(1, 1))
     buf = io.BytesIO()
     with warnings.catch_warnings(), torch.no_grad():
         warnings.simplefilter("ignore")  # the TorchScript exporter's deprecation and tracer notes
-        torch.onnx.export(wrapper, (obs[:1], torch.zeros(1, 1)), buf, input_names=list(INPUTS), output_names=names,
-                          dynamic_axes={n: {0: "batch"} for n in (*INPUTS, *names)}, opset_version=OPSET,
+        torch.onnx.export(wrapper, args, buf, input_names=inputs, output_names=names,
+                          dynamic_axes={n: {0: "batch"} for n in (*inputs, *names)}, opset_version=OPSET,
                           dynamo=False)
     model = onnx.load_from_string(buf.getvalue())
-    meta = {**policy_metadata(env, cfg, algorithm_name), **(extra_metadata or {})}
+    meta = policy_metadata(env, cfg, algorithm_name)
+    if library:
+        meta["kfa_library"] = {"reference_input": "obs", "reference_terms": reference_terms(env),
+                               "obs_slices": obs_slices(env),
+                               "clips": [{"name": n, "frames": int(f)} for n, f in zip(env.ref.clip_names,
+                                                                                       env.ref.clip_frames)]}
+    meta.update(extra_metadata or {})
     helper.set_model_props(model, {k: json.dumps(v) for k, v in meta.items()})
     data = model.SerializeToString()
-    feed = {"obs": sample.numpy(), "time_step": np.zeros((len(sample), 1), np.float32)}
+    feed = {"obs": sample.numpy()} if library else {"obs": sample.numpy(), "time_step": np.zeros((len(sample), 1), np.float32)}
     got = _session(data).run([KFA_ACTIONS], feed)[0]
     err = float(np.abs(got - want.numpy()).max())
     if not err <= EXPORT_ATOL:
