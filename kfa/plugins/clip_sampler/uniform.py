@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from kfa.plugins.clip_sampler._base import ClipSampler
+from kfa.env.library_sampler import ClipSampler
 from kfa.registry import register
 
 
