@@ -31,6 +31,9 @@ from kfa.registry import REGISTRY, Choice
 
 
 class ClipSampler:
+    """The base of clip samplers (module doc): counts each clip's ended and failed episodes and
+    draws clips with ``probabilities()``, which a subclass defines."""
+
     def __init__(self, params, clip_frames: np.ndarray, clip_weights: np.ndarray, fps: float,
                  rng: np.random.Generator) -> None:
         self.p = params

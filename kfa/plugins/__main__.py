@@ -17,8 +17,11 @@ from kfa.registry import KINDS, REGISTRY, Plugin, source_package
 
 
 def summary(plugin: Plugin, width: int = 100) -> str:
-    """First sentence of the plugin's docstring (or its module's), at most ``width`` characters."""
-    doc = inspect.getdoc(plugin.obj) or inspect.getdoc(sys.modules.get(plugin.obj.__module__)) or ""
+    """First sentence of the plugin's own docstring (not one a class inherits) or its module's, at
+    most ``width`` characters."""
+    obj = plugin.obj
+    own = obj.__dict__.get("__doc__") if isinstance(obj, type) else obj.__doc__
+    doc = inspect.cleandoc(own) if own else inspect.getdoc(sys.modules.get(obj.__module__)) or ""
     text = " ".join(doc.strip().split("\n\n")[0].split())
     end = re.search(r"(?<!\.)\.(?!\.)\s", text)  # a sentence's full stop, not an ellipsis
     text = text[: end.start() + 1] if end else text
