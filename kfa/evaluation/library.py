@@ -8,6 +8,8 @@ from typing import Any, Callable
 
 import numpy as np
 
+from kfa.evaluation.tracking import pooled_trials
+
 PER_CLIP_KEYS = ("success", "successes", "num_trials", "e_mpboe", "smoothness", "mean_tracked_s", "clip_s")
 
 
@@ -28,20 +30,11 @@ def aggregate(results: dict[str, dict[str, Any]]) -> dict[str, Any]:
     names = list(results)
     first = results[names[0]]
     trials = [{**t, "clip": name} for name, r in results.items() for t in r["trials"]]
-    ok = np.array([t["success"] for t in trials])
-    rec = [t["recovery_s"] for t in trials if t["recovery_s"] is not None]
     contacts = [r["contact_phase"] for r in results.values() if r.get("contact_phase")]
     out = {
-        "success": float(ok.mean()),
-        "successes": int(ok.sum()),
-        "num_trials": len(trials),
-        "e_mpboe": float(np.mean([t["e_mpboe"] for t in trials])),
-        "smoothness": float(np.mean([t["smoothness"] for t in trials])),
-        "mean_tracked_s": float(np.mean([t["tracked_s"] for t in trials])),
+        **pooled_trials(trials, first["recovered"] is not None),
         "clip_frames": int(sum(r["clip_frames"] for r in results.values())),
         "clip_s": float(np.mean([r["clip_s"] for r in results.values()])),
-        "recovered": len(rec) if first["recovered"] is not None else None,
-        "mean_recovery_s": float(np.mean(rec)) if rec else None,
         "contact_phase": _mean_contact(contacts) if contacts else None,
         "body_pos_error_m": None,  # per body and clip: see each clip's run with eval.clips=[name]
         "clips": names,

@@ -104,20 +104,11 @@ def _tracking_trials(meter: TrialMeter, contact: ContactBodyMeter, cfg: EvalConf
 def _tracking_summary(trials: list[dict[str, Any]], contact: ContactBodyMeter, cfg: EvalConfig, steps: int,
                       dt: float) -> dict[str, Any]:
     """The tracking result: the trials pooled, the trials themselves, the config and the definitions."""
-    ok = np.array([t["success"] for t in trials])
-    rec = [t["recovery_s"] for t in trials if t["recovery_s"] is not None]
     phase, body_err = contact.summary()
     return {
-        "success": float(ok.mean()),
-        "successes": int(ok.sum()),
-        "num_trials": len(trials),
-        "e_mpboe": float(np.mean([t["e_mpboe"] for t in trials])),
-        "smoothness": float(np.mean([t["smoothness"] for t in trials])),
-        "mean_tracked_s": float(np.mean([t["tracked_s"] for t in trials])),
+        **pooled_trials(trials, cfg.continue_after_failure),
         "clip_frames": int(steps + 1),
         "clip_s": float(steps * dt),
-        "recovered": len(rec) if cfg.continue_after_failure else None,
-        "mean_recovery_s": float(np.mean(rec)) if rec else None,
         "contact_phase": phase,
         "body_pos_error_m": body_err,
         "trials": trials,
@@ -125,6 +116,23 @@ def _tracking_summary(trials: list[dict[str, Any]], contact: ContactBodyMeter, c
         "definitions": dict(TRACKING_DEFINITIONS),
     }
 
+
+
+def pooled_trials(trials: list[dict[str, Any]], continue_after_failure: bool) -> dict[str, Any]:
+    """Success share and count, mean E_mpboe, smoothness and tracked seconds over ``trials``, and
+    (with ``continue_after_failure``) how many recovered after a failure and in what mean time."""
+    ok = np.array([t["success"] for t in trials])
+    rec = [t["recovery_s"] for t in trials if t["recovery_s"] is not None]
+    return {
+        "success": float(ok.mean()),
+        "successes": int(ok.sum()),
+        "num_trials": len(trials),
+        "e_mpboe": float(np.mean([t["e_mpboe"] for t in trials])),
+        "smoothness": float(np.mean([t["smoothness"] for t in trials])),
+        "mean_tracked_s": float(np.mean([t["tracked_s"] for t in trials])),
+        "recovered": len(rec) if continue_after_failure else None,
+        "mean_recovery_s": float(np.mean(rec)) if rec else None,
+    }
 
 
 def plot_tracking(metrics: dict[str, Any], path, dt: float, title: str) -> None:
