@@ -99,6 +99,16 @@ def make_sim(env: EnvConfig, model, backend: str):
     return BatchedSim(model, env.num_envs, env.decimation, env.num_threads)
 
 
+def reference_of(robot, motion: Any, control_dt: float) -> Reference:
+    """The reference an env tracks: ``motion`` itself when it is a built Reference, else built
+    from a Motion or a MotionLibrary at the control rate."""
+    if isinstance(motion, Reference):
+        return motion
+    if isinstance(motion, MotionLibrary):
+        return Reference.build_library(robot, motion, control_dt)
+    return Reference.build(robot, motion, control_dt)
+
+
 @dataclass
 class StepResult:
     obs: dict[str, np.ndarray]
@@ -131,12 +141,7 @@ class TrackingEnv:
         self.final_obs = final_obs
         self.num_envs = env.num_envs
         self.dt = env.physics_dt * env.decimation
-        if isinstance(motion, Reference):
-            self.ref = motion
-        elif isinstance(motion, MotionLibrary):
-            self.ref = Reference.build_library(robot, motion, self.dt)
-        else:
-            self.ref = Reference.build(robot, motion, self.dt)
+        self.ref = reference_of(robot, motion, self.dt)
         self.max_episode_steps = int(round(env.episode_length_s / self.dt))
         rng = np.random.default_rng(seed)
         r_sampler, r_init, r_obs, r_fallen, self._r_start = rng.spawn(5)
@@ -169,21 +174,7 @@ class TrackingEnv:
         self.start_mix = StartMix(self.recovery, training)
         if env.end_of_motion not in END_OF_MOTION:
             raise ConfigError(f"env.end_of_motion: expected one of {list(END_OF_MOTION)}, got {env.end_of_motion!r}")
-        tb = list(robot.cfg.tracked_bodies)
-        J = robot.num_joints
-        self.state = TrackingState(
-            dt=self.dt, body_names=tuple(tb), joint_names=tuple(robot.joint_names),
-            contact_body_names=tuple(self.layout.contact_bodies), feet_bodies=tuple(robot.cfg.feet_bodies),
-            hand_bodies=tuple(robot.cfg.hand_bodies), anchor=tb.index(robot.cfg.anchor_body),
-            root=tb.index(robot.cfg.root_body), default_joint_pos=robot.default_joint_pos,
-            joint_limits=robot.joint_range, shoulder_bodies=tuple(robot.cfg.shoulder_bodies),
-            shoulder_threshold=self.recovery.shoulder_threshold, stand_epsilon=self.recovery.stand_epsilon,
-            action=np.zeros((self.num_envs, J)), prev_action=np.zeros((self.num_envs, J)),
-            prev_prev_action=np.zeros((self.num_envs, J)),
-            time_idx=np.zeros(self.num_envs, dtype=int), clip=np.zeros(self.num_envs, dtype=int),
-            episode_step=np.zeros(self.num_envs, dtype=int),
-            recovery_episode=np.zeros(self.num_envs, dtype=bool),
-        )
+        self.state = self._initial_state()
         self.state.body_index(self.state.shoulder_bodies)  # robot.shoulder_bodies must be tracked
         if self.xp is not np:
             self.state = self.state.map_arrays(dev)
@@ -198,6 +189,22 @@ class TrackingEnv:
         self.reset()
 
     # -- setup ----------------------------------------------------------------------------------
+    def _initial_state(self) -> TrackingState:
+        """The shared state before the first reset: names, constants, zero actions and counters."""
+        robot, n, J = self.robot, self.num_envs, self.robot.num_joints
+        tb = list(robot.cfg.tracked_bodies)
+        return TrackingState(
+            dt=self.dt, body_names=tuple(tb), joint_names=tuple(robot.joint_names),
+            contact_body_names=tuple(self.layout.contact_bodies), feet_bodies=tuple(robot.cfg.feet_bodies),
+            hand_bodies=tuple(robot.cfg.hand_bodies), anchor=tb.index(robot.cfg.anchor_body),
+            root=tb.index(robot.cfg.root_body), default_joint_pos=robot.default_joint_pos,
+            joint_limits=robot.joint_range, shoulder_bodies=tuple(robot.cfg.shoulder_bodies),
+            shoulder_threshold=self.recovery.shoulder_threshold, stand_epsilon=self.recovery.stand_epsilon,
+            action=np.zeros((n, J)), prev_action=np.zeros((n, J)), prev_prev_action=np.zeros((n, J)),
+            time_idx=np.zeros(n, dtype=int), clip=np.zeros(n, dtype=int), episode_step=np.zeros(n, dtype=int),
+            recovery_episode=np.zeros(n, dtype=bool),
+        )
+
     def _action_scale(self, scale: Any) -> np.ndarray:
         if isinstance(scale, (int, float)):
             return np.full(self.robot.num_joints, float(scale))
