@@ -1,11 +1,14 @@
 """The recovery task in the env (method.md §2, §6): episode-start mixing, the shoulder-gap
 indicator 1_rc, reward gates, patience only in recovery episodes, and their logs."""
 
+import json
+
 import mujoco
 import numpy as np
 import pytest
 
-from conftest import compose, exact_reset
+from conftest import compose, exact_reset, run_kfa
+from kfa.env.assist import AssistParams, AssistSchedule
 from kfa.env.terms import RewardManager, TerminationManager
 from kfa.errors import ConfigError
 
@@ -210,3 +213,33 @@ def test_fallen_starts_wait_the_configured_training_steps_then_follow_p_referenc
     assert env.start_mix.p == 0.2
     evaluation = make_env(over, num_envs=8, training=False)
     assert evaluation.start_mix.p == 0.2 and not evaluation.start_mix.counting
+
+
+def test_a_resumed_run_keeps_its_clocks(make_env, tmp_path):
+    """resume_clocks: the fallen-start delay, the reward ramps and a linear assist continue from the
+    steps already taken; and a resumed PPO run calls it (its first iterations log p < 1 once the
+    delay has passed before the checkpoint, where a restarted clock would log p = 1 again)."""
+    over = ["recovery=grsi", "recovery.fallen.num_states=4", "recovery.fallen.seed=7", "recovery.p_reference=0.2",
+            "recovery.fallen_starts_after_steps=30", "+reward.terms.action_rate.ramp_steps=200"]
+    env = make_env(over, num_envs=4)
+    assert env.start_mix.p == 1.0 and env.rewards.steps == 0
+    env.resume_clocks(50)
+    assert env.start_mix.p == 0.2 and not env.start_mix.counting
+    assert env.rewards.steps == 50
+    schedule = AssistSchedule(AssistParams(schedule="linear", anneal_steps=100))
+    schedule.resume(50)
+    assert schedule.scale == pytest.approx(0.5) and schedule.steps == 50
+    term = next(t for t in env.rewards.terms if t.name == "action_rate")
+    assert env.rewards.weight(term) == pytest.approx(term.settings["weight"] * 0.25)
+
+    out = tmp_path / "run"
+    args = ["+experiment=ablation_recover", "compute=smoke", "compute.iterations=2", "eval.recovery_trials=0",
+            "recovery.fallen_starts_after_steps=48", f"hydra.run.dir={out}"]  # 2 iterations of 24 steps
+    first = run_kfa(args, cwd=tmp_path)
+    assert first.returncode == 0, first.stderr[-2000:]
+    again = run_kfa([*args[:2], "compute.iterations=4", *args[3:-1], f"resume={out}", f"hydra.run.dir={tmp_path / 'r'}"],
+                    cwd=tmp_path)
+    assert again.returncode == 0, again.stderr[-2000:]
+    rows = [json.loads(line) for line in (tmp_path / "r" / "train" / "metrics.jsonl").read_text().splitlines()]
+    resumed = [r["Recovery/p_reference"] for r in rows if r.get("iteration", 0) >= 2 and "Recovery/p_reference" in r]
+    assert resumed and all(p < 1.0 for p in resumed)

@@ -71,6 +71,13 @@ class AssistSchedule:
         if self.p.schedule == "linear":
             self.scale = max(0.0, 1.0 - self.steps / self.p.anneal_steps)
 
+    def resume(self, steps: int) -> None:
+        """A resumed run that has taken ``steps`` training control steps (linear: the scale they
+        give; adaptive: its state is not in the checkpoint, so it starts again from full force)."""
+        self.steps = int(steps)
+        if self.p.schedule == "linear":
+            self.scale = max(0.0, 1.0 - self.steps / self.p.anneal_steps)
+
     def episodes_ended(self, stood: np.ndarray) -> None:
         """Recovery episodes just ended; ``stood`` (n,) bool: whether each stood up at some step."""
         if self.p.schedule != "adaptive" or not len(stood):

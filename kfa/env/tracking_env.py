@@ -216,6 +216,18 @@ class TrackingEnv:
             raise ConfigError(f"env.action_scale: no scale for joints {missing}")
         return out
 
+    def resume_clocks(self, steps: int) -> None:
+        """A resumed training run: the training control steps already taken (``steps``) set the
+        clocks that count them: the reward ramps (``ramp_steps``), the delay of fallen starts
+        (``recovery.fallen_starts_after_steps``) and a linear assist schedule. State these clocks
+        do not count is not restored: an adapted p_reference starts again from ``p_reference``, an
+        adaptive assist from full force."""
+        steps = int(steps)
+        self.rewards.steps = steps
+        self.start_mix.steps = min(steps, self.start_mix.delay)
+        if self.assist is not None:
+            self.assist.schedule.resume(steps)
+
     @property
     def num_actions(self) -> int:
         return self.robot.num_joints

@@ -253,6 +253,7 @@ class FastSac:
         start = 0
         if ctx.resume is not None:
             start = self._resume(learner, replay, sampler, train_dir)
+            env.resume_clocks(start)  # one vectorised env step is one control step
         elif self.source is not None:
             self._warm_start(learner, env)
             log.info("%s: %s (%s)%s", warm_start.KEY, self.source[0], self.source[1],

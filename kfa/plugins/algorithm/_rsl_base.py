@@ -115,6 +115,8 @@ class RslAlgorithm:
             else:
                 self.before_training(runner, env)
         start = 0 if runner.current_learning_iteration is None else runner.current_learning_iteration + 1
+        if self.ctx.resume is not None:  # ramps, the delay of fallen starts, the assist: where they were
+            env.resume_clocks(start * int(self.p.runner["num_steps_per_env"]))
         todo = max(0, self.p.max_iterations - start)
         if todo == 0 and self.ctx.resume is not None:  # nothing to train: keep the evaluated checkpoint
             ckpt = find_checkpoint(Path(self.ctx.resume))
