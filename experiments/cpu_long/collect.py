@@ -1,0 +1,109 @@
+"""Curves and tables of the cpu_long study (run.sh): per run, training curves against env-steps and
+wall-clock (tracking and recovery episode lengths, the 1_rc step share, throughput) and the
+evaluation of its intermediate checkpoints (tracked time, successes, stand-up, return to
+tracking). Writes ``<variant>_curves.png``, ``results.md`` and ``results.json`` beside this file.
+
+    python experiments/cpu_long/collect.py RUN_DIR [RUN_DIR ...]
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+CURVES = (("Episode/length_s/tracking", "tracking episode length (s)"),
+          ("Episode/length_s/recovery", "recovery episode length (s)"),
+          ("Recovery/rc_step_share", "share of env-steps with 1_rc (fallen)"),
+          ("Performance/steps_per_second", "env-steps per second"))
+
+
+def rows_of(run: Path) -> list[dict]:
+    return [json.loads(line) for line in (run / "train" / "metrics.jsonl").read_text().splitlines() if line.strip()]
+
+
+def evaluations(run: Path, steps_per_it: int) -> list[dict]:
+    """The run's own evaluation and those of its intermediate checkpoints (<run>_eval_<it>)."""
+    found = []
+    for d in sorted(run.parent.glob(f"{run.name}_eval_*")) + [run]:
+        m = json.loads((d / "metrics.json").read_text()) if (d / "metrics.json").is_file() else None
+        if m is None:
+            continue
+        it = int(d.name.rsplit("_", 1)[1]) if d != run else m["budget"].get("iterations")
+        rec = m.get("recovery") or {}
+        found.append({"iteration": it, "env_steps": it * steps_per_it, "tracked_s": m["mean_tracked_s"],
+                      "successes": m["successes"], "trials": m["num_trials"], "e_mpboe": m["e_mpboe"],
+                      "stood": rec.get("stood"), "recovered": rec.get("recovered"), "recovery_trials": rec.get("num_trials")})
+    return sorted(found, key=lambda r: r["iteration"])
+
+
+def plot(run: Path, rows: list[dict], evals: list[dict], steps_per_it: int, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    it = np.array([r["iteration"] for r in rows])
+    steps = it * steps_per_it / 1e6
+    wall = np.array([r.get("wall_time_s", np.nan) for r in rows]) / 3600
+    fig, axes = plt.subplots(2, 3, figsize=(13, 6.5))
+    for ax, (key, label) in zip(axes.flat, CURVES):
+        y = np.array([r.get(key, np.nan) for r in rows], dtype=float)
+        ax.plot(steps, y, lw=0.6, alpha=0.4)
+        k = 25
+        if len(y) > k:
+            ax.plot(steps[k - 1:], np.convolve(np.nan_to_num(y), np.ones(k) / k, mode="valid"), lw=1.5)
+        ax.set_title(label, fontsize=9)
+        ax.set_xlabel("env-steps (M)")
+        top = ax.secondary_xaxis("top", functions=(lambda s: np.interp(s, steps, wall), lambda h: np.interp(h, wall, steps)))
+        top.set_xlabel("wall-clock (h)", fontsize=8)
+    e_steps = [e["env_steps"] / 1e6 for e in evals]
+    axes[1, 1].plot(e_steps, [e["tracked_s"] for e in evals], "o-")
+    axes[1, 1].set_title("evaluation: mean tracked time (s)", fontsize=9)
+    axes[1, 1].set_xlabel("env-steps (M)")
+    axes[1, 2].plot(e_steps, [e["stood"] or 0 for e in evals], "o-", label="stood up")
+    axes[1, 2].plot(e_steps, [e["recovered"] or 0 for e in evals], "s-", label="back to tracking")
+    axes[1, 2].set_title(f"evaluation: of {evals[-1]['recovery_trials'] if evals else '?'} held-out fallen states", fontsize=9)
+    axes[1, 2].set_xlabel("env-steps (M)")
+    axes[1, 2].legend(fontsize=8)
+    fig.suptitle(f"{run.name} (measured by kfa; compute=cpu_long)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main() -> None:
+    runs = [Path(a) for a in sys.argv[1:]]
+    if not runs:
+        raise SystemExit(__doc__)
+    out, lines = {}, ["# cpu_long study: measured by kfa on 2 cores", ""]
+    for run in runs:
+        rows = rows_of(run)
+        cfg_budget = json.loads((run / "metrics.json").read_text())["budget"] if (run / "metrics.json").is_file() else {}
+        steps_per_it = int(cfg_budget.get("total_env_steps", 0) / max(cfg_budget.get("iterations", 1), 1)) or 6144
+        evals = evaluations(run, steps_per_it)
+        png = HERE / f"{run.name}_curves.png"
+        plot(run, rows, evals, steps_per_it, png)
+        hours = rows[-1].get("wall_time_s", float("nan")) / 3600
+        sps = np.nanmedian([r.get("Performance/steps_per_second", np.nan) for r in rows])
+        lines += [f"## {run.name}", "", f"{rows[-1]['iteration'] + 1} iterations, {(rows[-1]['iteration'] + 1) * steps_per_it / 1e6:.1f} M "
+                  f"env-steps in {hours:.2f} h of training (median {sps:.0f} env-steps/s); curves: {png.name}", "",
+                  "| checkpoint (iteration) | env-steps (M) | tracked (s) | Succ. | E_mpboe | stood up | back to tracking |",
+                  "| ---: | ---: | ---: | --- | ---: | --- | --- |"]
+        for e in evals:
+            rec = "–" if e["stood"] is None else f"{e['stood']}/{e['recovery_trials']}"
+            back = "–" if e["recovered"] is None else f"{e['recovered']}/{e['recovery_trials']}"
+            lines.append(f"| {e['iteration']} | {e['env_steps'] / 1e6:.1f} | {e['tracked_s']:.2f} | {e['successes']}/{e['trials']} "
+                         f"| {e['e_mpboe']:.1f} | {rec} | {back} |")
+        lines.append("")
+        out[run.name] = {"evaluations": evals, "hours": hours, "median_env_steps_per_s": sps}
+    (HERE / "results.md").write_text("\n".join(lines))
+    (HERE / "results.json").write_text(json.dumps(out, indent=1) + "\n")
+    sys.stdout.write("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
