@@ -341,7 +341,7 @@ def test_a_smoke_training_over_three_clips_evaluates_each(lib_dir, tmp_path):
     assert sum(snap["episodes"]) > 0 and (out / "sampler_weights.png").stat().st_size > 0
     assert "Per clip of rsl_ppo (3 clips" in (out / "eval_table.md").read_text()
     rows = [json.loads(line) for line in (out / "train" / "metrics.jsonl").read_text().splitlines()]
-    assert any("ClipSampler/entropy" in r for r in rows)
+    assert any("ClipSampler/entropy" in r for r in rows) and any("Sampler/top_clip/entropy" in r for r in rows)
 
     # kfa.eval on that library policy: one named clip; then the tags of the run's library
     ev = subprocess.run([sys.executable, "-m", "kfa.eval", str(out), "eval.clips=[punch]", "--out", str(tmp_path / "e1")],

@@ -148,10 +148,18 @@ class LibrarySampler:
             self.clips.episodes_ended(np.asarray(clips, dtype=int), failed, progress)
 
     def stats(self) -> dict[str, float]:
+        """The frame sampler's log (one clip); a library's: the clip sampler's (``ClipSampler/*``)
+        and the frame sampler's of the most likely clip (``Sampler/top_clip/*``)."""
         if self.single:
             stats = getattr(self.frames[0], "stats", None)
             return stats() if stats is not None else {}
-        return self.clips.stats()
+        out = self.clips.stats()
+        top = int(np.argmax(self.clips.probabilities()))
+        frame_stats = getattr(self.frames[top], "stats", None)
+        if frame_stats is not None:
+            self._flush(top)
+            out.update({f"Sampler/top_clip/{k.split('/', 1)[-1]}": v for k, v in frame_stats().items()})
+        return out
 
     @property
     def has_snapshot(self) -> bool:
