@@ -204,6 +204,20 @@ def test_episodes_stay_inside_their_clip_and_its_end_ends_them(lib_dir, robot):
         env.close()
 
 
+def test_frame_zero_starts_and_holds_are_at_each_clips_first_frame(lib_dir, robot):
+    lib = load_library(lib_dir, robot)
+    env = _library_env(robot, lib, ["env.start_at_frame_zero_prob=1.0", "env.freeze_at_frame_zero_prob=0.9"],
+                       num_envs=32)
+    try:
+        s, ref = env.state, env.ref
+        assert np.array_equal(s.time_idx, ref.clip_start[s.clip]) and len(set(s.clip.tolist())) == 3
+        env.step(np.zeros((env.num_envs, env.num_actions)))
+        held = s.time_idx == ref.clip_start[s.clip]
+        assert held.sum() > 20 and np.all(s.time_idx - ref.clip_start[s.clip] <= 1)  # held at, or one past, frame 0
+    finally:
+        env.close()
+
+
 def test_restart_draws_a_new_clip_and_frame_and_keeps_the_kind(lib_dir, robot):
     lib = load_library(lib_dir, robot)
     env = _library_env(robot, lib, ["env.end_of_motion=restart"])

@@ -266,10 +266,11 @@ class TrackingEnv:
                 s.prev_body_pos_w[ids], s.prev_com_w[ids] = s.body_pos_w[ids], s.com_w[ids]
 
     def _start_frames(self, n: int) -> np.ndarray:
-        """``n`` episode start frames: the sampler's, each set to 0 with ``start_at_frame_zero_prob``."""
+        """``n`` episode start frames: the sampler's, each set to its clip's first frame with
+        ``start_at_frame_zero_prob``."""
         t0 = self.sampler.sample(n)
         p = self.cfg.start_at_frame_zero_prob
-        return np.where(self._r_motion.random(n) < p, 0, t0) if p > 0 else t0
+        return np.where(self._r_motion.random(n) < p, self.ref.clip_start[self.ref.clip_of(t0)], t0) if p > 0 else t0
 
     def _place(self, ids: np.ndarray, t0: np.ndarray | None, noise_scale: float | None = None) -> None:
         """Put ``ids`` on sampled (or given) reference frames with the init-state source, its noise
