@@ -166,6 +166,9 @@ def test_the_store_is_each_clips_reference_one_after_another(lib_dir, robot):
             np.testing.assert_array_equal(getattr(ref, k)[a:a + n], getattr(one, k))
             np.testing.assert_array_equal(getattr(view, k), getattr(one, k))
         assert view.num_clips == 1 and view.clip_names == [lib.names[c]] and np.shares_memory(view.body_pos, ref.body_pos)
+    np.savez(lib_dir / "gmr30.npz", fps=np.array(30.0), qpos=_qpos(31, 29))  # 1 s at 30 fps: 51 frames at 50 Hz
+    mixed = Reference.build_library(robot, load_library(lib_dir, robot), 0.02)
+    assert mixed.clip_names[0] == "gmr30" and mixed.clip_frames[0] == 51 and mixed.num_frames == 51 + 190
     single = Reference.build_library(robot, MotionLibrary.single(lib.clips[0]), 0.02)
     np.testing.assert_array_equal(single.body_pos, Reference.build(robot, lib.clips[0], 0.02).body_pos)
     assert single.num_clips == 1 and ref.nbytes() > single.nbytes()
