@@ -266,17 +266,24 @@ def test_uniform_and_manifest_weights():
 
 
 def test_failure_adaptive_follows_a_synthetic_failure_pattern():
-    s = _clip_sampler("failure_adaptive", decay=0.82, floor=1.0, ceiling=100.0)
+    s = _clip_sampler("failure_adaptive", decay=0.82, floor=1.0, ceiling=20.0)
+    # one round: clip 0 fails, clip 1 succeeds, clip 2 ends nothing; ratios 1/0.82 : 0.82 : 1, mean 1
+    s.episodes_ended(np.array([0, 1]), np.array([True, False]), np.zeros(2))
+    raw = np.array([1 / 0.82, 0.82, 1.0])
+    np.testing.assert_allclose(s.weights, raw / raw.mean())
     # clip 0 always fails, clip 1 never, clip 2 half the time
-    for _ in range(10):
+    for _ in range(5):
         s.episodes_ended(np.array([0, 1, 2, 2]), np.array([True, False, True, False]), np.zeros(4))
-    np.testing.assert_allclose(s.weights, [0.82 ** -10, max(0.82 ** 10, 1 / 3), 1.0])
     p = s.probabilities()
-    assert p[0] > p[2] > p[1]
+    assert p[0] > p[2] > p[1] and s.weights[1] == pytest.approx(1 / 3)  # the floor, 1/K of the mean weight
     np.testing.assert_allclose(s.failure_rate(), [1.0, 0.0, 0.5])
-    for _ in range(100):  # the floor (1/K) and the ceiling hold
-        s.episodes_ended(np.array([0, 1]), np.array([True, False]), np.zeros(2))
-    np.testing.assert_allclose(s.weights[:2], [100.0, 1 / 3])
+    # many clips, one that keeps failing: it stops at the ceiling (20 x the mean weight of the others' scale)
+    many = _clip_sampler("failure_adaptive", frames=[100] * 50, weights=[1.0] * 50, ceiling=20.0)
+    for _ in range(200):
+        many.episodes_ended(np.array([0]), np.array([True]), np.zeros(1))
+    assert many.weights[0] == pytest.approx(20.0)
+    np.testing.assert_allclose(many.weights[1:], (50 - 20 / 0.82) / 49)  # the fixed point of rescale-then-clip
+    assert many.probabilities()[0] == pytest.approx(20 / (20 + 49 * (50 - 20 / 0.82) / 49))
 
 
 def test_duration_adaptive_favours_clips_that_end_early():

@@ -2,5 +2,5 @@
 name: failure_adaptive
 decay: 0.82
 floor: 1.0
-ceiling: 100.0
+ceiling: 20.0
 use_manifest_weights: false

@@ -1,9 +1,14 @@
 """Re-weighting by failure (ProtoMotions-style): every clip starts at weight 1 (times its manifest
 weight with ``use_manifest_weights``); each ended episode multiplies its clip's weight by
-``decay`` when it did not fail and divides it by ``decay`` when it failed; weights are clipped to
-[``floor``/K, ``ceiling``] and p(c) = w_c / Σ w. With decay 0.82 a clip that fails twice as often
-as it succeeds doubles its weight in about 3.5 failures net. kfa's constants: decay 0.82 and
-floor 1/K as ProtoMotions; the ceiling (100) is kfa's, so that one clip cannot take every start."""
+``decay`` when it did not fail and divides it by ``decay`` when it failed; the weights are then
+rescaled to mean 1 (only their ratios matter) and clipped to [``floor``/K, ``ceiling``]; p(c) =
+w_c / Σ w. A clip with one net failure more than another gets 1/0.82 ≈ 1.22 times its weight.
+
+The updates count ended training episodes, so a clip that ends more episodes (it fails sooner, or
+it is drawn more often) moves more: with rows where nearly every episode ends in a termination,
+this favours the clips it already draws and can end with a few clips at the ceiling.
+``duration_adaptive`` (an average per clip) has no such feedback. kfa's constants: decay 0.82 and
+floor 1/K as ProtoMotions; the ceiling (20 × the mean weight) is kfa's."""
 
 from dataclasses import dataclass
 
@@ -17,19 +22,22 @@ from kfa.registry import register
 @dataclass
 class Params:
     decay: float = ranged(0.82, gt=0, lt=1)  # × on success, ÷ on failure
-    floor: float = ranged(1.0, gt=0)  # weights stay >= floor / K
-    ceiling: float = ranged(100.0, gt=0)  # ... and <= ceiling
+    floor: float = ranged(1.0, gt=0)  # weights stay >= floor / K (the mean weight is 1)
+    ceiling: float = ranged(20.0, gt=0)  # ... and <= ceiling
     use_manifest_weights: bool = False  # start from the manifest's weights instead of 1
 
 
 @register("clip_sampler", "failure_adaptive", params=Params)
 class FailureAdaptiveClips(ClipSampler):
+    """ProtoMotions-style multiplicative re-weighting of clips by the episodes that fail on them."""
+
     def __init__(self, params: Params, clip_frames, clip_weights, fps, rng) -> None:
         super().__init__(params, clip_frames, clip_weights, fps, rng)
         self.weights = self.manifest_weights.copy() if params.use_manifest_weights else np.ones(self.num_clips)
-        self._clip()
+        self._normalise()
 
-    def _clip(self) -> None:
+    def _normalise(self) -> None:
+        self.weights /= self.weights.mean()
         np.clip(self.weights, self.p.floor / self.num_clips, max(self.p.ceiling, self.p.floor / self.num_clips),
                 out=self.weights)
 
@@ -41,7 +49,7 @@ class FailureAdaptiveClips(ClipSampler):
         net = np.zeros(self.num_clips)
         np.add.at(net, clips, np.where(np.asarray(failed, dtype=bool), -1.0, 1.0))  # successes − failures
         self.weights *= self.p.decay ** net
-        self._clip()
+        self._normalise()
 
     def snapshot(self) -> dict:
         return {**super().snapshot(), "weights": self.weights.tolist()}
