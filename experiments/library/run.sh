@@ -6,7 +6,8 @@
 #   library_baseline  one policy over every clip (BeyondMimic's row, failure-adaptive clip sampler),
 #                     300 PPO iterations = 1.84 M env-steps;
 #   single_<clip>     one policy per clip at the same total budget: 300 / K iterations each;
-#   library_recover   kfa's recovery row that tracks (recover_tracking_first) over the library.
+#   library_recover   kfa's recovery row that tracks (recover_tracking_first) over the library;
+#   library_baseline_duration  the library row with the duration-adaptive clip sampler.
 # Each run lands in outputs/library/<variant>_s<seed>/; collect.py builds the tables.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/../.." && pwd)
@@ -21,6 +22,7 @@ per_clip=$(( 300 / k ))
 declare -A V=(
   [library_baseline]="+experiment=ablation_beyondmimic motion.path=$lib clip_sampler=failure_adaptive"
   [library_recover]="+experiment=recover_tracking_first motion.path=$lib clip_sampler=failure_adaptive"
+  [library_baseline_duration]="+experiment=ablation_beyondmimic motion.path=$lib clip_sampler=duration_adaptive"
 )
 order=(library_baseline)
 for i in "${!names[@]}"; do
@@ -28,7 +30,7 @@ for i in "${!names[@]}"; do
   V[single_${names[$i]}]="+experiment=ablation_beyondmimic motion.path=$p compute.iterations=$per_clip"
   order+=("single_${names[$i]}")
 done
-order+=(library_recover)
+order+=(library_recover library_baseline_duration)
 variants=("$@")
 [ ${#variants[@]} -eq 0 ] && variants=("${order[@]}")
 for v in "${variants[@]}"; do
