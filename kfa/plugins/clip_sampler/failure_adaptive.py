@@ -1,14 +1,16 @@
 """Re-weighting by failure (ProtoMotions-style): every clip starts at weight 1 (times its manifest
-weight with ``use_manifest_weights``); each ended episode multiplies its clip's weight by
-``decay`` when it did not fail and divides it by ``decay`` when it failed; the weights are then
-rescaled to mean 1 (only their ratios matter) and clipped to [``floor``/K, ``ceiling``]; p(c) =
-w_c / Σ w. A clip with one net failure more than another gets 1/0.82 ≈ 1.22 times its weight.
+weight with ``use_manifest_weights``); an ended episode multiplies its clip's weight by
+``decay``^u when it did not fail and divides it by ``decay``^u when it failed; the weights are
+then rescaled to mean 1 (only their ratios matter) and clipped to [``floor``/K, ``ceiling``];
+p(c) = w_c / Σ w.
 
-The updates count ended training episodes, so a clip that ends more episodes (it fails sooner, or
-it is drawn more often) moves more: with rows where nearly every episode ends in a termination,
-this favours the clips it already draws and can end with a few clips at the ceiling.
-``duration_adaptive`` (an average per clip) has no such feedback. kfa's constants: decay 0.82 and
-floor 1/K as ProtoMotions; the ceiling (20 × the mean weight) is kfa's."""
+ProtoMotions evaluates every clip alike; kfa learns from training episodes instead, and a clip
+drawn with probability p_c ends a share p_c of them. So each episode counts u = 1 / (K · p_c) at
+the probabilities it was drawn with: every clip then gets the same expected number of updates
+per step whatever its weight, and a clip's weight moves with its failure share, not with how
+often it is drawn (without that, a clip that fails soonest ends the most episodes and takes every
+start). Where every clip fails in every episode the weights stay equal. kfa's constants: decay
+0.82 and floor 1/K as ProtoMotions; the ceiling (20 × the mean weight) is kfa's."""
 
 from dataclasses import dataclass
 
@@ -45,9 +47,10 @@ class FailureAdaptiveClips(ClipSampler):
         return self.weights / self.weights.sum()
 
     def episodes_ended(self, clips: np.ndarray, failed: np.ndarray, progress: np.ndarray) -> None:
+        u = 1.0 / (self.num_clips * self.probabilities()[clips])  # the draw probability undone
         super().episodes_ended(clips, failed, progress)
         net = np.zeros(self.num_clips)
-        np.add.at(net, clips, np.where(np.asarray(failed, dtype=bool), -1.0, 1.0))  # successes − failures
+        np.add.at(net, clips, u * np.where(np.asarray(failed, dtype=bool), -1.0, 1.0))  # successes − failures
         self.weights *= self.p.decay ** net
         self._normalise()
 
