@@ -277,13 +277,19 @@ def test_failure_adaptive_follows_a_synthetic_failure_pattern():
     p = s.probabilities()
     assert p[0] > p[2] > p[1] and s.weights[1] == pytest.approx(1 / 3)  # the floor, 1/K of the mean weight
     np.testing.assert_allclose(s.failure_rate(), [1.0, 0.0, 0.5])
-    # many clips, one that keeps failing: it stops at the ceiling (20 x the mean weight of the others' scale)
+    # many clips, one that keeps failing: it stops at the ceiling (20 x the mean weight)
     many = _clip_sampler("failure_adaptive", frames=[100] * 50, weights=[1.0] * 50, ceiling=20.0)
-    for _ in range(200):
+    for _ in range(2000):
         many.episodes_ended(np.array([0]), np.array([True]), np.zeros(1))
-    assert many.weights[0] == pytest.approx(20.0)
-    np.testing.assert_allclose(many.weights[1:], (50 - 20 / 0.82) / 49)  # the fixed point of rescale-then-clip
-    assert many.probabilities()[0] == pytest.approx(20 / (20 + 49 * (50 - 20 / 0.82) / 49))
+    assert many.weights[0] == pytest.approx(20.0) and np.allclose(many.weights[1:], many.weights[1])
+    # drawn from its own probabilities, a clip's weight follows its failure share, not its draws
+    pattern = _clip_sampler("failure_adaptive", frames=[100] * 6, weights=[1.0] * 6)
+    rng, share = np.random.default_rng(1), np.array([1.0, 0.5, 0.5, 0.5, 0.5, 0.2])
+    for _ in range(3000):
+        c = pattern.sample(8)
+        pattern.episodes_ended(c, rng.random(8) < share[c], np.zeros(8))
+    p = pattern.probabilities()
+    assert p.argmax() == 0 and p[0] > 0.5 and p[5] == pytest.approx(p.min())
 
 
 def test_duration_adaptive_favours_clips_that_end_early():
