@@ -9,7 +9,9 @@ drawn with probability p_c ends a share p_c of them. So each episode counts u = 
 the probabilities it was drawn with: every clip then gets the same expected number of updates
 per step whatever its weight, and a clip's weight moves with its failure share, not with how
 often it is drawn (without that, a clip that fails soonest ends the most episodes and takes every
-start). Where every clip fails in every episode the weights stay equal. kfa's constants: decay
+start). Where clips fail alike the weights stay equal in expectation but random-walk apart by
+chance (sampled episodes, multiplicative steps), within the floor and ceiling; ``duration_adaptive``
+averages instead. kfa's constants: decay
 0.82 and floor 1/K as ProtoMotions; the ceiling (20 × the mean weight) is kfa's."""
 
 from dataclasses import dataclass
