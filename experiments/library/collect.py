@@ -25,42 +25,44 @@ def main() -> None:
     lib = load(runs["library_baseline"]) if "library_baseline" in runs else None
     if lib is None:
         raise SystemExit(f"{root}: no library_baseline_s0/metrics.json yet")
-    rec = load(runs["library_recover"]) if "library_recover" in runs else None
+    extra = [n for n in ("library_baseline_duration", "library_baseline_ceiling", "library_recover") if n in runs]
+    ms = {n: load(runs[n]) for n in extra}
     budget = {k: lib["budget"].get(k) for k in ("label", "iterations", "total_env_steps")}
     lines = [f"# Motion-library study ({budget['label']}, seed 0; measured by kfa)", "",
-             f"Library policy: {budget.get('iterations')} PPO iterations, {budget.get('total_env_steps')} env-steps over "
+             f"Library policies: {budget.get('iterations')} PPO iterations, {budget.get('total_env_steps')} env-steps over "
              f"{len(lib['clips'])} clips; each single-clip policy: the same total budget split evenly "
              f"({budget.get('iterations', 0) // max(len(lib['clips']), 1)} iterations). Tracked seconds are the mean over "
-             f"{lib['per_clip'][lib['clips'][0]]['num_trials']} trials per clip.", "",
-             "| clip | clip (s) | library: tracked (s) | Succ. | E_mpboe | single-clip: tracked (s) | Succ. | E_mpboe |"
-             + (" recovery row over the library: tracked (s) | Succ. |" if rec else ""),
-             "| --- | ---: | ---: | --- | ---: | ---: | --- | ---: |" + (" ---: | --- |" if rec else "")]
+             f"{lib['per_clip'][lib['clips'][0]]['num_trials']} trials per clip; E_mpboe of rows that fail early covers "
+             "their first second only.", "",
+             "| clip | clip (s) | library_baseline: tracked (s) | Succ. | single-clip: tracked (s) | Succ. | "
+             + " | ".join(f"{n}: tracked (s) | Succ." for n in extra) + " |",
+             "| --- | ---: | ---: | --- | ---: | --- | " + " | ".join("---: | ---" for _ in extra) + " |"]
     table = {}
     for clip in lib["clips"]:
         c = lib["per_clip"][clip]
         single = load(runs[f"single_{clip}"]) if f"single_{clip}" in runs else None
-        row = {"clip_s": c["clip_s"], "library": c, "single": None, "library_recover": None}
-        cells = [clip, f"{c['clip_s']:.2f}", f"{c['mean_tracked_s']:.2f}", f"{c['successes']}/{c['num_trials']}",
-                 f"{c['e_mpboe']:.1f}"]
-        if single is not None:
-            row["single"] = {k: single[k] for k in ("mean_tracked_s", "successes", "num_trials", "e_mpboe")}
-            cells += [f"{single['mean_tracked_s']:.2f}", f"{single['successes']}/{single['num_trials']}",
-                      f"{single['e_mpboe']:.1f}"]
-        else:
-            cells += ["–", "–", "–"]
-        if rec:
-            r = rec["per_clip"][clip]
-            row["library_recover"] = r
+        row = {"clip_s": c["clip_s"], "library_baseline": c,
+               "single": None if single is None else {k: single[k] for k in ("mean_tracked_s", "successes", "num_trials",
+                                                                              "e_mpboe")}}
+        cells = [clip, f"{c['clip_s']:.2f}", f"{c['mean_tracked_s']:.2f}", f"{c['successes']}/{c['num_trials']}"]
+        cells += ["–", "–"] if single is None else [f"{single['mean_tracked_s']:.2f}",
+                                                    f"{single['successes']}/{single['num_trials']}"]
+        for n in extra:
+            r = ms[n]["per_clip"][clip]
+            row[n] = r
             cells += [f"{r['mean_tracked_s']:.2f}", f"{r['successes']}/{r['num_trials']}"]
         table[clip] = row
         lines.append("| " + " | ".join(cells) + " |")
-    for name, m in (("library_baseline", lib), ("library_recover", rec)):
-        if m and m.get("recovery"):
+    totals = [("library_baseline", lib)] + [(n, ms[n]) for n in extra]
+    lines += ["", "All clips pooled: " + "; ".join(f"{n} {m['mean_tracked_s']:.2f} s, {m['successes']}/{m['num_trials']}"
+                                               for n, m in totals) + "."]
+    for name, m in totals:
+        if m.get("recovery"):
             r = m["recovery"]
             lines += ["", f"{name}: stood up {r['stood']}/{r['num_trials']}, back to tracking {r['recovered']}/"
                           f"{r['num_trials']} of the held-out fallen states (trial i on clip i mod {len(m['clips'])})."]
     sampler = {}
-    for name in ("library_baseline", "library_recover"):
+    for name, _ in totals:
         f = runs.get(name)
         if f is not None and (f / "sampler.json").is_file():
             snap = json.loads((f / "sampler.json").read_text())
