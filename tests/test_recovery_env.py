@@ -6,8 +6,8 @@ import json
 import mujoco
 import numpy as np
 import pytest
-
 from conftest import compose, exact_reset, run_kfa
+
 from kfa.env.assist import AssistParams, AssistSchedule
 from kfa.env.terms import RewardManager, TerminationManager
 from kfa.errors import ConfigError
