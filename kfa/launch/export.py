@@ -34,6 +34,8 @@ def export_clip(target: Path, clip: str, out: Path | None = None) -> Path:
     from kfa.training.export import export_policy
 
     target = Path(target)
+    if not target.exists():
+        raise ConfigError(f"{target}: no such run folder or checkpoint")
     if target.suffix == ".onnx":
         raise ConfigError(f"{target}: expected a run folder or a checkpoint of a motion-library run, not an ONNX file")
     cfg, checkpoint, run, _ = resolve_target(target, [])
