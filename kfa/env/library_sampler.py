@@ -22,6 +22,7 @@ runs draw exactly the frames they drew before libraries existed.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from typing import Any
 
 import numpy as np
@@ -30,7 +31,7 @@ from kfa.env.reference import Reference
 from kfa.registry import REGISTRY, Choice
 
 
-class ClipSampler:
+class ClipSampler(ABC):
     """The base of clip samplers (module doc): counts each clip's ended and failed episodes and
     draws clips with ``probabilities()``, which a subclass defines."""
 
@@ -44,8 +45,9 @@ class ClipSampler:
         self.episodes = np.zeros(self.num_clips, dtype=np.int64)
         self.failures = np.zeros(self.num_clips, dtype=np.int64)
 
+    @abstractmethod
     def probabilities(self) -> np.ndarray:
-        raise NotImplementedError
+        """(K,) the probability of each clip, summing to 1."""
 
     def sample(self, n: int) -> np.ndarray:
         """(n,) clip indices drawn with ``probabilities()``."""

@@ -13,7 +13,6 @@ reference command through ``obs`` instead (docs/motion_library.md).
 from __future__ import annotations
 
 import argparse
-import hashlib
 import logging
 import sys
 from pathlib import Path
@@ -28,7 +27,7 @@ PROG = "kfa.export"
 
 def export_clip(target: Path, clip: str, out: Path | None = None) -> Path:
     """Write ``target``'s policy with clip ``clip`` of its library baked in; returns the file."""
-    from kfa.launch.app import algo_provenance, setup  # torch, rsl-rl: not for --help
+    from kfa.launch.app import algo_provenance, motion_record, setup  # torch, rsl-rl: not for --help
     from kfa.launch.eval import resolve_target
     from kfa.launch.schema import validate_config
     from kfa.training.export import export_policy
@@ -54,9 +53,7 @@ def export_clip(target: Path, clip: str, out: Path | None = None) -> Path:
     if out.exists():
         raise ConfigError(f"--out {out}: exists; choose a new file (kfa.export never overwrites)")
     algo.load_checkpoint(checkpoint)
-    source = Path(str(ctx.library.clips[c].source)).resolve()
-    record = {"path": str(source), "sha256": hashlib.sha256(source.read_bytes()).hexdigest() if source.is_file() else None,
-              "format": str(cfg.motion.get("format", "auto"))}
+    record = {**motion_record(ctx.library.clips[c]), "format": str(cfg.motion.get("format", "auto"))}
     env = ctx.make_env(num_envs=1, training=False, clip=c)
     try:
         return export_policy(out, make(), env, cfg, str(cfg.algo.name),
