@@ -28,6 +28,11 @@ both in the same run: the ratio library / one clip is what drawing clips, per-cl
 and per-clip ends cost. Target ≥ 0.95 at N = 100.
 
     python benchmarks/env_throughput.py --library 100
+
+``--profile`` profiles ``env.step`` (cProfile, after the warm-up) at each size instead of timing it,
+and prints the functions with the most time of their own and the share spent stepping the physics.
+
+    python benchmarks/env_throughput.py --experiment kfa --envs 256 --profile
 """
 
 from __future__ import annotations
@@ -106,6 +111,33 @@ def measure(num_envs: int, steps: int, threads: int, repeats: int, experiment: s
     return steps * num_envs / best_env, steps * num_envs / best_raw, resets
 
 
+def profile(num_envs: int, steps: int, threads: int, experiment: str, domain_rand: str = "none",
+            top: int = 25) -> None:
+    """Print where ``env.step`` spends its time at ``num_envs`` envs: the ``top`` functions by own
+    time (cProfile) and the share of the physics (``sim.step``: mujoco.rollout's threads)."""
+    import cProfile
+    import pstats
+
+    env = build(num_envs, threads, experiment, domain_rand)
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-0.2, 0.2, size=(steps, num_envs, env.num_actions))
+    for k in range(20):
+        env.step(actions[k])
+    prof = cProfile.Profile()
+    t = time.perf_counter()
+    prof.enable()
+    for k in range(steps):
+        env.step(actions[k])
+    prof.disable()
+    wall = time.perf_counter() - t
+    stats = pstats.Stats(prof)
+    physics = sum(v[3] for f, v in stats.stats.items() if f[2] == "step" and f[0].endswith("env/sim.py"))
+    print(f"\n{num_envs} envs, {steps} steps: {1e3 * wall / steps:.1f} ms per control step under the profiler, "
+          f"of which the physics (sim.step) {1e3 * physics / steps:.1f} ms ({physics / wall:.0%})")
+    stats.sort_stats("tottime").print_stats(top)
+    env.close()
+
+
 def measure_warp(num_envs: int, steps: int, repeats: int, experiment: str, device: str,
                  domain_rand: str = "none") -> tuple[float, float, int, float]:
     """(kfa env steps/s, raw warp steps/s, resets, device MiB per 1k envs or NaN) on MuJoCo Warp."""
@@ -177,7 +209,12 @@ def main() -> None:
     ap.add_argument("--device", default=None, help="mujoco_warp: cpu | cuda (default: cuda when available)")
     ap.add_argument("--library", type=int, default=0, metavar="N",
                     help="also measure over a library of N clips, against the one default clip, in the same run")
+    ap.add_argument("--profile", action="store_true", help="profile env.step at each size instead of timing it")
     args = ap.parse_args()
+    if args.profile:
+        for n in args.envs:
+            profile(n, args.steps, args.threads, args.experiment, args.domain_rand or "none")
+        return
     if args.backend == "mujoco_warp":
         return main_warp(args)
     if args.library:

@@ -250,19 +250,7 @@ class FastSac:
         sampler.manual_seed(int(ctx.seed))
         replay = ReplayBuffer(env.num_envs, p.buffer_size_per_env, env.obs["policy"].shape[1],
                               env.obs["critic"].shape[1], env.num_actions, device=dev)
-        start = 0
-        if ctx.resume is not None:
-            start = self._resume(learner, replay, sampler, train_dir)
-            env.resume_clocks(start)  # one vectorised env step is one control step
-        elif self.source is not None:
-            self._warm_start(learner, env)
-            log.info("%s: %s (%s)%s", warm_start.KEY, self.source[0], self.source[1],
-                     f"; the first {p.critic_warmup_updates} critic updates leave the actor frozen"
-                     if p.critic_warmup_updates else "")
-        learner.freeze_obs_norm = self.source is not None and not p.init_normalizer_update
-        if self.source is not None and ctx.resume is None and p.anchor_weight > 0:
-            learner.set_anchor()
-        critics_loaded = ctx.resume is not None or (self.source is not None and self.source[1] == "checkpoint")
+        start, critics_loaded = self._begin(learner, replay, sampler, env, train_dir)
         per_env = max(1, p.batch_size // env.num_envs)
         critic_step, actor_step = learner.update_critics, learner.update_actor
         if p.compile:
@@ -299,11 +287,7 @@ class FastSac:
                     bar.set_postfix(reward=f"{row.get('Training/mean_reward', float('nan')):.2f}",
                                     ep_len=f"{row.get('Training/mean_episode_length', float('nan')):.0f}")
                 if not ctx.progress and (step % every == 0 or step == p.max_steps):
-                    log.info("train: env step %d/%d, %d updates, mean return %.2f, episode length %.0f steps, %.0f s, %s",
-                             step, p.max_steps, learner.critic_updates,
-                             np.mean(stats.returns) if stats.returns else float("nan"),
-                             np.mean(stats.lengths) if stats.lengths else float("nan"), clock.elapsed,
-                             eta(step - start, p.max_steps - step, clock.elapsed))
+                    self._log_progress(stats, learner, step, start, clock.elapsed)
                 if step % p.save_interval == 0 or checkpoints.due():
                     self._save(learner, replay, step, sampler, train_dir)
                     checkpoints.saved()
@@ -322,6 +306,36 @@ class FastSac:
                 "total_env_steps": int(step * env.num_envs), "gradient_updates": learner.critic_updates,
                 "actor_updates": learner.actor_updates, "c51_support": list(learner.support_range),
                 "train_time_s": round(clock.elapsed, 1), **self.provenance_record()}
+
+    def _begin(self, learner: FastSacLearner, replay: ReplayBuffer, sampler: torch.Generator, env: Any,
+               train_dir: Path) -> tuple[int, bool]:
+        """Where training starts: a resumed checkpoint (its step, replay and clocks) or a warm start
+        (``algo.init_from``) or scratch. Returns the first env step and whether the critics were loaded."""
+        p, ctx = self.p, self.ctx
+        start = 0
+        if ctx.resume is not None:
+            start = self._resume(learner, replay, sampler, train_dir)
+            env.resume_clocks(start)  # one vectorised env step is one control step
+        elif self.source is not None:
+            self._warm_start(learner, env)
+            log.info("%s: %s (%s)%s", warm_start.KEY, self.source[0], self.source[1],
+                     f"; the first {p.critic_warmup_updates} critic updates leave the actor frozen"
+                     if p.critic_warmup_updates else "")
+        learner.freeze_obs_norm = self.source is not None and not p.init_normalizer_update
+        if self.source is not None and ctx.resume is None and p.anchor_weight > 0:
+            learner.set_anchor()
+        critics_loaded = ctx.resume is not None or (self.source is not None and self.source[1] == "checkpoint")
+        return start, critics_loaded
+
+    def _log_progress(self, stats: "_EpisodeStats", learner: FastSacLearner, step: int, start: int,
+                      elapsed: float) -> None:
+        """One progress line for runs without a progress bar (logs, sweeps), with its ETA."""
+        p = self.p
+        log.info("train: env step %d/%d, %d updates, mean return %.2f, episode length %.0f steps, %.0f s, %s",
+                 step, p.max_steps, learner.critic_updates,
+                 np.mean(stats.returns) if stats.returns else float("nan"),
+                 np.mean(stats.lengths) if stats.lengths else float("nan"), elapsed,
+                 eta(step - start, p.max_steps - step, elapsed))
 
     def _resume(self, learner: FastSacLearner, replay: ReplayBuffer, sampler: torch.Generator,
                 train_dir: Path) -> int:
