@@ -48,8 +48,8 @@ def composed_templates() -> list[tuple[dict, dict, dict | None]]:
     from hydra import compose, initialize_config_module
     from omegaconf import OmegaConf
 
-    from kfa.provenance import provenance
     from kfa.launch.schema import register_schema
+    from kfa.provenance import provenance
 
     register_schema()
     prov, configs, out = provenance(), {}, []
