@@ -68,6 +68,8 @@ def _match_all(patterns: dict[str, Any] | list[str], names: list[str], key: str)
 class Robot:
     """Compiled robot model plus name ↔ index maps. Build once, share everywhere."""
 
+    snapshot = False  # fixed once built: not part of an env's resumable state (kfa.env.snapshot)
+
     def __init__(self, cfg: RobotConfig) -> None:
         self.cfg = cfg
         self.mjcf_path = Path(cfg.mjcf) if cfg.mjcf else ASSETS / "robots" / "g1" / "g1_29dof.xml"

@@ -297,6 +297,11 @@ class EventManager:
         self.push_count[ids] += 1
 
     # -- called by the environment --------------------------------------------------------------
+    def restored(self) -> None:
+        """After :func:`kfa.env.snapshot.restore` wrote ``variant``: step every environment with its variant again."""
+        if self.pool is not None:
+            self.sim.set_variants(self._rows, self.variant, self.pool)
+
     def reset(self, ids: np.ndarray) -> None:
         """Episode starts of ``ids`` (before their state is placed): draw their model variants, run
         the reset events, restart their interval clocks and action history."""

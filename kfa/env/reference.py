@@ -26,6 +26,8 @@ class Reference:
     root_lin_vel (T, 3) world, root_ang_vel_b (T, 3) in the root frame (MuJoCo free-joint qvel).
     """
 
+    snapshot = False  # fixed once built: not part of an env's resumable state (kfa.env.snapshot)
+
     motion: Motion
     joint_pos: np.ndarray
     joint_vel: np.ndarray

@@ -27,6 +27,8 @@ class SensorLayout:
     """Columns of sensordata: joint states (J), body states (B tracked bodies) and contact forces
     (C bodies). All readings of one step describe the same instant (see :class:`BatchedSim`)."""
 
+    snapshot = False  # fixed once built: not part of an env's resumable state (kfa.env.snapshot)
+
     joint_pos: np.ndarray  # (J,) column indices, robot joint order
     joint_vel: np.ndarray  # (J,)
     pos: np.ndarray  # (B, 3) column indices
@@ -141,6 +143,7 @@ class BatchedSim:
 
     xp = np  # the array namespace of qpos, qvel and sensordata
     backend = "mujoco"
+    snapshot_skip = ("_ctrl", "_state_out", "_sens_out")  # rollout buffers, rewritten whole at every step
 
     def to_device(self, a: np.ndarray) -> np.ndarray:
         """Host arrays stay numpy on this backend."""

@@ -31,6 +31,7 @@ from kfa.env.recovery import RecoveryConfig, StartMix, fallen_source, recovery_c
 from kfa.env.reference import Reference
 from kfa.env.sim import BatchedSim, build_sim_model
 from kfa.env.sim_warp import WarpSim
+from kfa.env.snapshot import Snapshot, capture, restore
 from kfa.env.state import TrackingState
 from kfa.env.terms import ObservationManager, RewardManager, TerminationManager
 from kfa.errors import ConfigError
@@ -227,6 +228,21 @@ class TrackingEnv:
         self.start_mix.steps = min(steps, self.start_mix.delay)
         if self.assist is not None:
             self.assist.schedule.resume(steps)
+
+    snapshot_skip = ("_ref",)  # the reference's arrays on the state's device: fixed once built
+
+    def snapshot(self) -> Snapshot:
+        """Everything that decides this env's future (physics state, episode state, random generators,
+        samplers, events, term managers; kfa.env.snapshot), for a checkpoint. CPU MuJoCo backend only."""
+        if self.backend != "mujoco":
+            raise ValueError(f"env.backend={self.backend}: an env snapshot needs the CPU MuJoCo backend")
+        return capture(self)
+
+    def restore(self, snapshot: Snapshot) -> None:
+        """Continue exactly where :meth:`snapshot` was taken, in an env built from the same config."""
+        restore(self, snapshot)
+        if self.events is not None:
+            self.events.restored()
 
     @property
     def num_actions(self) -> int:

@@ -54,6 +54,8 @@ class GrsiStates:
     """Validated fallen states: qpos (M, nq) world frame (root xy = 0), source (M,) (0 = drop,
     1 = recombined), provenance (the file's JSON as a dict), path, extra (the optional arrays)."""
 
+    snapshot = False  # fixed once built: not part of an env's resumable state (kfa.env.snapshot)
+
     qpos: np.ndarray
     source: np.ndarray
     provenance: dict[str, Any]

@@ -49,6 +49,8 @@ class MotionLibrary:
     ``source`` names the file, folder or manifest it came from; ``skipped`` lists the clips
     ``skip_bad`` dropped, each with its one-line reason."""
 
+    snapshot = False  # fixed once built: not part of an env's resumable state (kfa.env.snapshot)
+
     clips: list[Motion]
     names: list[str]
     weights: list[float]

@@ -18,6 +18,8 @@ class Motion:
     frame. joint_pos: (T, J) rad, columns ordered as ``joint_names``. ``source`` names the file.
     """
 
+    snapshot = False  # fixed once built: not part of an env's resumable state (kfa.env.snapshot)
+
     fps: float
     root_pos: np.ndarray
     root_quat: np.ndarray

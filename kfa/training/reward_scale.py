@@ -82,6 +82,8 @@ class RewardScaleProbe:
     """Sums each term's weighted reward per episode kind over the first ``steps`` calls of
     :meth:`add_step`, then calls ``on_done`` once with the :class:`ScaleReport`."""
 
+    snapshot = False  # each run measures its own first iteration (a resumed one too): not resumed state
+
     steps: int
     dt: float
     weights: dict[str, float]

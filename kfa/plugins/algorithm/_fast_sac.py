@@ -13,6 +13,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from kfa.env.snapshot import capture, restore
 from kfa.errors import ConfigError
 from kfa.fastsac import warm_start
 from kfa.fastsac.agent import FastSacLearner, PolicyModule
@@ -227,9 +228,12 @@ class FastSac:
 
     # -- checkpoints ----------------------------------------------------------------------------
     def _save(self, learner: FastSacLearner, replay: ReplayBuffer, step: int, sampler: torch.Generator,
-              train_dir: Path) -> Path:
+              train_dir: Path, env: Any, stats: "_EpisodeStats") -> Path:
+        """``model_<step>.pt``: networks, optimisers, random generators, the env's state (CPU MuJoCo:
+        kfa.env.snapshot) and the episode statistics; with ``algo.save_replay`` also ``replay_<step>.pt``."""
         state = {"algorithm": ALGORITHM, "step": step, "learner": learner.state_dict(),
                  "rng": {"torch": torch.get_rng_state(), "replay": sampler.get_state()},
+                 "env": env.snapshot() if env.backend == "mujoco" else None, "stats": capture(stats),
                  "params": {"num_atoms": self.p.num_atoms, "v_min": learner.support_range[0],
                             "v_max": learner.support_range[1], "batch_size": self.p.batch_size}}
         path = train_dir / f"model_{step}.pt"
@@ -250,14 +254,14 @@ class FastSac:
         sampler.manual_seed(int(ctx.seed))
         replay = ReplayBuffer(env.num_envs, p.buffer_size_per_env, env.obs["policy"].shape[1],
                               env.obs["critic"].shape[1], env.num_actions, device=dev)
-        start, critics_loaded = self._begin(learner, replay, sampler, env, train_dir)
+        stats = _EpisodeStats(env.num_envs)
+        start, critics_loaded = self._begin(learner, replay, sampler, env, stats, train_dir)
         per_env = max(1, p.batch_size // env.num_envs)
         critic_step, actor_step = learner.update_critics, learner.update_actor
         if p.compile:
             critic_step, actor_step = torch.compile(critic_step), torch.compile(actor_step)
         writer = make_log_writer(ctx, train_dir)
         watch = SupportWatch(p.gamma, p.support_margin, p.support_from_reward)
-        stats = _EpisodeStats(env.num_envs)
         clock, checkpoints = WallClock(p.max_time_s), CheckpointClock(p.save_every_s)
         losses: dict[str, list[torch.Tensor]] = collections.defaultdict(list)
         bar = tqdm(total=p.max_steps, initial=min(start, p.max_steps), desc="train (FastSAC)",
@@ -289,10 +293,10 @@ class FastSac:
                 if not ctx.progress and (step % every == 0 or step == p.max_steps):
                     self._log_progress(stats, learner, step, start, clock.elapsed)
                 if step % p.save_interval == 0 or checkpoints.due():
-                    self._save(learner, replay, step, sampler, train_dir)
+                    self._save(learner, replay, step, sampler, train_dir, env, stats)
                     checkpoints.saved()
             if step > start:
-                self._save(learner, replay, step, sampler, train_dir)
+                self._save(learner, replay, step, sampler, train_dir, env, stats)
             if clock.spent and step < p.max_steps:
                 log.info("train: algo.max_time_s=%g s spent after env step %d of %d; stopped there", p.max_time_s,
                          step, p.max_steps)
@@ -308,14 +312,20 @@ class FastSac:
                 "train_time_s": round(clock.elapsed, 1), **self.provenance_record()}
 
     def _begin(self, learner: FastSacLearner, replay: ReplayBuffer, sampler: torch.Generator, env: Any,
-               train_dir: Path) -> tuple[int, bool]:
+               stats: "_EpisodeStats", train_dir: Path) -> tuple[int, bool]:
         """Where training starts: a resumed checkpoint (its step, replay and clocks) or a warm start
         (``algo.init_from``) or scratch. Returns the first env step and whether the critics were loaded."""
         p, ctx = self.p, self.ctx
         start = 0
         if ctx.resume is not None:
-            start = self._resume(learner, replay, sampler, train_dir)
-            env.resume_clocks(start)  # one vectorised env step is one control step
+            start, ckpt = self._resume(learner, replay, sampler, train_dir)
+            if ckpt.get("env") is not None and env.backend == "mujoco":
+                env.restore(ckpt["env"])
+                restore(stats, ckpt["stats"])
+                log.info("resume: the environments and episode statistics continue where the checkpoint was%s",
+                         " (bit-exact: with the replay buffer)" if replay.added else " (the replay buffer refills)")
+            else:
+                env.resume_clocks(start)  # one vectorised env step is one control step
         elif self.source is not None:
             self._warm_start(learner, env)
             log.info("%s: %s (%s)%s", warm_start.KEY, self.source[0], self.source[1],
@@ -338,9 +348,9 @@ class FastSac:
                  eta(step - start, p.max_steps - step, elapsed))
 
     def _resume(self, learner: FastSacLearner, replay: ReplayBuffer, sampler: torch.Generator,
-                train_dir: Path) -> int:
+                train_dir: Path) -> tuple[int, dict]:
         """Restore networks, optimisers, RNG states and (when saved) the replay buffer from the
-        ``resume`` checkpoint; returns its env step."""
+        ``resume`` checkpoint; returns its env step and the checkpoint."""
         p = self.p
         ckpt_path = find_checkpoint(Path(self.ctx.resume))
         ckpt = self._read_checkpoint(ckpt_path)
@@ -357,7 +367,7 @@ class FastSac:
             keep_checkpoint(ckpt_path, train_dir)
             log.warning("resume: %s is at env step %d, already at algo.max_steps=%d; nothing to train, "
                         "evaluating that checkpoint (copied to train/)", ckpt_path, start, p.max_steps)
-        return start
+        return start, ckpt
 
     @staticmethod
     def _collect(env: Any, learner: FastSacLearner, replay: ReplayBuffer, stats: "_EpisodeStats", to_t) -> None:

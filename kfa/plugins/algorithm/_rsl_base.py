@@ -21,6 +21,8 @@ from tqdm import tqdm
 import kfa
 from kfa.errors import ConfigError
 from kfa.plugins.algorithm._rsl_progress import after_each_logged_iteration
+from kfa.plugins.algorithm._rsl_resume import KEY as RESUME_KEY
+from kfa.plugins.algorithm._rsl_resume import restore_training_state, save_with_training_state
 from kfa.plugins.algorithm._rsl_vecenv import RslVecEnv
 from kfa.training.budget import CheckpointClock, WallClock, eta, learn_within_budget
 from kfa.training.checkpoints import find_checkpoint, keep_checkpoint, runner_from_checkpoint
@@ -76,12 +78,12 @@ class RslAlgorithm:
     def check_checkpoint(self, ckpt: Path, key: str) -> None:
         """Raise a one-line ConfigError if ``ckpt`` was not written by this algorithm (default: no check)."""
 
-    def _load(self, runner: Any, ckpt: Path, key: str = "resume", load_cfg: dict | None = None) -> None:
-        """Load ``ckpt`` into ``runner`` (all of it, or what ``load_cfg`` names); a checkpoint that does
-        not fit is one line naming ``key``."""
+    def _load(self, runner: Any, ckpt: Path, key: str = "resume", load_cfg: dict | None = None) -> dict | None:
+        """Load ``ckpt`` into ``runner`` (all of it, or what ``load_cfg`` names) and return its ``infos``;
+        a checkpoint that does not fit is one line naming ``key``."""
         self.check_checkpoint(ckpt, key)
         try:
-            runner.load(str(ckpt), load_cfg=load_cfg, map_location=str(runner.device))
+            return runner.load(str(ckpt), load_cfg=load_cfg, map_location=str(runner.device))
         except (RuntimeError, KeyError, ValueError) as exc:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
             raise ConfigError(f"{key}: {ckpt} does not match this config's networks or observations ({first})") from None
@@ -108,15 +110,17 @@ class RslAlgorithm:
         console.parent.mkdir(parents=True, exist_ok=True)
         clock, checkpoints = WallClock(self.p.max_time_s), CheckpointClock(self.p.save_every_s)
         console_log = open(console, "a")
+        infos = None
         with contextlib.redirect_stdout(console_log):  # rsl-rl prints models and a block per iteration
             runner = self.build_runner(env)
             if self.ctx.resume is not None:
-                self._load(runner, find_checkpoint(Path(self.ctx.resume)))
+                infos = self._load(runner, find_checkpoint(Path(self.ctx.resume)))
             else:
                 self.before_training(runner, env)
         start = 0 if runner.current_learning_iteration is None else runner.current_learning_iteration + 1
-        if self.ctx.resume is not None:  # ramps, the delay of fallen starts, the assist: where they were
-            env.resume_clocks(start * int(self.p.runner["num_steps_per_env"]))
+        if self.ctx.resume is not None:
+            self._resume_env(runner, env, infos, start)
+        undo_save = save_with_training_state(runner, env) if env.backend == "mujoco" else (lambda: None)
         todo = max(0, self.p.max_iterations - start)
         if todo == 0 and self.ctx.resume is not None:  # nothing to train: keep the evaluated checkpoint
             ckpt = find_checkpoint(Path(self.ctx.resume))
@@ -150,6 +154,7 @@ class RslAlgorithm:
                     stopped = learn_within_budget(runner, todo, start == 0, lambda it: clock.spent, checkpoints)
         finally:
             unhook()
+            undo_save()
             bar.close()
             console_log.close()
             env.close()
@@ -162,6 +167,20 @@ class RslAlgorithm:
         return {"iterations": iterations, "resumed_from": start if self.ctx.resume else None,
                 "total_env_steps": int(iterations * self.p.runner["num_steps_per_env"] * env.num_envs),
                 "train_time_s": round(clock.elapsed, 1), **self.train_record(runner, env)}
+
+    def _resume_env(self, runner: Any, env: Any, infos: dict | None, start: int) -> None:
+        """A resumed run's env: exactly as it was at the checkpoint when the checkpoint holds its state,
+        otherwise fresh environments with the training clocks (ramps, the delay of fallen starts, a
+        linear assist) moved to where they were."""
+        state = (infos or {}).get(RESUME_KEY)
+        if state is not None and env.backend == "mujoco":
+            restore_training_state(runner, env, state)
+            log.info("resume: the environments, random generators and episode statistics continue where the "
+                     "checkpoint was (bit-exact)")
+            return
+        env.resume_clocks(start * int(self.p.runner["num_steps_per_env"]))
+        log.info("resume: the checkpoint holds no env state (%s); the environments start afresh",
+                 "env.backend=" + env.backend if state is not None else "written before kfa saved it")
 
     def progress_postfix(self, loss: dict[str, float]) -> dict[str, str]:
         """Extra progress-bar fields for an iteration with these losses (default: none)."""
