@@ -111,6 +111,11 @@ class Registry:
         """``node`` itself when it is already a :class:`Choice` (a validated run spec's), else :meth:`named`."""
         return node if isinstance(node, Choice) else self.named(kind, node, key)
 
+    def packages(self) -> set[str]:
+        """Top-level modules of every registered plugin: ``kfa`` and each plugin package's."""
+        return {"kfa"} | {(getattr(p.obj, "__module__", "") or "kfa").split(".")[0]
+                          for table in self._plugins.values() for p in table.values()}
+
     def names(self, kind: str) -> list[str]:
         self.load(kind)
         return sorted(self._plugins[kind])

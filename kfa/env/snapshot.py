@@ -2,9 +2,9 @@
 needs so that a resumed training continues bit-exactly (``resume=``).
 
 :func:`capture` walks an object graph from a root (a :class:`~kfa.env.tracking_env.TrackingEnv`)
-through the attributes of kfa's own objects and through dicts, lists and tuples, and records every
-value that changes as the env steps: numpy arrays, numpy random generators, torch tensors and
-generators, and plain scalars and strings, each under its attribute path (``sim.state``,
+through the attributes of kfa's objects (and those of plugin packages) and through dicts, lists and tuples, and records every
+value that changes as the env steps: numpy arrays, numpy and Python random generators, torch
+tensors and generators, and plain scalars and strings, each under its attribute path (``sim.state``,
 ``sampler.frames.0.anchors``, ...). Objects of other libraries (MuJoCo models and data, which the
 state arrays rebuild; configs; functions) are not entered, nor are kfa classes that set
 ``snapshot = False`` (data fixed once built: the robot, motions, the reference store, GRSI states)
@@ -16,10 +16,13 @@ views that share memory keep sharing it), everything else by assignment.
 from __future__ import annotations
 
 import copy
+import random
 from collections import deque
 from typing import Any
 
 import numpy as np
+
+from kfa.registry import REGISTRY
 
 Snapshot = dict[tuple[str, ...], Any]  # attribute path (names, dict keys, list indices) -> record
 _SCALARS = (bool, int, float, str, type(None), np.generic)
@@ -31,11 +34,11 @@ def _torch():
     return sys.modules.get("torch")  # only where torch is loaded already (the warp backend, the learners)
 
 
-def _is_kfa(obj: Any) -> bool:
-    """An object of kfa's own that holds changing state (a class sets ``snapshot = False`` to be
-    left out: data fixed at construction, such as the reference store or the robot model)."""
-    module = type(obj).__module__ or ""
-    return (module == "kfa" or module.startswith("kfa.")) and getattr(type(obj), "snapshot", True) is not False
+def _walked(obj: Any, packages: set[str]) -> bool:
+    """An object of kfa's or of a plugin package's (``packages``) that may hold changing state (a
+    class sets ``snapshot = False`` to be left out: data fixed once built, such as the reference store)."""
+    top = (type(obj).__module__ or "").split(".")[0]
+    return top in packages and hasattr(obj, "__dict__") and getattr(type(obj), "snapshot", True) is not False
 
 
 def _leaf(value: Any) -> tuple[bool, Any]:
@@ -44,6 +47,8 @@ def _leaf(value: Any) -> tuple[bool, Any]:
         return True, ("ndarray", value.copy())
     if isinstance(value, np.random.Generator):
         return True, ("generator", value.bit_generator.state)
+    if isinstance(value, random.Random):
+        return True, ("random", value.getstate())
     torch = _torch()
     if torch is not None and isinstance(value, torch.Tensor):
         return True, ("tensor", value.detach().clone())
@@ -56,7 +61,7 @@ def _leaf(value: Any) -> tuple[bool, Any]:
     return False, None
 
 
-def _children(obj: Any) -> list[tuple[str, Any]] | None:
+def _children(obj: Any, packages: set[str]) -> list[tuple[str, Any]] | None:
     """The named parts of a container to walk into, or None for an object that is not walked."""
     if isinstance(obj, dict):
         return [(str(k), v) for k, v in obj.items() if isinstance(k, (str, int))]
@@ -64,7 +69,7 @@ def _children(obj: Any) -> list[tuple[str, Any]] | None:
         return [(str(i), v) for i, v in enumerate(obj) if not isinstance(v, _SCALARS)]
     if isinstance(obj, list):
         return [(str(i), v) for i, v in enumerate(obj)]
-    if _is_kfa(obj) and hasattr(obj, "__dict__"):
+    if _walked(obj, packages):
         skip = getattr(type(obj), "snapshot_skip", ())  # attributes a class keeps fixed once built
         return [(k, v) for k, v in vars(obj).items() if k not in skip]
     return None
@@ -74,6 +79,7 @@ def capture(root: Any) -> Snapshot:
     """The record of every changing value reachable from ``root`` (see the module docstring)."""
     out: Snapshot = {}
     seen: set[int] = set()
+    packages = REGISTRY.packages()
 
     def walk(obj: Any, path: tuple[str, ...]) -> None:
         is_leaf, record = _leaf(obj)
@@ -82,7 +88,7 @@ def capture(root: Any) -> Snapshot:
             return
         if id(obj) in seen:
             return
-        parts = _children(obj)
+        parts = _children(obj, packages)
         if parts is None:
             return
         seen.add(id(obj))
@@ -131,11 +137,13 @@ def restore(root: Any, snapshot: Snapshot) -> None:
             current = None if kind == "value" or grows else _get(holder, name)
         except (AttributeError, KeyError, IndexError, ValueError):
             raise ValueError(f"the env has no {where!r}; the checkpoint's env was built from another config") from None
-        if kind in ("generator", "torch_generator"):
+        if kind in ("generator", "torch_generator", "random"):
             if current is None:
                 raise ValueError(f"the env has no random generator {where!r}; the checkpoint's env was built from another config")
             if kind == "generator":
                 current.bit_generator.state = value
+            elif kind == "random":
+                current.setstate(value)
             else:
                 current.set_state(value)
         elif kind == "ndarray" and isinstance(current, np.ndarray) and current.shape == value.shape \
