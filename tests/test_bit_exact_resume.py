@@ -71,17 +71,23 @@ def _rows(run):
     return {r["iteration"]: {k: v for k, v in r.items() if not any(t in k for t in TIMING)} for r in rows}
 
 
+def _whole_and_resumed(tmp_path, args, budget_key, total, first):
+    """Run folders of ``args`` trained to ``total`` at once, and to ``first`` then resumed to ``total``."""
+    whole, half, resumed = tmp_path / "whole", tmp_path / "half", tmp_path / "resumed"
+    for out, extra in ((whole, [f"{budget_key}={total}"]), (half, [f"{budget_key}={first}"]),
+                       (resumed, [f"{budget_key}={total}", f"resume={half}"])):
+        res = run_kfa([*args, *extra, f"hydra.run.dir={out}"], cwd=tmp_path)
+        assert res.returncode == 0, res.stderr[-3000:]
+    assert "continue where the checkpoint was (bit-exact" in (resumed / "run.log").read_text()
+    return whole, resumed
+
+
 def test_a_resumed_ppo_run_matches_the_uninterrupted_one(tmp_path):
     """2 iterations, then resumed to 4, against 4 at once: the same metrics.jsonl values for
     iterations 2 and 3, the same final networks and the same evaluation."""
     args = ["+experiment=ablation_recover", "compute=smoke", "eval.video=false", "eval.recovery_trials=1",
             ]
-    whole, half, resumed = tmp_path / "whole", tmp_path / "half", tmp_path / "resumed"
-    for out, extra in ((whole, ["compute.iterations=4"]), (half, ["compute.iterations=2"]),
-                       (resumed, ["compute.iterations=4", f"resume={half}"])):
-        res = run_kfa([*args, *extra, f"hydra.run.dir={out}"], cwd=tmp_path)
-        assert res.returncode == 0, res.stderr[-3000:]
-    assert "continue where the checkpoint was (bit-exact)" in (resumed / "run.log").read_text()
+    whole, resumed = _whole_and_resumed(tmp_path, args, "compute.iterations", 4, 2)
     w, r = _rows(whole), _rows(resumed)
     assert sorted(r) == [2, 3]
     for it in (2, 3):
@@ -97,12 +103,7 @@ def test_a_resumed_fast_sac_run_with_its_replay_matches_the_uninterrupted_one(tm
     """FastSAC with ``algo.save_replay=true``: 20 env steps then resumed to 30, against 30 at once."""
     args = ["+experiment=ablation_beyondmimic", "algo=fast_sac", "compute=smoke", "algo.save_replay=true",
             "env.episode_length_s=0.3", "eval.video=false", "eval.recovery_trials=0"]
-    whole, half, resumed = tmp_path / "whole", tmp_path / "half", tmp_path / "resumed"
-    for out, extra in ((whole, ["algo.max_steps=30"]), (half, ["algo.max_steps=20"]),
-                       (resumed, ["algo.max_steps=30", f"resume={half}"])):
-        res = run_kfa([*args, *extra, f"hydra.run.dir={out}"], cwd=tmp_path)
-        assert res.returncode == 0, res.stderr[-3000:]
-    assert "continue where the checkpoint was (bit-exact" in (resumed / "run.log").read_text()
+    whole, resumed = _whole_and_resumed(tmp_path, args, "algo.max_steps", 30, 20)
     a, b = (torch.load(d / "train" / "model_30.pt", weights_only=False)["learner"] for d in (whole, resumed))
 
     def tensors(x, path=()):
