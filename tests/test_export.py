@@ -359,6 +359,23 @@ def test_missing_recorded_motion_falls_back_to_the_baked_reference(tmp_path, mak
     assert math.isfinite(float(ctx.motion.root_pos.sum()))
 
 
+def test_a_padded_export_is_evaluated_against_its_motion_padded_as_in_training(tmp_path, make_env, robot,
+                                                                              default_motion):
+    """``motion.*_default_pose_s`` at training: ``kfa.eval FILE`` pads the recorded motion the same way."""
+    from kfa.motion.padding import pad_default_pose
+    from kfa.training.export import export_policy
+
+    over = ["motion.prepend_default_pose_s=0.5", "motion.append_default_pose_s=0.3"]
+    padded = pad_default_pose(default_motion, robot, 0.5, 0.3)
+    env = make_env(over, num_envs=1, training=False, motion=padded)
+    path = export_policy(tmp_path / "policy.onnx", _actor(env)[1], env, compose(["compute=smoke", *over]), "rsl_ppo")
+    ctx, algo = _onnx_setup(tmp_path, path)
+    assert ctx.motion.num_frames == padded.num_frames == default_motion.num_frames + round(0.8 * default_motion.fps)
+    np.testing.assert_array_equal(ctx.motion.joint_pos, padded.joint_pos)
+    np.testing.assert_array_equal(ctx.motion.root_pos, padded.root_pos)
+    assert "0.5 s + 0.3 s of default-pose padding" in algo.train()["reference"]
+
+
 def test_app_exports_only_for_algorithms_with_onnx_module_and_a_bad_module_only_warns(tmp_path):
     from kfa.launch.app import setup, write_policy_onnx
     from kfa.launch.schema import validate_config

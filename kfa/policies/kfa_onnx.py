@@ -24,6 +24,7 @@ from kfa.errors import KfaError
 from kfa.motion.default_motion import SHIPPED
 from kfa.motion.io import load_motion
 from kfa.motion.library import load_library
+from kfa.motion.padding import pad_default_pose
 from kfa.policies.holosoma_onnx import HolosomaPolicy, PolicyFileError, extract_motion
 
 KFA_ACTIONS = "kfa_actions"  # kfa.training.export's extra output: actions in the training env's units
@@ -48,20 +49,27 @@ def recorded_motion(policy: HolosomaPolicy, robot):
     """(Motion, description) to evaluate ``policy`` against when ``motion.path`` is null: the
     motion file recorded at export (metadata ``kfa_motion``; path null = kfa's shipped default
     motion) when it is here, warning if its sha256 changed (a library export: its folder or
-    manifest, as a MotionLibrary); otherwise the reference baked into the file, with a warning
-    naming the missing file."""
+    manifest, as a MotionLibrary), each clip with the training's default-pose padding
+    (``kfa_config.motion.*_default_pose_s``); otherwise the reference baked into the file (padded
+    already), with a warning naming the missing file."""
     rec = _meta(policy, "kfa_motion") or {}
     path = Path(rec["path"]) if rec.get("path") else SHIPPED
+    motion_cfg = (_meta(policy, "kfa_config") or {}).get("motion") or {}
+    pads = float(motion_cfg.get("prepend_default_pose_s") or 0.0), float(motion_cfg.get("append_default_pose_s") or 0.0)
+    pad = (lambda m: pad_default_pose(m, robot, *pads)) if any(pads) else (lambda m: m)
     if policy.is_library and path.exists():  # the folder or manifest of the library it was trained on
-        motion = (_meta(policy, "kfa_config") or {}).get("motion") or {}
-        return (load_library(path, robot, fmt=rec.get("format") or "auto", tags=motion.get("tags") or (),
-                             skip_bad=bool(motion.get("skip_bad"))), f"the motion library recorded in the policy ({path})")
+        library = load_library(path, robot, fmt=rec.get("format") or "auto", tags=motion_cfg.get("tags") or (),
+                               skip_bad=bool(motion_cfg.get("skip_bad")))
+        library.clips = [pad(m) for m in library.clips]
+        return library, f"the motion library recorded in the policy ({path})"
     if path.is_file():
         digest = hashlib.sha256(path.read_bytes()).hexdigest()
         if rec.get("sha256") and digest != rec["sha256"]:
             warnings.warn(f"{policy.path.name}: the motion it was trained on, {path}, has changed since export "
                           "(sha256 differs); evaluating against the file as it is now", stacklevel=2)
-        return load_motion(path, robot, fmt=rec.get("format") or "auto"), f"the motion recorded in the policy ({path})"
+        padded = f", {pads[0]:g} s + {pads[1]:g} s of default-pose padding" if any(pads) else ""
+        return pad(load_motion(path, robot, fmt=rec.get("format") or "auto")), \
+            f"the motion recorded in the policy ({path}{padded})"
     ref = policy.reference()
     warnings.warn(f"{policy.path.name}: the motion it was trained on, {path}, is not here; evaluating against "
                   f"the reference baked into the policy ({ref.num_frames} frames at {ref.fps:g} fps); "
