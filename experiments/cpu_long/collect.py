@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-CURVES = (("Episode/length_s/tracking", "tracking episode length (s)"),
-          ("Episode/length_s/recovery", "recovery episode length (s)"),
-          ("Recovery/rc_step_share", "share of env-steps with 1_rc (fallen)"),
-          ("Performance/steps_per_second", "env-steps per second"))
+CURVES = ((("Episode/length_s/tracking", "Episode/length_s"), "tracking episode length (s)"),  # no recovery task: every episode tracks
+          (("Episode/length_s/recovery",), "recovery episode length (s)"),
+          (("Recovery/rc_step_share",), "share of env-steps with 1_rc (fallen)"),
+          (("Performance/steps_per_second",), "env-steps per second"))
 
 
 def rows_of(run: Path) -> list[dict]:
@@ -50,13 +50,19 @@ def plot(run: Path, rows: list[dict], evals: list[dict], steps_per_it: int, path
     steps = it * steps_per_it / 1e6
     wall = np.array([r.get("wall_time_s", np.nan) for r in rows]) / 3600
     fig, axes = plt.subplots(2, 3, figsize=(13, 6.5))
-    for ax, (key, label) in zip(axes.flat, CURVES):
+    for ax, (keys, label) in zip(axes.flat, CURVES):
+        key = next((k for k in keys if any(k in r for r in rows)), None)
+        ax.set_title(label, fontsize=9)
+        if key is None:  # e.g. the recovery curves of a row without the recovery task
+            ax.text(0.5, 0.5, "not logged by this row", ha="center", va="center", transform=ax.transAxes, fontsize=9)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            continue
         y = np.array([r.get(key, np.nan) for r in rows], dtype=float)
         ax.plot(steps, y, lw=0.6, alpha=0.4)
         k = 25
         if len(y) > k:
             ax.plot(steps[k - 1:], np.convolve(np.nan_to_num(y), np.ones(k) / k, mode="valid"), lw=1.5)
-        ax.set_title(label, fontsize=9)
         ax.set_xlabel("env-steps (M)")
         top = ax.secondary_xaxis("top", functions=(lambda s: np.interp(s, steps, wall), lambda h: np.interp(h, wall, steps)))
         top.set_xlabel("wall-clock (h)", fontsize=8)
