@@ -33,6 +33,27 @@ and per-clip ends cost. Target ≥ 0.95 at N = 100.
 and prints the functions with the most time of their own and the share spent stepping the physics.
 
     python benchmarks/env_throughput.py --experiment kfa --envs 256 --profile
+
+Measured 2026-12-20 on 2 cores (AMD EPYC, the machine idle), 200 steps, best of 3:
+
+    experiment            envs  kfa env steps/s  raw rollout steps/s  ratio
+    ablation_beyondmimic    64             5990                11585   0.52
+    ablation_beyondmimic   256             7808                12651   0.62
+    kfa                     64             7034                11394   0.62
+    kfa                    256             8426                12008   0.70
+
+The profile (``--profile``, same machine): with the kfa experiment at 256 envs a control step
+took 31.1 ms under the profiler, 23.9 ms of it (77 %) inside ``mujoco.rollout``; with
+ablation_beyondmimic at 64 envs 13.8 ms, 8.9 ms (65 %) in the rollout. The rest is spread thin:
+no kfa function has more than 2 % of the time of its own. The largest are the per-step state
+refresh (``TrackingEnv._refresh_state``, 1.5 %), numpy reductions, the quaternion helpers of
+``kfa.geometry`` (``_cross``, ``quat_mul``, ``quat_apply``, ``np.stack``: about 4 % together),
+the term managers' own bookkeeping (``Term.__call__``'s checks, about 1 %) and, for resets,
+``mj_forward`` (0.7–1.5 %). Note that inside the env the rollout call itself took 8.9 ms per step
+at 64 envs, against 5.5 ms per step in the raw loop of the same run (11585 steps/s), so part of
+the gap to the raw bound is in the rollout call, not in kfa's Python. Why it is slower there is
+not measured yet; the states differ (the env resets fallen robots upright with their feet in
+contact, the raw loop lets them fall and lie), and so may the caches after kfa's work.
 """
 
 from __future__ import annotations

@@ -79,7 +79,7 @@ def _whole_and_resumed(tmp_path, args, budget_key, total, first):
         res = run_kfa([*args, *extra, f"hydra.run.dir={out}"], cwd=tmp_path)
         assert res.returncode == 0, res.stderr[-3000:]
     assert "continue where the checkpoint was (bit-exact" in (resumed / "run.log").read_text()
-    return whole, resumed
+    return whole, half, resumed
 
 
 def test_a_resumed_ppo_run_matches_the_uninterrupted_one(tmp_path):
@@ -87,7 +87,7 @@ def test_a_resumed_ppo_run_matches_the_uninterrupted_one(tmp_path):
     iterations 2 and 3, the same final networks and the same evaluation."""
     args = ["+experiment=ablation_recover", "compute=smoke", "eval.video=false", "eval.recovery_trials=1",
             ]
-    whole, resumed = _whole_and_resumed(tmp_path, args, "compute.iterations", 4, 2)
+    whole, half, resumed = _whole_and_resumed(tmp_path, args, "compute.iterations", 4, 2)
     w, r = _rows(whole), _rows(resumed)
     assert sorted(r) == [2, 3]
     for it in (2, 3):
@@ -97,13 +97,20 @@ def test_a_resumed_ppo_run_matches_the_uninterrupted_one(tmp_path):
     assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
     mw, mr = (json.loads((d / "metrics.json").read_text()) for d in (whole, resumed))
     assert mw["trials"] == mr["trials"] and mw["e_mpboe"] == mr["e_mpboe"]
+    # a resume with another env config (a reward weight changed) keeps it: fresh envs, and it says why
+    changed = tmp_path / "changed"
+    res = run_kfa([*args, "compute.iterations=3", "reward.terms.action_rate.weight=-0.5", f"resume={half}",
+                   "eval.num_trials=1", f"hydra.run.dir={changed}"], cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert "the environments start afresh, not where the checkpoint was: this run's reward differ" \
+        in (changed / "run.log").read_text()
 
 
 def test_a_resumed_fast_sac_run_with_its_replay_matches_the_uninterrupted_one(tmp_path):
     """FastSAC with ``algo.save_replay=true``: 20 env steps then resumed to 30, against 30 at once."""
     args = ["+experiment=ablation_beyondmimic", "algo=fast_sac", "compute=smoke", "algo.save_replay=true",
             "env.episode_length_s=0.3", "eval.video=false", "eval.recovery_trials=0"]
-    whole, resumed = _whole_and_resumed(tmp_path, args, "algo.max_steps", 30, 20)
+    whole, _, resumed = _whole_and_resumed(tmp_path, args, "algo.max_steps", 30, 20)
     a, b = (torch.load(d / "train" / "model_30.pt", weights_only=False)["learner"] for d in (whole, resumed))
 
     def tensors(x, path=()):

@@ -12,6 +12,9 @@ from typing import Any
 from kfa.errors import ConfigError
 
 INIT_FROM = "algo.init_from"
+# the config sections that shape the training envs: a resume restores the envs' state only where they match
+ENV_SECTIONS = ("seed", "robot", "motion", "env", "reward", "termination", "observation", "sampler", "init_state",
+                "recovery", "domain_rand", "assist", "clip_sampler")
 
 
 
@@ -26,6 +29,23 @@ def find_checkpoint(path: Path) -> Path:
             return ckpts[-1]
     raise ConfigError(f"resume: no checkpoint file or run folder with model_*.pt at {path}")
 
+
+
+def env_config_record(cfg: Any) -> dict[str, Any]:
+    """The resolved :data:`ENV_SECTIONS` of a run config (and ``compute.num_envs``), as plain values."""
+    from omegaconf import OmegaConf
+
+    out = {k: OmegaConf.to_container(cfg[k], resolve=True) if OmegaConf.is_config(cfg.get(k)) else cfg.get(k)
+           for k in ENV_SECTIONS}
+    out["compute.num_envs"] = cfg.compute.num_envs
+    return out
+
+
+def env_config_changes(saved: dict[str, Any] | None, cfg: Any) -> list[str]:
+    """The sections of :func:`env_config_record` in which ``cfg`` differs from a checkpoint's record
+    (all of them when it has none)."""
+    now = env_config_record(cfg)
+    return sorted(now) if saved is None else sorted(k for k in set(now) | set(saved) if now.get(k) != saved.get(k))
 
 
 def resolve_init_from(path: str | Path) -> tuple[Path, str]:

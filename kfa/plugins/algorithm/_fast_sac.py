@@ -23,7 +23,14 @@ from kfa.files import atomic_write
 from kfa.plugins.algorithm.fast_sac import Params
 from kfa.policies.holosoma_onnx import PolicyFileError, extract_motion, load_policy
 from kfa.training.budget import CheckpointClock, WallClock, eta
-from kfa.training.checkpoints import find_checkpoint, init_from_record, keep_checkpoint, resolve_init_from
+from kfa.training.checkpoints import (
+    env_config_changes,
+    env_config_record,
+    find_checkpoint,
+    init_from_record,
+    keep_checkpoint,
+    resolve_init_from,
+)
 from kfa.training.log_writers import make_log_writer
 from kfa.xp import to_numpy
 
@@ -234,6 +241,7 @@ class FastSac:
         state = {"algorithm": ALGORITHM, "step": step, "learner": learner.state_dict(),
                  "rng": {"torch": torch.get_rng_state(), "replay": sampler.get_state()},
                  "env": env.snapshot() if env.backend == "mujoco" else None, "stats": capture(stats),
+                 "env_config": env_config_record(self.ctx.cfg),
                  "params": {"num_atoms": self.p.num_atoms, "v_min": learner.support_range[0],
                             "v_max": learner.support_range[1], "batch_size": self.p.batch_size}}
         path = train_dir / f"model_{step}.pt"
@@ -319,13 +327,17 @@ class FastSac:
         start = 0
         if ctx.resume is not None:
             start, ckpt = self._resume(learner, replay, sampler, train_dir)
-            if ckpt.get("env") is not None and env.backend == "mujoco":
+            changed = env_config_changes(ckpt.get("env_config"), ctx.cfg) if ckpt.get("env") is not None else []
+            if ckpt.get("env") is not None and env.backend == "mujoco" and not changed:
                 env.restore(ckpt["env"])
                 restore(stats, ckpt["stats"])
                 log.info("resume: the environments and episode statistics continue where the checkpoint was%s",
                          " (bit-exact: with the replay buffer)" if replay.added else " (the replay buffer refills)")
             else:
                 env.resume_clocks(start)  # one vectorised env step is one control step
+                if changed:
+                    log.info("resume: the environments start afresh: this run's %s differ from the checkpoint's",
+                             ", ".join(changed))
         elif self.source is not None:
             self._warm_start(learner, env)
             log.info("%s: %s (%s)%s", warm_start.KEY, self.source[0], self.source[1],

@@ -25,7 +25,7 @@ from kfa.plugins.algorithm._rsl_resume import KEY as RESUME_KEY
 from kfa.plugins.algorithm._rsl_resume import restore_training_state, save_with_training_state
 from kfa.plugins.algorithm._rsl_vecenv import RslVecEnv
 from kfa.training.budget import CheckpointClock, WallClock, eta, learn_within_budget
-from kfa.training.checkpoints import find_checkpoint, keep_checkpoint, runner_from_checkpoint
+from kfa.training.checkpoints import env_config_changes, find_checkpoint, keep_checkpoint, runner_from_checkpoint
 from kfa.training.log_writers import log_writer_cfg
 
 log = logging.getLogger("kfa")
@@ -120,7 +120,7 @@ class RslAlgorithm:
         start = 0 if runner.current_learning_iteration is None else runner.current_learning_iteration + 1
         if self.ctx.resume is not None:
             self._resume_env(runner, env, infos, start)
-        undo_save = save_with_training_state(runner, env) if env.backend == "mujoco" else (lambda: None)
+        undo_save = save_with_training_state(runner, env, self.ctx.cfg) if env.backend == "mujoco" else (lambda: None)
         todo = max(0, self.p.max_iterations - start)
         if todo == 0 and self.ctx.resume is not None:  # nothing to train: keep the evaluated checkpoint
             ckpt = find_checkpoint(Path(self.ctx.resume))
@@ -173,14 +173,17 @@ class RslAlgorithm:
         otherwise fresh environments with the training clocks (ramps, the delay of fallen starts, a
         linear assist) moved to where they were."""
         state = (infos or {}).get(RESUME_KEY)
-        if state is not None and env.backend == "mujoco":
+        changed = env_config_changes(state.get("env_config"), self.ctx.cfg) if state is not None else []
+        if state is not None and env.backend == "mujoco" and not changed:
             restore_training_state(runner, env, state)
             log.info("resume: the environments, random generators and episode statistics continue where the "
                      "checkpoint was (bit-exact)")
             return
         env.resume_clocks(start * int(self.p.runner["num_steps_per_env"]))
-        log.info("resume: the checkpoint holds no env state (%s); the environments start afresh",
-                 "env.backend=" + env.backend if state is not None else "written before kfa saved it")
+        why = ("it holds no env state (written before kfa saved it)" if state is None else
+               f"env.backend={env.backend}" if env.backend != "mujoco" else
+               f"this run's {', '.join(changed)} differ from the checkpoint's")
+        log.info("resume: the environments start afresh, not where the checkpoint was: %s", why)
 
     def progress_postfix(self, loss: dict[str, float]) -> dict[str, str]:
         """Extra progress-bar fields for an iteration with these losses (default: none)."""
