@@ -28,7 +28,8 @@ def rows_of(run: Path) -> list[dict]:
 def evaluations(run: Path, steps_per_it: int) -> list[dict]:
     """The run's own evaluation and those of its intermediate checkpoints (<run>_eval_<it>)."""
     found = []
-    for d in sorted(run.parent.glob(f"{run.name}_eval_*")) + [run]:
+    checkpoints = [d for d in run.parent.glob(f"{run.name}_eval_*") if d.name.rsplit("_", 1)[1].isdigit()]
+    for d in sorted(checkpoints) + [run]:  # other evaluations (e.g. _eval_from100) are not checkpoints of the curve
         m = json.loads((d / "metrics.json").read_text()) if (d / "metrics.json").is_file() else None
         if m is None:
             continue
