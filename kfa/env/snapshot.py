@@ -61,6 +61,13 @@ def _leaf(value: Any) -> tuple[bool, Any]:
     return False, None
 
 
+def _is_leaf(value: Any) -> bool:
+    """Whether :func:`_leaf` stores ``value`` as it is (without copying it to find out)."""
+    torch = _torch()
+    kinds = (np.ndarray, np.random.Generator, random.Random, deque, *_SCALARS)
+    return isinstance(value, kinds) or (torch is not None and isinstance(value, (torch.Tensor, torch.Generator)))
+
+
 def _children(obj: Any, packages: set[str]) -> list[tuple[str, Any]] | None:
     """The named parts of a container to walk into, or None for an object that is not walked."""
     if isinstance(obj, dict):
@@ -92,7 +99,7 @@ def capture(root: Any) -> Snapshot:
         if parts is None:
             return
         seen.add(id(obj))
-        if isinstance(obj, list) and all(_leaf(v)[0] for v in obj):
+        if isinstance(obj, list) and all(_is_leaf(v) for v in obj):
             out[path] = ("value", copy.deepcopy(obj))  # a list of scalars or arrays is one value (it may grow)
             return
         if isinstance(obj, tuple) and all(isinstance(v, _SCALARS) for v in obj):
