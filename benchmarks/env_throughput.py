@@ -105,31 +105,55 @@ def build(num_envs: int, threads: int, experiment: str, domain_rand: str = "none
 
 
 def measure(num_envs: int, steps: int, threads: int, repeats: int, experiment: str,
-            domain_rand: str = "none", library: int = 0) -> tuple[float, float, int]:
+            domain_rand: str = "none", library: int = 0) -> tuple[float, float, float, int]:
+    """(kfa env steps/s, raw rollout steps/s, raw rollout on the env's states steps/s, resets),
+    best of ``repeats``. The second bound steps, one control step at a time, exactly the states and
+    PD targets that ``sim.step`` received inside the env (recorded while the env ran; the copy is
+    counted in the env's time), so it costs the same physics work as the env and leaves out only
+    kfa's per-step work. The first lets the same start states run on freely (robots fall and lie)."""
     env = build(num_envs, threads, experiment, domain_rand, library=library)
     rng = np.random.default_rng(0)
     actions = rng.uniform(-0.2, 0.2, size=(steps, num_envs, env.num_actions))
     for k in range(20):
         env.step(actions[k])
-    best_env, best_raw = np.inf, np.inf
+    sim, sim_step = env.sim, env.sim.step
+    seen_states = np.zeros((steps,) + sim.state.shape)
+    seen_targets = np.zeros((steps, num_envs, sim.model.nu))
+
+    def recording_step(targets: np.ndarray) -> None:
+        seen_states[recording_step.k], seen_targets[recording_step.k] = sim.state, targets
+        recording_step.k += 1
+        sim_step(targets)
+
+    best_env, best_raw, best_same = np.inf, np.inf, np.inf
     resets = 0
     for _ in range(repeats):
-        start_state = env.sim.state.copy()
+        start_state = sim.state.copy()
+        recording_step.k = 0
+        sim.step = recording_step
         t = time.perf_counter()
         for k in range(steps):
             res = env.step(actions[k])
             resets += int((res.terminated | res.truncated).sum())
         best_env = min(best_env, time.perf_counter() - t)
-        env.sim.state[:] = start_state  # raw physics from the same states, same PD targets
+        del sim.step  # back to the class's method
+        end_state = sim.state.copy()
+        variants, sim.models = sim.models, [sim.model] * num_envs  # raw: the nominal model
+        t = time.perf_counter()
+        for k in range(recording_step.k):
+            sim.state[:] = seen_states[k]
+            sim.step(seen_targets[k])
+        best_same = min(best_same, (time.perf_counter() - t) * steps / max(recording_step.k, 1))
+        sim.state[:] = start_state  # raw physics from the same start states, same PD targets
         targets = env.robot.default_joint_pos + env.action_scale * actions
-        variants, env.sim.models = env.sim.models, [env.sim.model] * num_envs  # raw: the nominal model
         t = time.perf_counter()
         for k in range(steps):
-            env.sim.step(targets[k])
+            sim.step(targets[k])
         best_raw = min(best_raw, time.perf_counter() - t)
-        env.sim.models = variants
+        sim.models = variants
+        sim.state[:] = end_state
     env.close()
-    return steps * num_envs / best_env, steps * num_envs / best_raw, resets
+    return steps * num_envs / best_env, steps * num_envs / best_raw, steps * num_envs / best_same, resets
 
 
 def profile(num_envs: int, steps: int, threads: int, experiment: str, domain_rand: str = "none",
@@ -242,11 +266,13 @@ def main() -> None:
         return main_library(args)
     sets = ["none"] if args.domain_rand in (None, "none") else ["none", args.domain_rand]
     print(f"experiment={args.experiment}")
-    print(f"{'envs':>6} {'domain_rand':>12} {'kfa env steps/s':>16} {'raw rollout steps/s':>20} {'ratio':>7} {'resets':>7}")
+    print(f"{'envs':>6} {'domain_rand':>12} {'kfa env steps/s':>16} {'raw rollout steps/s':>20} {'ratio':>7} "
+          f"{'raw on env states':>18} {'ratio':>7} {'resets':>7}")
     for n in args.envs:
         for dr in sets:
-            env_sps, raw_sps, resets = measure(n, args.steps, args.threads, args.repeats, args.experiment, dr)
-            print(f"{n:>6} {dr:>12} {env_sps:>16.0f} {raw_sps:>20.0f} {env_sps / raw_sps:>7.2f} {resets:>7}", flush=True)
+            env_sps, raw_sps, same_sps, resets = measure(n, args.steps, args.threads, args.repeats, args.experiment, dr)
+            print(f"{n:>6} {dr:>12} {env_sps:>16.0f} {raw_sps:>20.0f} {env_sps / raw_sps:>7.2f} "
+                  f"{same_sps:>18.0f} {env_sps / same_sps:>7.2f} {resets:>7}", flush=True)
 
 
 def main_library(args) -> None:
@@ -258,8 +284,8 @@ def main_library(args) -> None:
     for n in args.envs:
         one = lib = raw = 0.0
         for _ in range(args.repeats):  # alternate, so that drift in the machine's speed hits both alike
-            a, r, _ = measure(n, args.steps, args.threads, 1, args.experiment)
-            b, r2, _ = measure(n, args.steps, args.threads, 1, args.experiment, library=args.library)
+            a, r, _, _ = measure(n, args.steps, args.threads, 1, args.experiment)
+            b, r2, _, _ = measure(n, args.steps, args.threads, 1, args.experiment, library=args.library)
             one, lib, raw = max(one, a), max(lib, b), max(raw, r, r2)
         print(f"{n:>6} {one:>17.0f} {lib:>16.0f} {lib / one:>7.2f} {raw:>20.0f}", flush=True)
 

@@ -82,3 +82,15 @@ def test_misbehaving_plugins_are_named_on_torch_states_too(make_env, kind, mode)
         _manager(kind, mode, 3)(s)
     msg = str(exc.value)
     assert msg.startswith(f"{KEYS[kind]}: {kind} plugin '_misbehaving' (test_plugin_errors)") and CASES[mode] in msg
+
+
+def test_a_nan_term_is_named_even_when_its_weight_is_zero(make_env):
+    """The reward manager checks the weighted sum once per step; a NaN times a zero weight is
+    still NaN there, so the bad term is found and named, not hidden behind a finite total."""
+    s = exact_reset(make_env(num_envs=3), 50)
+    cfg = {"terms": {"fine": {"type": "test_misbehaving", "mode": "ok", "weight": 1.0},
+                     "bad": {"type": "test_misbehaving", "mode": "nan", "weight": 0.0}}}
+    with pytest.raises(PluginError, match=r"^reward\.terms\.bad: .*returned non-finite values \(NaN or inf\) in 1 of 3"):
+        RewardManager(cfg, 3, 0.02).compute(s)
+    cfg["terms"]["bad"]["mode"] = "ok"
+    assert np.all(RewardManager(cfg, 3, 0.02).compute(s) == 0.0)

@@ -52,12 +52,13 @@ class Term:
     def __call__(self, state, deferred: list | None = None) -> np.ndarray:
         """The term's (N,) values ((N, ...) for observations), checked: a wrong shape, a
         non-finite value or an exception inside the plugin is a one-line error naming the term
-        and the module it comes from. With ``deferred`` (a list) and device arrays, the finiteness
-        check is queued there for :func:`check_finite` (one device sync per manager, not per term)."""
+        and the module it comes from. With ``deferred`` (a list), the finiteness check is queued there
+        for :func:`check_finite` (one check, and one device sync, per manager and step, not per term)."""
         like = state.joint_pos
         try:
             out = self.fn(state, self.params)
-            if namespace(out) is not namespace(like) or not hasattr(out, "shape"):  # e.g. a numpy-only plugin
+            if type(out) is not type(like) and (namespace(out) is not namespace(like) or not hasattr(out, "shape")):
+                # e.g. a numpy-only plugin on torch states
                 out = asarray_like(out, like)
         except ConfigError as exc:  # a body or joint name the robot lacks, found at first use
             raise ConfigError(f"{self.key}: {exc}") from None
@@ -69,7 +70,7 @@ class Term:
             want = f"({n}, ...)" if self.kind == "observation" else f"({n},)"
             raise PluginError(f"{self.key}: {self.where()} returned shape {tuple(out.shape)}; expected {want}, one value per environment")
         if self.kind != "termination":
-            if deferred is not None and not isinstance(out, np.ndarray):
+            if deferred is not None:
                 deferred.append((self, out))
             else:
                 self.check_finite(out)
@@ -87,16 +88,20 @@ class Term:
         return f"{self.kind} plugin {getattr(self.fn, '__name__', self.name)!r} ({getattr(self.fn, '__module__', '?')})"
 
 
-def check_finite(deferred: list) -> None:
-    """The queued finiteness checks of one manager's terms: one device sync, and on a failure the
-    first bad term's own error."""
+def check_finite(deferred: list, combined: list, what: str) -> None:
+    """The queued finiteness checks of one manager's terms. ``combined`` holds what the manager
+    built from them (the weighted reward sum, the observation groups): NaN and inf propagate into
+    it, so one check of it per step (one device sync) stands for every term's. Only when it fails
+    are the terms checked one by one, and the first bad term's own error is raised; ``what`` names
+    the combination when no term is bad on its own (a value that overflowed the float dtype)."""
     if not deferred:
         return
-    xp = namespace(deferred[0][1])
-    if bool(xp.all(xp.stack([xp.all(xp.isfinite(out)) for _, out in deferred]))):
+    xp = namespace(combined[0])
+    if all(bool(xp.all(xp.isfinite(c))) for c in combined):
         return
     for term, out in deferred:
         term.check_finite(out)
+    raise PluginError(f"{what}: non-finite values (NaN or inf) from finite terms: a term overflowed the float dtype")
 
 
 def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Term]:
@@ -219,7 +224,7 @@ class RewardManager:
             self.episode_sums[t.name] += r
             if probing:
                 parts[t.name] = r
-        check_finite(deferred)
+        check_finite(deferred, [total], "reward: the weighted sum of the terms")
         self.probe_metrics = self.probe.add_step(parts, state.recovery_episode) if probing else None
         self.steps += 1
         return total
@@ -282,7 +287,9 @@ class TerminationManager:
 
 
 class ObservationManager:
-    """Named observation groups (e.g. ``policy``, ``critic``) of concatenated terms."""
+    """Named observation groups (e.g. ``policy``, ``critic``) of concatenated terms. Terms are
+    pure functions of the state: one that several groups list with the same type and parameters
+    is computed once per step and shared (each group adds its own noise)."""
 
     def __init__(self, cfg, rng: np.random.Generator) -> None:
         groups = cfg.get("groups") or {}
@@ -292,6 +299,7 @@ class ObservationManager:
                        for g, body in groups.items()}
         if not self.groups:
             raise ConfigError("observation.groups: at least one group expected")
+        self._keys = {g: [(t.fn, repr(t.params)) for t in terms] for g, terms in self.groups.items()}
         self.rng = rng
         self._torch_gen = None  # noise on torch states: a generator on their device, seeded from rng
         self.sizes: dict[str, list[tuple[str, int]]] = {}  # per group: (term name, width), after compute
@@ -308,17 +316,20 @@ class ObservationManager:
         xp = namespace(like)
         out = {}
         deferred: list = []
+        computed: dict[tuple, Any] = {}
         for g, terms in self.groups.items():
             parts = []
-            for t in terms:
-                v = xp.reshape(xp.astype(t(state, deferred), like.dtype), (state.num_envs, -1))
+            for t, key in zip(terms, self._keys[g]):
+                if key not in computed:
+                    computed[key] = xp.reshape(xp.astype(t(state, deferred), like.dtype), (state.num_envs, -1))
+                v = computed[key]
                 n = t.settings.get("noise", 0.0)
                 if noise and n > 0:
                     v = v + self._uniform(n, v)
                 parts.append(v)
             self.sizes[g] = [(t.name, int(p.shape[1])) for t, p in zip(terms, parts)]
             out[g] = xp.astype(xp.concat(parts, axis=1), xp.float32)
-        check_finite(deferred)
+        check_finite(deferred, list(out.values()), "observation.groups")
         return out
 
     def _uniform(self, n: float, like):
