@@ -6,8 +6,10 @@ measured in the same run.
         [--steps 200] [--threads 2] [--domain-rand kfa_authors]
 
 ``--experiment kfa`` has every paper term plus the recovery task on (GRSI starts, gates).
-Both sides step the same states with the same thread pool; the ratio is what kfa's per-step work
-(observations, rewards, terminations, resets, reference lookups) costs. Target ratio ≥ 0.6.
+Both sides start from the same states and use the same thread pool; the ratio is what kfa's
+per-step work (observations, rewards, terminations, resets, reference lookups) costs, plus the
+difference in physics between the env's states and freely falling robots (the second bound below
+removes that). Target ratio ≥ 0.6 (the throughput issue asks ≥ 0.85).
 
 ``--domain-rand NAME`` measures each size twice in the same run, without (``domain_rand=none``) and
 with ``domain_rand=NAME`` (events, model variants, pushes); the raw baseline always steps the
@@ -34,26 +36,42 @@ and prints the functions with the most time of their own and the share spent ste
 
     python benchmarks/env_throughput.py --experiment kfa --envs 256 --profile
 
-Measured 2026-12-20 on 2 cores (AMD EPYC, the machine idle), 200 steps, best of 3:
+Two raw bounds are printed. ``raw rollout`` (the first ratio, the one the throughput targets
+were set against) lets the same start states run on with the same PD targets and no resets: the
+robots fall and lie. ``raw on env states`` steps, one control step at a time, exactly the states
+and PD targets that the env's own ``sim.step`` received (recorded while the env ran), so it is the
+same physics work as the env, and its ratio is what kfa's per-step Python costs alone.
 
-    experiment            envs  kfa env steps/s  raw rollout steps/s  ratio
-    ablation_beyondmimic    64             5990                11585   0.52
-    ablation_beyondmimic   256             7808                12651   0.62
-    kfa                     64             7034                11394   0.62
-    kfa                    256             8426                12008   0.70
+Measured 2026-12-21 on 2 cores (AMD EPYC, a training paused meanwhile), 200 steps, best of 3.
+Between two runs of the same code the numbers moved by up to 13 % (the raw bound on identical
+states: 10459 against 11877 steps/s), so differences below that are noise:
 
-The profile (``--profile``, same machine): with the kfa experiment at 256 envs a control step
-took 31.1 ms under the profiler, 23.9 ms of it (77 %) inside ``mujoco.rollout``; with
-ablation_beyondmimic at 64 envs 13.8 ms, 8.9 ms (65 %) in the rollout. The rest is spread thin:
-no kfa function has more than 2 % of the time of its own. The largest are the per-step state
-refresh (``TrackingEnv._refresh_state``, 1.5 %), numpy reductions, the quaternion helpers of
-``kfa.geometry`` (``_cross``, ``quat_mul``, ``quat_apply``, ``np.stack``: about 4 % together),
-the term managers' own bookkeeping (``Term.__call__``'s checks, about 1 %) and, for resets,
-``mj_forward`` (0.7–1.5 %). Note that inside the env the rollout call itself took 8.9 ms per step
-at 64 envs, against 5.5 ms per step in the raw loop of the same run (11585 steps/s), so part of
-the gap to the raw bound is in the rollout call, not in kfa's Python. Why it is slower there is
-not measured yet; the states differ (the env resets fallen robots upright with their feet in
-contact, the raw loop lets them fall and lie), and so may the caches after kfa's work.
+    experiment            envs  kfa env steps/s  raw rollout  ratio  raw on env states  ratio
+    ablation_beyondmimic    64             5532        11404   0.49               9189   0.60
+    ablation_beyondmimic   256             7611        12460   0.61               9675   0.79
+    kfa                     64             7639        12614   0.61              11877   0.64
+    kfa                    256             9471        12011   0.79              12036   0.79
+    kfa, kfa_authors DR     64             5348         8897   0.60               8781   0.61
+    kfa, kfa_authors DR    256             7225         9472   0.76               9925   0.73
+
+What binds, measured: kfa's own work per control step is about 3–4 ms whatever the number of
+envs (ablation_beyondmimic at 64 envs: 12.8 ms per step, of which 8.9 ms in ``mujoco.rollout``;
+256 envs: 41.0 and 34.7 ms), so at 64 envs it is a third of the step and at 256 a sixth to a
+fifth. The env's own states also cost more physics than the free-running bound's lying robots at
+64 envs with BeyondMimic's terms (9189 against 11404 steps/s above; 8.4 against 6.6 ms per step in
+a separate run), which no change to kfa's Python can recover: against the first bound 0.85 is out
+of reach there. The profile (``--profile``, 2026-12-20): with the kfa experiment at 256 envs a
+control step took 31.1 ms under the profiler, 23.9 ms of it (77 %) inside ``mujoco.rollout``;
+with ablation_beyondmimic at 64 envs 13.8 ms, 8.9 ms (65 %) in the rollout. The rest is spread
+thin over about a thousand small numpy calls: no kfa function has more than 2 % of the time of
+its own. The largest are the observation and reward terms (about 2.4 ms of a 12.2 ms profiled
+step for kfa at 64 envs, 37 terms), the per-step state refresh (``TrackingEnv._refresh_state``,
+0.8 ms, twice in steps with resets), the quaternion helpers of ``kfa.geometry`` (``quat_apply``,
+``_cross``, ``quat_mul``, ``np.stack``), and resets (``mj_forward`` and the init-state sources,
+0.4–0.6 ms). Since then each manager checks finiteness once per step (on the weighted reward sum
+and the observation groups, not per term) and a term listed in several observation groups is
+computed once; the same runs with the code before these changes gave 5798 / 6673 / 7359 / 9402
+steps/s, within the noise.
 """
 
 from __future__ import annotations
