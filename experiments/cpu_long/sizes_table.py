@@ -1,0 +1,46 @@
+"""The table of ``sizes.sh``: per size, env steps, gradient updates and the evaluation reached in
+the same wall-clock budget (``outputs/cpu_long_sizes/<size>/summary.json``).
+
+    python experiments/cpu_long/sizes_table.py [OUTPUTS_DIR] [--out FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def rows(root: Path) -> list[str]:
+    out = []
+    for summary in sorted(root.glob("*/summary.json")):
+        s = json.loads(summary.read_text())
+        for algo, r in s["results"].items():
+            steps = r.get("env_steps")
+            rate = steps / r["train_time_s"] if steps and r.get("train_time_s") else None
+            out.append(f"| {summary.parent.name} | {algo} | {s['budget_s']:.0f} | {steps or '–'} | "
+                       f"{'–' if rate is None else f'{rate:.0f}'} | {r.get('gradient_updates') or '–'} | "
+                       f"{r['success']} | {r['tracked_s']:.2f} | {r['e_mpboe']:.2f} |")
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("root", nargs="?", default=str(REPO / "outputs" / "cpu_long_sizes"))
+    ap.add_argument("--out", default=None, help="also write the table here (markdown)")
+    args = ap.parse_args()
+    body = rows(Path(args.root))
+    if not body:
+        raise SystemExit(f"{args.root}: no finished size (no */summary.json)")
+    table = "\n".join(["| size | algorithm | budget (s) | env steps | env steps/s | gradient updates | Succ. | "
+                       "tracked (s) | E_mpboe (1e-2 rad) |", "| --- | --- | ---: | ---: | ---: | ---: | --- | ---: | ---: |",
+                       *body]) + "\n"
+    print(table)
+    if args.out:
+        Path(args.out).write_text(table)
+
+
+if __name__ == "__main__":
+    main()
