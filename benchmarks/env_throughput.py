@@ -68,9 +68,8 @@ its own. The largest are the observation and reward terms (about 2.4 ms of a 12.
 step for kfa at 64 envs, 37 terms), the per-step state refresh (``TrackingEnv._refresh_state``,
 0.8 ms, twice in steps with resets), the quaternion helpers of ``kfa.geometry`` (``quat_apply``,
 ``_cross``, ``quat_mul``, ``np.stack``), and resets (``mj_forward`` and the init-state sources,
-0.4–0.6 ms). Since then each manager checks finiteness once per step (on the weighted reward sum
-and the observation groups, not per term) and a term listed in several observation groups is
-computed once; the same runs with the code before these changes gave 5798 / 6673 / 7359 / 9402
+0.4–0.6 ms). Since then each manager checks finiteness once per step (on all its terms' values joined,
+not term by term) and a term listed in several observation groups is computed once; the same runs with the code before these changes gave 5798 / 6673 / 7359 / 9402
 steps/s, within the noise.
 """
 

@@ -85,8 +85,8 @@ def test_misbehaving_plugins_are_named_on_torch_states_too(make_env, kind, mode)
 
 
 def test_a_nan_term_is_named_even_when_its_weight_is_zero(make_env):
-    """The reward manager checks the weighted sum once per step; a NaN times a zero weight is
-    still NaN there, so the bad term is found and named, not hidden behind a finite total."""
+    """The reward manager checks all its terms' values at once per step, each term's own values
+    (not the weighted sum): a NaN term is named even when its weight is zero."""
     s = exact_reset(make_env(num_envs=3), 50)
     cfg = {"terms": {"fine": {"type": "test_misbehaving", "mode": "ok", "weight": 1.0},
                      "bad": {"type": "test_misbehaving", "mode": "nan", "weight": 0.0}}}

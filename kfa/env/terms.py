@@ -88,20 +88,18 @@ class Term:
         return f"{self.kind} plugin {getattr(self.fn, '__name__', self.name)!r} ({getattr(self.fn, '__module__', '?')})"
 
 
-def check_finite(deferred: list, combined: list, what: str) -> None:
-    """The queued finiteness checks of one manager's terms. ``combined`` holds what the manager
-    built from them (the weighted reward sum, the observation groups): NaN and inf propagate into
-    it, so one check of it per step (one device sync) stands for every term's. Only when it fails
-    are the terms checked one by one, and the first bad term's own error is raised; ``what`` names
-    the combination when no term is bad on its own (a value that overflowed the float dtype)."""
+def check_finite(deferred: list) -> None:
+    """The queued finiteness checks of one manager's terms, each on the term's own values: one
+    check of them all joined (and one device sync) per step, and only on a failure the terms one
+    by one, raising the first bad term's own error."""
     if not deferred:
         return
-    xp = namespace(combined[0])
-    if all(bool(xp.all(xp.isfinite(c))) for c in combined):
+    outs = [out for _, out in deferred]
+    xp, n = namespace(outs[0]), outs[0].shape[0]
+    if bool(xp.all(xp.isfinite(xp.concat([xp.reshape(o, (n, -1)) for o in outs], axis=1)))):
         return
     for term, out in deferred:
         term.check_finite(out)
-    raise PluginError(f"{what}: non-finite values (NaN or inf) from finite terms: a term overflowed the float dtype")
 
 
 def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Term]:
@@ -224,7 +222,7 @@ class RewardManager:
             self.episode_sums[t.name] += r
             if probing:
                 parts[t.name] = r
-        check_finite(deferred, [total], "reward: the weighted sum of the terms")
+        check_finite(deferred)
         self.probe_metrics = self.probe.add_step(parts, state.recovery_episode) if probing else None
         self.steps += 1
         return total
@@ -329,7 +327,7 @@ class ObservationManager:
                 parts.append(v)
             self.sizes[g] = [(t.name, int(p.shape[1])) for t, p in zip(terms, parts)]
             out[g] = xp.astype(xp.concat(parts, axis=1), xp.float32)
-        check_finite(deferred, list(out.values()), "observation.groups")
+        check_finite(deferred)
         return out
 
     def _uniform(self, n: float, like):
