@@ -134,19 +134,17 @@ def measure(num_envs: int, steps: int, threads: int, repeats: int, experiment: s
     for k in range(20):
         env.step(actions[k])
     sim, sim_step = env.sim, env.sim.step
-    seen_states = np.zeros((steps,) + sim.state.shape)
-    seen_targets = np.zeros((steps, num_envs, sim.model.nu))
+    seen: list[tuple[np.ndarray, np.ndarray]] = []  # (state, PD targets) of each sim.step inside the env
 
     def recording_step(targets: np.ndarray) -> None:
-        seen_states[recording_step.k], seen_targets[recording_step.k] = sim.state, targets
-        recording_step.k += 1
+        seen.append((sim.state.copy(), np.array(targets)))
         sim_step(targets)
 
     best_env, best_raw, best_same = np.inf, np.inf, np.inf
     resets = 0
     for _ in range(repeats):
         start_state = sim.state.copy()
-        recording_step.k = 0
+        seen.clear()
         sim.step = recording_step
         t = time.perf_counter()
         for k in range(steps):
@@ -157,10 +155,10 @@ def measure(num_envs: int, steps: int, threads: int, repeats: int, experiment: s
         end_state = sim.state.copy()
         variants, sim.models = sim.models, [sim.model] * num_envs  # raw: the nominal model
         t = time.perf_counter()
-        for k in range(recording_step.k):
-            sim.state[:] = seen_states[k]
-            sim.step(seen_targets[k])
-        best_same = min(best_same, (time.perf_counter() - t) * steps / max(recording_step.k, 1))
+        for state, targets in seen:
+            sim.state[:] = state
+            sim.step(targets)
+        best_same = min(best_same, (time.perf_counter() - t) * steps / max(len(seen), 1))
         sim.state[:] = start_state  # raw physics from the same start states, same PD targets
         targets = env.robot.default_joint_pos + env.action_scale * actions
         t = time.perf_counter()

@@ -41,31 +41,31 @@ def _walked(obj: Any, packages: set[str]) -> bool:
     return top in packages and hasattr(obj, "__dict__") and getattr(type(obj), "snapshot", True) is not False
 
 
+def _is_leaf(value: Any) -> bool:
+    """Whether ``value`` is stored as it is (see :func:`_leaf`), without copying it to find out."""
+    torch = _torch()
+    kinds = (np.ndarray, np.random.Generator, random.Random, deque, *_SCALARS)
+    return isinstance(value, kinds) or (torch is not None and isinstance(value, (torch.Tensor, torch.Generator)))
+
+
 def _leaf(value: Any) -> tuple[bool, Any]:
     """(True, its record) for a value that is stored as it is, (False, None) for a container."""
+    if not _is_leaf(value):
+        return False, None
     if isinstance(value, np.ndarray):
         return True, ("ndarray", value.copy())
     if isinstance(value, np.random.Generator):
         return True, ("generator", value.bit_generator.state)
     if isinstance(value, random.Random):
         return True, ("random", value.getstate())
-    torch = _torch()
-    if torch is not None and isinstance(value, torch.Tensor):
-        return True, ("tensor", value.detach().clone())
-    if torch is not None and isinstance(value, torch.Generator):
-        return True, ("torch_generator", value.get_state())
     if isinstance(value, _SCALARS):
         return True, ("value", value)
     if isinstance(value, deque):
         return True, ("value", copy.deepcopy(value))
-    return False, None
-
-
-def _is_leaf(value: Any) -> bool:
-    """Whether :func:`_leaf` stores ``value`` as it is (without copying it to find out)."""
     torch = _torch()
-    kinds = (np.ndarray, np.random.Generator, random.Random, deque, *_SCALARS)
-    return isinstance(value, kinds) or (torch is not None and isinstance(value, (torch.Tensor, torch.Generator)))
+    if isinstance(value, torch.Tensor):
+        return True, ("tensor", value.detach().clone())
+    return True, ("torch_generator", value.get_state())
 
 
 def _children(obj: Any, packages: set[str]) -> list[tuple[str, Any]] | None:
