@@ -59,6 +59,20 @@ def test_diverged_simulation_is_reset_counted_and_never_reaches_the_learner(make
     assert res.reward[1] == 0.0 and env.state.episode_step[1] == 0
 
 
+def test_a_sensor_too_large_for_float32_counts_as_diverged(make_env):
+    """A finite state can carry sensor values (float64) that overflow the float32 observations."""
+    env = make_env(num_envs=3)
+    exact_reset(env, 0)
+    env.sim.step(np.broadcast_to(env.robot.default_joint_pos, (3, 29)).copy())
+    assert not env.sim.diverged(env.cfg.nonfinite_qvel).any()
+    env.sim.sensordata[2, 0] = 1e39  # finite in float64, inf in float32
+    env.sim.sensordata[0, 1] = np.nan
+    mask = env.sim.diverged(env.cfg.nonfinite_qvel)
+    assert mask.tolist() == [True, False, True]
+    env.sim.sanitize(mask)
+    assert np.isfinite(env.sim.sensordata.astype(np.float32)).all()
+
+
 def test_nan_actions_are_not_applied(make_env):
     env = make_env(num_envs=2)
     a = np.zeros((2, 29))

@@ -21,19 +21,46 @@ CURVES = ((("Episode/length_s/tracking", "Episode/length_s"), "tracking episode 
           (("Performance/steps_per_second",), "env-steps per second"))
 
 
+def parts_of(run: Path) -> list[Path]:
+    """The run folder and the folders run.sh resumed it into after kills (<run>_part2, _part3, ...)."""
+    parts, k = [run], 2
+    while (run.parent / f"{run.name}_part{k}").is_dir():
+        parts.append(run.parent / f"{run.name}_part{k}")
+        k += 1
+    return parts
+
+
 def rows_of(run: Path) -> list[dict]:
-    return [json.loads(line) for line in (run / "train" / "metrics.jsonl").read_text().splitlines() if line.strip()]
+    """metrics.jsonl rows of the run and its parts as one log: a part's rows replace those from its
+    first iteration on, and its wall-clock continues the previous part's."""
+    rows: list[dict] = []
+    for part in parts_of(run):
+        path = part / "train" / "metrics.jsonl"
+        new = [json.loads(line) for line in path.read_text().splitlines() if line.strip()] if path.is_file() else []
+        if not new:
+            continue
+        rows = [r for r in rows if r["iteration"] < new[0]["iteration"]]
+        offset = rows[-1].get("wall_time_s", 0.0) if rows else 0.0
+        rows += [{**r, "wall_time_s": r["wall_time_s"] + offset} if "wall_time_s" in r else r for r in new]
+    return rows
+
+
+def final_of(run: Path) -> Path:
+    """The part that finished the run (the newest with metrics.json; the run folder if none did)."""
+    done = [p for p in parts_of(run) if (p / "metrics.json").is_file()]
+    return done[-1] if done else run
 
 
 def evaluations(run: Path, steps_per_it: int) -> list[dict]:
     """The run's own evaluation and those of its intermediate checkpoints (<run>_eval_<it>)."""
     found = []
     checkpoints = [d for d in run.parent.glob(f"{run.name}_eval_*") if d.name.rsplit("_", 1)[1].isdigit()]
-    for d in sorted(checkpoints) + [run]:  # other evaluations (e.g. _eval_from100) are not checkpoints of the curve
+    final = final_of(run)
+    for d in sorted(checkpoints) + [final]:  # other evaluations (e.g. _eval_from100) are not checkpoints of the curve
         m = json.loads((d / "metrics.json").read_text()) if (d / "metrics.json").is_file() else None
         if m is None:
             continue
-        it = int(d.name.rsplit("_", 1)[1]) if d != run else m["budget"].get("iterations")
+        it = int(d.name.rsplit("_", 1)[1]) if d != final else m["budget"].get("iterations")
         rec = m.get("recovery") or {}
         found.append({"iteration": it, "env_steps": it * steps_per_it, "tracked_s": m["mean_tracked_s"],
                       "successes": m["successes"], "trials": m["num_trials"], "e_mpboe": m["e_mpboe"],
@@ -89,7 +116,8 @@ def main() -> None:
     out, lines = {}, ["# cpu_long study: measured by kfa on 2 cores", ""]
     for run in runs:
         rows = rows_of(run)
-        cfg_budget = json.loads((run / "metrics.json").read_text())["budget"] if (run / "metrics.json").is_file() else {}
+        final = final_of(run) / "metrics.json"
+        cfg_budget = json.loads(final.read_text())["budget"] if final.is_file() else {}
         steps_per_it = int(cfg_budget.get("total_env_steps", 0) / max(cfg_budget.get("iterations", 1), 1)) or 6144
         evals = evaluations(run, steps_per_it)
         png = HERE / f"{run.name}_curves.png"

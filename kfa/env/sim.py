@@ -20,6 +20,7 @@ from kfa.robot import set_pd_gains
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL  # rollout's default: the PD targets alone
+FLOAT32_MAX = float(np.finfo(np.float32).max)  # larger sensor values would be inf as observations
 
 
 @dataclass
@@ -150,13 +151,17 @@ class BatchedSim:
         return a
 
     def diverged(self, qvel_limit: float) -> np.ndarray:
-        """(N,) bool: a non-finite physics state or |qvel| above ``qvel_limit`` (rad/s, m/s)."""
-        return ~np.isfinite(self.state).all(axis=1) | (np.abs(self.qvel) > qvel_limit).any(axis=1)
+        """(N,) bool: a non-finite physics state, |qvel| above ``qvel_limit`` (rad/s, m/s), or a
+        sensor value that is non-finite or too large for float32 (observations are float32)."""
+        return (~np.isfinite(self.state).all(axis=1) | (np.abs(self.qvel) > qvel_limit).any(axis=1)
+                | ~(np.abs(self.sensordata) <= FLOAT32_MAX).all(axis=1))
 
     def sanitize(self, mask: np.ndarray) -> None:
-        """Replace non-finite values of the environments in ``mask`` by 0 (state and sensors)."""
+        """Replace non-finite values of the environments in ``mask`` by 0 (state and sensors), and
+        sensor values too large for float32 as well."""
         self.state[mask] = np.nan_to_num(self.state[mask], nan=0.0, posinf=0.0, neginf=0.0)
-        self.sensordata[mask] = np.nan_to_num(self.sensordata[mask], nan=0.0, posinf=0.0, neginf=0.0)
+        sensors = self.sensordata[mask]
+        self.sensordata[mask] = np.where(np.abs(sensors) <= FLOAT32_MAX, sensors, 0.0)
 
     def close(self) -> None:
         if self._pool is not None:

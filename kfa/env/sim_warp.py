@@ -22,6 +22,7 @@ import dataclasses
 import mujoco
 import numpy as np
 
+from kfa.env.sim import FLOAT32_MAX
 from kfa.errors import ConfigError, KfaError
 from kfa.geometry import quat_apply_inv, quat_normalize
 
@@ -193,18 +194,22 @@ class WarpSim:
                                    f"{'; '.join(what)}; raise that setting (contacts would be dropped otherwise)")
 
     def diverged(self, qvel_limit: float):
-        """(N,) bool tensor: a non-finite state or |qvel| above ``qvel_limit``."""
+        """(N,) bool tensor: as :meth:`kfa.env.sim.BatchedSim.diverged` (state, |qvel| and sensors)."""
         import torch
 
         finite = torch.isfinite(self.qpos).all(dim=1) & torch.isfinite(self.qvel).all(dim=1)
-        return ~finite | (self.qvel.abs() > qvel_limit).any(dim=1)
+        sensors_ok = (self.sensordata.abs() <= FLOAT32_MAX).all(dim=1)
+        return ~finite | (self.qvel.abs() > qvel_limit).any(dim=1) | ~sensors_ok
 
     def sanitize(self, mask) -> None:
-        """Replace non-finite values of the worlds in ``mask`` by 0 (state and sensors)."""
+        """Replace non-finite values of the worlds in ``mask`` by 0 (state and sensors), and sensor
+        values too large for float32 as well."""
         import torch
 
-        for a in (self.qpos, self.qvel, self.sensordata):
+        for a in (self.qpos, self.qvel):
             a[mask] = torch.nan_to_num(a[mask], nan=0.0, posinf=0.0, neginf=0.0)
+        sensors = self.sensordata[mask]
+        self.sensordata[mask] = torch.where(sensors.abs() <= FLOAT32_MAX, sensors, torch.zeros_like(sensors))
 
     def add_root_velocity(self, env_ids, lin_vel_w, ang_vel_w=None) -> None:
         """As :meth:`kfa.env.sim.BatchedSim.add_root_velocity` (world-frame velocities)."""
