@@ -31,13 +31,17 @@ def _mean(rows: list[dict], key: str) -> float | None:
 
 def training_summary(run: Path) -> dict:
     """Tracking-episode length (s) early and late in training, the final tracking step share and
-    the dominant terms of the reward-scale report."""
+    the dominant terms of the reward-scale report. A run without the recovery task logs no episode
+    kinds: every episode tracks, and its episode length is used (``all_episodes_track``)."""
     rows = read_metrics(run / "train" / "metrics.jsonl") if (run / "train" / "metrics.jsonl").is_file() else []
     tenth = max(1, len(rows) // 10)
     first = rows[0] if rows else {}
     dominant = sorted({k.split("/")[1] for k, v in first.items() if k.endswith("/num_dominant") and v > 0})
-    return {"tracking_len_early": _mean(rows[:tenth], "Episode/length_s/tracking"),
-            "tracking_len_late": _mean(rows[-tenth:], "Episode/length_s/tracking"),
+    kinds = any("Episode/length_s/tracking" in r for r in rows)
+    key = "Episode/length_s/tracking" if kinds or not rows else "Episode/length_s"
+    return {"tracking_len_early": _mean(rows[:tenth], key),
+            "tracking_len_late": _mean(rows[-tenth:], key),
+            "all_episodes_track": bool(rows) and not kinds,
             "tracking_share_late": _mean(rows[-tenth:], "Episode/step_share/tracking"),
             "dominated_kinds": dominant}
 
@@ -66,8 +70,9 @@ def table(outputs: Path, copy: Path | None) -> str:
             lines.append(f"| {variant} | {seed} | {m['mean_tracked_s']:.2f} | {m['successes']}/{m['num_trials']} "
                          f"| {m['e_mpboe']:.2f} | {rec.get('stood', 0)}/{rec.get('num_trials', 0)} "
                          f"| {rec.get('recovered', 0)}/{rec.get('num_trials', 0)} "
-                         f"| {fmt(t['tracking_len_early'])} → {fmt(t['tracking_len_late'])} "
-                         f"| {fmt(t['tracking_share_late'])} | {fmt(_steps(m), 2)} |")
+                         f"| {fmt(t['tracking_len_early'])} → {fmt(t['tracking_len_late'])}"
+                         f"{' (all episodes)' if t['all_episodes_track'] else ''} "
+                         f"| {'1' if t['all_episodes_track'] else fmt(t['tracking_share_late'])} | {fmt(_steps(m), 2)} |")
             if copy is not None:
                 dest = copy / motion_dir.name
                 dest.mkdir(parents=True, exist_ok=True)
