@@ -91,6 +91,8 @@ def main() -> None:
     ap.add_argument("outputs", nargs="?", default=str(REPO / "outputs" / "recovery"))
     ap.add_argument("--copy", default=None, help="copy per-run files into this folder")
     args = ap.parse_args()
+    if not Path(args.outputs).is_dir():
+        raise SystemExit(f"{args.outputs}: no such folder (expected run.sh's outputs, e.g. outputs/recovery)")
     print(table(Path(args.outputs), Path(args.copy) if args.copy else None))
 
 
