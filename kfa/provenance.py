@@ -16,6 +16,9 @@ PACKAGES = (DISTRIBUTION, "mujoco", "torch", "rsl-rl-lib", "hydra-core", "omegac
 
 
 def git_commit(path: Path) -> dict[str, Any]:
+    """The commit checked out at ``path`` and whether tracked files differ from it (``dirty``; untracked
+    files do not count, as in ``git describe --dirty``); ``None`` values outside a git checkout."""
+
     def git(*args: str) -> str | None:
         try:
             return subprocess.run(["git", *args], cwd=path, capture_output=True, text=True, timeout=5,
@@ -24,7 +27,7 @@ def git_commit(path: Path) -> dict[str, Any]:
             return None
 
     commit = git("rev-parse", "HEAD")
-    dirty = git("status", "--porcelain")
+    dirty = git("status", "--porcelain", "--untracked-files=no")
     return {"commit": commit, "dirty": bool(dirty) if dirty is not None else None}
 
 

@@ -72,6 +72,22 @@ def test_the_linear_schedule_reaches_zero_and_then_pushes_nothing(robot, default
         env.close()
 
 
+def test_the_linear_schedule_waits_for_the_first_fallen_starts(robot, default_motion):
+    """With recovery.fallen_starts_after_steps = 3 the force stays full for 3 control steps (no
+    recovery episodes to push yet), then anneals over anneal_steps, as without a delay."""
+    env = make_env(robot, default_motion, ["assist.anneal_steps=4", "recovery.fallen_starts_after_steps=3"], num_envs=2)
+    try:
+        scales = []
+        for _ in range(8):
+            env.advance(np.zeros((2, env.num_actions)))
+            scales.append(env.assist.schedule.scale)
+        np.testing.assert_allclose(scales, [1.0, 1.0, 1.0, 0.75, 0.5, 0.25, 0.0, 0.0], atol=1e-12)
+        env.resume_clocks(4)  # a resumed run: one step into the anneal
+        assert env.assist.schedule.scale == 0.75
+    finally:
+        env.close()
+
+
 def test_the_adaptive_schedule_decays_only_when_enough_fallen_starts_stand():
     s = AssistSchedule(AssistParams(schedule="adaptive", window_episodes=4, stand_rate=0.5, decay=0.5, min_scale=0.2))
     s.episodes_ended(np.array([True, False, False, False]))  # 1 of 4 stood: no decay

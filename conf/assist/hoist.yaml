@@ -5,7 +5,7 @@ name: hoist
 bodies: [pelvis, torso_link]
 weight_fraction: 0.6  # of the robot's weight m·g, in all (0.3 each); HoST pulls with about 60 %
 schedule: linear  # linear: 1 → 0 over anneal_steps; adaptive: × decay whenever the stand-up rate passes stand_rate
-anneal_steps: 4800  # training control steps (200 rsl-rl iterations of 24 steps)
+anneal_steps: 4800  # training control steps (200 rsl-rl iterations of 24 steps) from the first fallen start
 stand_rate: 0.5
 decay: 0.8
 window_episodes: 64

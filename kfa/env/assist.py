@@ -6,7 +6,9 @@ control step, which environments get an upward world-frame force on its ``bodies
 body's centre of mass for the whole control step (HoST pulls its robots up with a similar force;
 RGMT anneals one away). The force is multiplied by the schedule's scale, which anneals it to zero:
 
-* ``linear``: 1 → 0 over the first ``anneal_steps`` training control steps of the env;
+* ``linear``: 1 → 0 over ``anneal_steps`` training control steps, counted from the first step at
+  which fallen starts are drawn (``recovery.fallen_starts_after_steps``; step 0 without a delay):
+  the force anneals while there are recovery episodes to push;
 * ``adaptive``: starts at 1; after each ``window_episodes`` ended recovery episodes, it is multiplied
   by ``decay`` when more than ``stand_rate`` of them stood up (the shoulders came within ε of the
   reference height at some step), and it is set to 0 once it falls below ``min_scale``.
@@ -41,7 +43,7 @@ class AssistParams:
     bodies: list[str] = field(default_factory=lambda: ["pelvis", "torso_link"])
     weight_fraction: float = ranged(0.6, ge=0, unit="m·g")  # the whole upward force, shared by the bodies
     schedule: str = "linear"  # linear | adaptive
-    anneal_steps: int = ranged(4800, ge=1)  # linear: training control steps until the force is 0
+    anneal_steps: int = ranged(4800, ge=1)  # linear: training control steps with fallen starts until the force is 0
     stand_rate: float = ranged(0.5, ge=0, le=1)  # adaptive: the stand-up rate that lets the force decay
     decay: float = ranged(0.8, gt=0, lt=1)  # adaptive: factor per window whose stand-up rate passed stand_rate
     window_episodes: int = ranged(64, ge=1)  # adaptive: ended recovery episodes per decision
@@ -57,8 +59,10 @@ class AssistParams:
 class AssistSchedule:
     """The scale (0..1) of the assist force; see the module docstring."""
 
-    def __init__(self, p: AssistParams) -> None:
+    def __init__(self, p: AssistParams, delay: int = 0) -> None:
+        """``delay``: training control steps before the first fallen start (linear: full force until then)."""
         self.p = p
+        self.delay = int(delay)
         self.scale = 1.0
         self.steps = 0
         self.stand_rate = float("nan")  # of the last full window (adaptive)
@@ -68,15 +72,17 @@ class AssistSchedule:
     def step(self) -> None:
         """One training control step."""
         self.steps += 1
-        if self.p.schedule == "linear":
-            self.scale = max(0.0, 1.0 - self.steps / self.p.anneal_steps)
+        self._linear()
 
     def resume(self, steps: int) -> None:
         """A resumed run that has taken ``steps`` training control steps (linear: the scale they
         give; adaptive: its state is not in the checkpoint, so it starts again from full force)."""
         self.steps = int(steps)
+        self._linear()
+
+    def _linear(self) -> None:
         if self.p.schedule == "linear":
-            self.scale = max(0.0, 1.0 - self.steps / self.p.anneal_steps)
+            self.scale = max(0.0, 1.0 - max(0, self.steps - self.delay) / self.p.anneal_steps)
 
     def episodes_ended(self, stood: np.ndarray) -> None:
         """Recovery episodes just ended; ``stood`` (n,) bool: whether each stood up at some step."""
@@ -97,14 +103,15 @@ class Assist:
     """The assist of one training env: per control step, the (N, nb, 3) world-frame forces (N)
     on ``body_ids`` (:meth:`forces`), and the episode bookkeeping of the adaptive schedule."""
 
-    def __init__(self, choice: Any, model: mujoco.MjModel, num_envs: int) -> None:
+    def __init__(self, choice: Any, model: mujoco.MjModel, num_envs: int, delay: int = 0) -> None:
+        """``delay``: training control steps before the first fallen start (the linear schedule's start)."""
         self.fn, self.p = choice.plugin.obj, choice.params
         try:
             self.body_ids = np.array([body_id(model, b) for b in self.p.bodies], dtype=int)
         except ConfigError as exc:
             raise ConfigError(f"assist.bodies: {exc}") from None
         self.weight = float(np.sum(model.body_mass)) * GRAVITY  # N
-        self.schedule = AssistSchedule(self.p)
+        self.schedule = AssistSchedule(self.p, delay)
         self._stood = np.zeros(num_envs, dtype=bool)
         self._active = 0  # env-steps with a force since the last log
         self._steps = 0

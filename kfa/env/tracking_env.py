@@ -181,8 +181,8 @@ class TrackingEnv:
             self.state = self.state.map_arrays(dev)
         # a stream of its own, spawned after the others: without events nothing else changes
         self.events = EventManager(dr_cfg, dr_terms, self.sim, robot, self.dt, rng.spawn(1)[0]) if dr_terms else None
-        self.assist = Assist(REGISTRY.chosen("assist", assist, "assist"), model, self.num_envs) \
-            if training and assist else None
+        self.assist = Assist(REGISTRY.chosen("assist", assist, "assist"), model, self.num_envs,
+                             delay=self.start_mix.delay) if training and assist else None
         self._r_motion = rng.spawn(1)[0]  # frame-0 starts and holds; spawned last, so the other streams stay as they were
         self._step_counts = [0, 0, 0, 0]  # env-steps, 1_rc, below-reference and recovery-episode steps since the last log (on device)
         self.nonfinite_resets = 0

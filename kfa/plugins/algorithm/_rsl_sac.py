@@ -26,9 +26,10 @@ class RslSac(RslAlgorithm):
     final_obs = True  # SAC bootstraps time-outs from the true final observation
 
     def check_checkpoint(self, ckpt: Path, key: str) -> None:
-        """A readable torch file with every entry rsl-rl's SAC saves (an rsl_ppo checkpoint is named)."""
+        """A readable torch file with every entry rsl-rl's SAC saves (an rsl_ppo checkpoint is named).
+        Memory-mapped: only the keys are read here, the tensors once, by the runner's own load."""
         try:
-            saved = torch.load(ckpt, weights_only=False, map_location="cpu")
+            saved = torch.load(ckpt, weights_only=False, map_location="cpu", mmap=True)
         except Exception as exc:
             raise ConfigError(f"{key}: {ckpt} is not a readable torch checkpoint ({type(exc).__name__})") from None
         missing = [k for k in _SAC_KEYS if not isinstance(saved, dict) or k not in saved]
