@@ -51,6 +51,41 @@ def final_of(run: Path) -> Path:
     return done[-1] if done else run
 
 
+def last_iteration(budget: dict) -> int | None:
+    """The final checkpoint's number: rsl-rl iterations, or FastSAC's vectorised steps."""
+    return budget.get("iterations", budget.get("env_steps"))
+
+
+def env_steps_of(rows: list[dict], steps_per_it: int) -> np.ndarray:
+    """(n,) env-steps (transitions, all envs) at each logged row."""
+    return np.array([r.get("Perf/total_env_steps", (r["iteration"] + 1) * steps_per_it) for r in rows], dtype=float)
+
+
+def throughput_of(rows: list[dict], steps: np.ndarray) -> np.ndarray:
+    """(n,) env-steps per second: rsl-rl's own number, or (FastSAC) from env-steps over wall-clock."""
+    if any("Performance/steps_per_second" in r for r in rows):
+        return np.array([r.get("Performance/steps_per_second", np.nan) for r in rows], dtype=float)
+    wall = np.array([r.get("wall_time_s", np.nan) for r in rows], dtype=float)
+    rate = np.full(len(rows), np.nan)
+    rate[1:] = np.diff(steps) / np.maximum(np.diff(wall), 1e-9)
+    return rate
+
+
+def growth(evals: list[dict], key: str, target: float) -> str:
+    """How fast ``key`` grew per M env-steps between the first and last evaluation, and the env-steps a
+    linear extrapolation of that slope needs for ``target`` (an extrapolation, not a measurement)."""
+    pts = [(e["env_steps"] / 1e6, e[key]) for e in evals if e.get(key) is not None]
+    if len(pts) < 2:
+        return "–"
+    (s0, v0), (s1, v1) = pts[0], pts[-1]
+    slope = (v1 - v0) / max(s1 - s0, 1e-9)
+    if v1 >= target:
+        return f"{slope:+.3f} per M env-steps; target {target:g} reached"
+    if slope <= 0:
+        return f"{slope:+.3f} per M env-steps; not growing, so no extrapolation to {target:g}"
+    return f"{slope:+.3f} per M env-steps; {target:g} at about {s1 + (target - v1) / slope:.0f} M env-steps if linear"
+
+
 def evaluations(run: Path, steps_per_it: int) -> list[dict]:
     """The run's own evaluation and those of its intermediate checkpoints (<run>_eval_<it>)."""
     found = []
@@ -60,7 +95,7 @@ def evaluations(run: Path, steps_per_it: int) -> list[dict]:
         m = json.loads((d / "metrics.json").read_text()) if (d / "metrics.json").is_file() else None
         if m is None:
             continue
-        it = int(d.name.rsplit("_", 1)[1]) if d != final else m["budget"].get("iterations")
+        it = int(d.name.rsplit("_", 1)[1]) if d != final else last_iteration(m["budget"])
         rec = m.get("recovery") or {}
         found.append({"iteration": it, "env_steps": it * steps_per_it, "tracked_s": m["mean_tracked_s"],
                       "successes": m["successes"], "trials": m["num_trials"], "e_mpboe": m["e_mpboe"],
@@ -74,19 +109,19 @@ def plot(run: Path, rows: list[dict], evals: list[dict], steps_per_it: int, path
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    it = np.array([r["iteration"] for r in rows])
-    steps = it * steps_per_it / 1e6
+    steps = env_steps_of(rows, steps_per_it) / 1e6
     wall = np.array([r.get("wall_time_s", np.nan) for r in rows]) / 3600
     fig, axes = plt.subplots(2, 3, figsize=(13, 6.5))
     for ax, (keys, label) in zip(axes.flat, CURVES):
-        key = next((k for k in keys if any(k in r for r in rows)), None)
+        key = next((k for k in keys if any(k in r for r in rows) or k == "Performance/steps_per_second"), None)
         ax.set_title(label, fontsize=9)
         if key is None:  # e.g. the recovery curves of a row without the recovery task
             ax.text(0.5, 0.5, "not logged by this row", ha="center", va="center", transform=ax.transAxes, fontsize=9)
             ax.set_xticks([])
             ax.set_yticks([])
             continue
-        y = np.array([r.get(key, np.nan) for r in rows], dtype=float)
+        y = throughput_of(rows, steps * 1e6) if key == "Performance/steps_per_second" else \
+            np.array([r.get(key, np.nan) for r in rows], dtype=float)
         ax.plot(steps, y, lw=0.6, alpha=0.4)
         k = 25
         if len(y) > k:
@@ -118,13 +153,15 @@ def main() -> None:
         rows = rows_of(run)
         final = final_of(run) / "metrics.json"
         cfg_budget = json.loads(final.read_text())["budget"] if final.is_file() else {}
-        steps_per_it = int(cfg_budget.get("total_env_steps", 0) / max(cfg_budget.get("iterations", 1), 1)) or 6144
+        steps_per_it = int(cfg_budget.get("total_env_steps", 0) / max(last_iteration(cfg_budget) or 1, 1)) or 6144
         evals = evaluations(run, steps_per_it)
         png = HERE / f"{run.name}_curves.png"
         plot(run, rows, evals, steps_per_it, png)
         hours = rows[-1].get("wall_time_s", float("nan")) / 3600
-        sps = np.nanmedian([r.get("Performance/steps_per_second", np.nan) for r in rows])
-        lines += [f"## {run.name}", "", f"{rows[-1]['iteration'] + 1} iterations, {(rows[-1]['iteration'] + 1) * steps_per_it / 1e6:.1f} M "
+        steps = env_steps_of(rows, steps_per_it)
+        sps = np.nanmedian(throughput_of(rows, steps))
+        unit = "iterations" if "iterations" in cfg_budget or not cfg_budget else "vectorised steps"
+        lines += [f"## {run.name}", "", f"{rows[-1]['iteration'] + 1} {unit}, {steps[-1] / 1e6:.1f} M "
                   f"env-steps in {hours:.2f} h of training (median {sps:.0f} env-steps/s); curves: {png.name}", "",
                   "| checkpoint (iteration) | env-steps (M) | tracked (s) | Succ. | E_mpboe | stood up | back to tracking |",
                   "| ---: | ---: | ---: | --- | ---: | --- | --- |"]
@@ -133,8 +170,11 @@ def main() -> None:
             back = "–" if e["recovered"] is None else f"{e['recovered']}/{e['recovery_trials']}"
             lines.append(f"| {e['iteration']} | {e['env_steps'] / 1e6:.1f} | {e['tracked_s']:.2f} | {e['successes']}/{e['trials']} "
                          f"| {e['e_mpboe']:.1f} | {rec} | {back} |")
-        lines.append("")
-        out[run.name] = {"evaluations": evals, "hours": hours, "median_env_steps_per_s": sps}
+        rates = {"tracked_s": growth(evals, "tracked_s", 5.4), "stood": growth(evals, "stood", 8),
+                 "recovered": growth(evals, "recovered", 4)}
+        lines += ["", f"- tracked time: {rates['tracked_s']}", f"- stood up: {rates['stood']}",
+                  f"- back to tracking: {rates['recovered']}", ""]
+        out[run.name] = {"evaluations": evals, "hours": hours, "median_env_steps_per_s": sps, "growth": rates}
     (HERE / "results.md").write_text("\n".join(lines))
     (HERE / "results.json").write_text(json.dumps(out, indent=1) + "\n")
     sys.stdout.write("\n".join(lines))
