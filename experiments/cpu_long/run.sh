@@ -11,12 +11,38 @@ seed=${1:-0}
 shift $(( $# < 1 ? $# : 1 ))
 clip=${KFA_969:-$repo/../shared/motions/kfa969_single_leg_stance_qpos.npz}
 compute=${COMPUTE:-cpu_long}          # COMPUTE=smoke EVAL_AT="1" tries the script in a minute
-EVAL_AT=${EVAL_AT:-"750 1500 2250"}
+preset() {  # a top-level value of the compute preset, or of the preset it extends (cpu)
+  grep -h "^$1:" "$repo/conf/compute/$compute.yaml" "$repo/conf/compute/cpu.yaml" | head -1 | awk '{print $2}'
+}
+iterations=$(preset iterations)
+steps=$(preset num_steps_per_env)
+half=$((iterations / 2))
+delay=6000  # recover_tracking_first's recovery.fallen_starts_after_steps (reference starts only before it)
+# the assist anneals over half of each row's fallen-start phase (control steps), then the policy trains without it
+anneal_one=$(((iterations * steps - delay) / 2))
+anneal_two=$((half * steps / 2))
 declare -A V=(
   [baseline]="+experiment=ablation_beyondmimic"
   [recover_tracking_first]="+experiment=recover_tracking_first"
-  [recover_tracking_first_hoist]="+experiment=recover_tracking_first assist=hoist"
+  [recover_tracking_first_hoist]="+experiment=recover_tracking_first assist=hoist assist.anneal_steps=$anneal_one"
+  # two stages at the same total budget: the baseline's checkpoint at half the iterations (a tracking run
+  # of the same seed), then the other half with fallen starts from the first step and the assist
+  [two_stage_hoist]="+experiment=recover_tracking_first recovery.fallen_starts_after_steps=0 assist=hoist assist.anneal_steps=$anneal_two algo.init_from=@baseline@/model_$half.pt compute.iterations=$half"
+  [recover_fastsac_share]="+experiment=ablation_recover algo=fast_sac algo.support_from_reward=true observation=holosoma_wbt recovery.tracking_step_share=0.5"
 )
+checkpoint() {  # checkpoint() RUN N: train/model_N.pt of the run or of any part it was resumed into
+  for part in "$1" "$1"_part*; do [ -f "$part/train/model_$2.pt" ] && { echo "$part/train/model_$2.pt"; return 0; }; done
+  return 0  # none: an empty answer
+}
+quarters() {  # the saved checkpoints closest to 1/4, 1/2 and 3/4 of the run's last one (PPO iterations or FastSAC steps), but not it
+  local all last q best
+  all=$(ls "$1"/train/model_*.pt "$1"_part*/train/model_*.pt 2> /dev/null | sed 's/.*model_\([0-9]*\)\.pt/\1/' | sort -n -u)
+  last=$(echo "$all" | tail -1)
+  for q in 1 2 3; do
+    best=$(echo "$all" | awk -v t=$(((last + 1) * q / 4)) '{d = $1 - t; d = d < 0 ? -d : d; if (NR == 1 || d < m) {m = d; b = $1}} END {print b}')
+    if [ "$best" != "$last" ]; then echo "$best"; fi  # the last one is the run's own evaluation
+  done | sort -n -u
+}
 variants=("$@")
 [ ${#variants[@]} -eq 0 ] && variants=(recover_tracking_first)
 for v in "${variants[@]}"; do
@@ -31,14 +57,18 @@ for v in "${variants[@]}"; do
     resume=("resume=$out"); out="${base}_part$((k + 1))"
   fi
   rm -rf "$out"  # a part killed before its first checkpoint starts again
+  args=${V[$v]}
+  if [[ $args == *@baseline@* ]]; then  # the first stage: the baseline run of this seed
+    first=$(checkpoint "$(dirname "$base")/baseline_s$seed" "$half")
+    [ -n "$first" ] || { echo "$v needs the baseline's model_$half.pt: run 'bash $0 $seed baseline' first" >&2; exit 2; }
+    args=${args//@baseline@\/model_$half.pt/$first}
+  fi
   echo "== $v seed $seed -> $out ${resume[*]}"
   # shellcheck disable=SC2086
-  python -m kfa.run ${V[$v]} "compute=$compute" "seed=$seed" "motion.path=$clip" "${resume[@]}" "hydra.run.dir=$out"
-  for it in $EVAL_AT; do  # how tracking and stand-up grow (the final checkpoint is the run's own evaluation)
+  python -m kfa.run $args "compute=$compute" "seed=$seed" "motion.path=$clip" "${resume[@]}" "hydra.run.dir=$out"
+  for it in ${EVAL_AT:-$(quarters "$base")}; do  # how tracking and stand-up grow (the final checkpoint is the run's own evaluation)
     [ -d "${base}_eval_$it" ] && continue
-    for part in "$base" "${base}"_part*; do
-      ckpt="$part/train/model_$it.pt"
-      if [ -f "$ckpt" ]; then python -m kfa.eval "$ckpt" eval.video=false --out "${base}_eval_$it"; break; fi
-    done
+    ckpt=$(checkpoint "$base" "$it")
+    if [ -n "$ckpt" ]; then python -m kfa.eval "$ckpt" eval.video=false --out "${base}_eval_$it"; fi
   done
 done
