@@ -38,13 +38,18 @@ def test_fast_sac_saves_when_the_clock_is_due_and_resumes_from_such_a_checkpoint
     assert _checkpoints(resumed) == [6]  # went on from step 4 to the end
 
 
-def test_cpu_long_is_ten_times_cpu_with_ten_minute_checkpoints():
+def test_cpu_long_has_its_measured_sizes_per_algorithm_and_ten_minute_checkpoints():
+    """experiments/cpu_long/sizes.md: PPO 512 envs, FastSAC 256 envs with two updates per step."""
     from kfa.launch.schema import validate_config
 
     cpu, long = validate_config(compose(["compute=cpu"])), validate_config(compose(["compute=cpu_long"]))
     assert long.compute.iterations == 10 * cpu.compute.iterations
     assert long.cfg.algo.save_every_s == 600 and cpu.cfg.algo.save_every_s is None
-    assert long.env.num_envs == cpu.env.num_envs and long.compute.actor_hidden_dims == cpu.compute.actor_hidden_dims
+    assert long.env.num_envs == 2 * cpu.env.num_envs == 512
+    assert long.compute.actor_hidden_dims == cpu.compute.actor_hidden_dims
     sac = validate_config(compose(["compute=cpu_long", "algo=fast_sac"]))
-    assert sac.cfg.algo.max_steps == 10 * compose(["compute=cpu", "algo=fast_sac"]).algo.max_steps
+    assert sac.env.num_envs == 256 and sac.cfg.algo.num_updates == 2 and sac.cfg.algo.max_steps == 36000
     assert sac.cfg.algo.save_every_s == 600
+    cpu_sac = validate_config(compose(["compute=cpu", "algo=fast_sac", "compute.num_envs=128"]))
+    assert cpu_sac.env.num_envs == 128  # without its own count FastSAC follows compute.num_envs
+    assert validate_config(compose(["compute=cpu_long", "algo=fast_sac", "env.num_envs=8"])).env.num_envs == 8

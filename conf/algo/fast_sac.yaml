@@ -3,6 +3,7 @@
 name: fast_sac
 device: ${compute.device}
 max_steps: ${compute.fast_sac.max_steps}  # vectorised env steps (each adds env.num_envs transitions)
+num_envs: ${oc.select:compute.fast_sac.num_envs,${compute.num_envs}}  # training envs (env.num_envs reads it): compute.num_envs unless the preset measured another for FastSAC (cpu_long: 256, PPO there 512)
 max_time_s: null  # wall-clock budget in s: stop after the step that crosses it
 save_every_s: ${oc.select:compute.save_every_s,null}  # wall-clock checkpoints: one at least this often, s (compute=cpu_long: 600; null: by interval only)
 learning_starts: 10  # env steps before the first update

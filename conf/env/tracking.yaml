@@ -1,5 +1,5 @@
 # Batched MuJoCo tracking environment (kfa/env/tracking_env.py: EnvConfig)
-num_envs: ${compute.num_envs}
+num_envs: ${oc.select:algo.num_envs,${compute.num_envs}}  # an algorithm may set its own (FastSAC under compute=cpu_long)
 physics_dt: 0.005
 decimation: 4
 episode_length_s: 10.0

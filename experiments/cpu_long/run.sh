@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The cpu_long study (issue: a laptop that learns to get up): compute=cpu_long (3000 PPO iterations,
-# 18.4 M env-steps, checkpoints every 250 iterations and every 10 min) on the real 969 clip, alone on
-# the machine, then the intermediate checkpoints evaluated (tracked time and stand-up as they grow).
+# The cpu_long study (issue: a laptop that learns to get up): compute=cpu_long (PPO 3000 iterations x
+# 512 envs = 36.9 M env-steps; FastSAC 36 000 steps x 256 envs; checkpoints at least every 10 min) on
+# the real 969 clip, alone on the machine, then the checkpoints at the run's quarters evaluated
+# (tracked time and stand-up as they grow). Finished rows are skipped.
 #   bash experiments/cpu_long/run.sh [SEED] [VARIANT ...]      (in the background: docs/long_runs.md)
 # A killed run: the same command again resumes it from its newest checkpoint, into <run>_part2 (then
 # _part3, ...); collect.py joins the parts into one curve.

@@ -23,9 +23,10 @@ declare -A S=(
   [sac_cpu]="fast_sac|"
   [sac_batch4096]="fast_sac|compute.fast_sac.batch_size=4096"
   [sac_updates2]="fast_sac|compute.fast_sac.num_updates=2"
+  [sac_envs512]="fast_sac|compute.num_envs=512"
 )
 sizes=("$@")
-[ ${#sizes[@]} -eq 0 ] && sizes=(ppo_cpu ppo_envs128 ppo_envs512 ppo_steps48 ppo_net512 sac_cpu sac_batch4096 sac_updates2)
+[ ${#sizes[@]} -eq 0 ] && sizes=(ppo_cpu ppo_envs128 ppo_envs512 ppo_steps48 ppo_net512 sac_cpu sac_batch4096 sac_updates2 sac_envs512)
 for s in "${sizes[@]}"; do
   [ -n "${S[$s]:-}" ] || { echo "unknown size $s; known: ${!S[*]}" >&2; exit 2; }
   algo=${S[$s]%%|*}

@@ -39,6 +39,7 @@ ALGORITHM = "fast_sac"
 class Params(LearnerConfig):
     device: str = "cpu"
     max_steps: int = ranged(1000, ge=1)  # vectorised env steps (each adds num_envs transitions)
+    num_envs: Optional[int] = ranged(None, ge=1)  # training environments (env.num_envs reads it; conf: compute.fast_sac.num_envs, else compute.num_envs)
     max_time_s: Optional[float] = ranged(None, gt=0, unit="s")  # wall-clock budget in s (null: none)
     save_every_s: Optional[float] = ranged(None, gt=0, unit="s")  # also a checkpoint once this long since the last (null: the step or iteration interval only)
     learning_starts: int = ranged(10, ge=0)  # env steps collected into the replay before the first update
@@ -75,6 +76,7 @@ class Compute:
     them); checked by the run validation because the plugin declares it (``compute_node``)."""
 
     max_steps: int = ranged(1000, ge=1)
+    num_envs: Optional[int] = ranged(None, ge=1)  # FastSAC's own environment count; absent: compute.num_envs
     batch_size: int = ranged(1024, ge=1)
     num_updates: int = ranged(1, ge=1)
     num_atoms: int = ranged(101, ge=2)
