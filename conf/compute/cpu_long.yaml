@@ -1,7 +1,7 @@
 # Hours of training on a 2-core laptop, sizes chosen by measurement (experiments/cpu_long/sizes.md:
 # each candidate got the same 15 minutes on the same task, alone on 2 cores):
 # - PPO: 512 envs × 24 steps (12 288 env-steps per iteration), compute=cpu's 256-128-64 networks;
-#   3000 iterations = 36.9 M env-steps, about 2-2.5 h. 512 envs gave 12 % more env-steps/s than 256
+#   3000 iterations = 36.9 M env-steps, 2-3 h (on the 969 clip about 3 h). 512 envs gave 12 % more env-steps/s than 256
 #   and the lowest E_mpboe; 128 envs, 48 steps per env and 512-256-128 networks learnt no faster.
 # - FastSAC: 256 envs, batch 1024, two critic updates per env step; 36 000 vectorised steps =
 #   9.2 M transitions, about 2 h. Two updates per step learnt faster than one (training episodes
