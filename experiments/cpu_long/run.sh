@@ -18,7 +18,8 @@ preset() {  # a top-level value of the compute preset, or of the preset it exten
 iterations=$(preset iterations)
 steps=$(preset num_steps_per_env)
 half=$((iterations / 2))
-delay=6000  # recover_tracking_first's recovery.fallen_starts_after_steps (reference starts only before it)
+# recover_tracking_first's recovery.fallen_starts_after_steps (reference starts only before it)
+delay=$(grep -h "fallen_starts_after_steps:" "$repo/conf/experiment/recover_tracking_first.yaml" | awk '{print $2}')
 # the assist anneals over half of each row's fallen-start phase (control steps), then the policy trains without it
 anneal_one=$(((iterations * steps - delay) / 2))
 anneal_two=$((half * steps / 2))
@@ -28,7 +29,7 @@ declare -A V=(
   [recover_tracking_first_hoist]="+experiment=recover_tracking_first assist=hoist assist.anneal_steps=$anneal_one"
   # two stages at the same total budget: the baseline's checkpoint at half the iterations (a tracking run
   # of the same seed), then the other half with fallen starts from the first step and the assist
-  [two_stage_hoist]="+experiment=recover_tracking_first recovery.fallen_starts_after_steps=0 assist=hoist assist.anneal_steps=$anneal_two algo.init_from=@baseline@/model_$half.pt compute.iterations=$half"
+  [two_stage_hoist]="+experiment=recover_tracking_first recovery.fallen_starts_after_steps=0 assist=hoist assist.anneal_steps=$anneal_two algo.init_from=@stage1@ compute.iterations=$half"
   [recover_fastsac_share]="+experiment=ablation_recover algo=fast_sac algo.support_from_reward=true observation=holosoma_wbt recovery.tracking_step_share=0.5"
 )
 checkpoint() {  # checkpoint() RUN N: train/model_N.pt of the run or of any part it was resumed into
@@ -59,10 +60,10 @@ for v in "${variants[@]}"; do
   fi
   rm -rf "$out"  # a part killed before its first checkpoint starts again
   args=${V[$v]}
-  if [[ $args == *@baseline@* ]]; then  # the first stage: the baseline run of this seed
+  if [[ $args == *@stage1@* ]]; then  # the first stage: the baseline run of this seed, at half the iterations
     first=$(checkpoint "$(dirname "$base")/baseline_s$seed" "$half")
     [ -n "$first" ] || { echo "$v needs the baseline's model_$half.pt: run 'bash $0 $seed baseline' first" >&2; exit 2; }
-    args=${args//@baseline@\/model_$half.pt/$first}
+    args=${args//@stage1@/$first}
   fi
   echo "== $v seed $seed -> $out ${resume[*]}"
   # shellcheck disable=SC2086
