@@ -12,30 +12,7 @@ seed=${1:-0}
 shift $(( $# < 1 ? $# : 1 ))
 clip=${KFA_969:-$repo/../shared/motions/kfa969_single_leg_stance_qpos.npz}
 compute=${COMPUTE:-cpu_long}          # COMPUTE=smoke EVAL_AT="1" tries the script in a minute
-preset() {  # a top-level value of the compute preset, or of the preset it extends (cpu)
-  grep -h "^$1:" "$repo/conf/compute/$compute.yaml" "$repo/conf/compute/cpu.yaml" | head -1 | awk '{print $2}'
-}
-iterations=$(preset iterations)
-steps=$(preset num_steps_per_env)
-half=$((iterations / 2))
-# recover_tracking_first's recovery.fallen_starts_after_steps (reference starts only before it)
-delay=$(grep -h "fallen_starts_after_steps:" "$repo/conf/experiment/recover_tracking_first.yaml" | awk '{print $2}')
-# the assist anneals over half of each row's fallen-start phase (control steps), then the policy trains without it
-anneal_one=$(((iterations * steps - delay) / 2))
-anneal_two=$((half * steps / 2))
-declare -A V=(
-  [baseline]="+experiment=ablation_beyondmimic"
-  [recover_tracking_first]="+experiment=recover_tracking_first"
-  [recover_tracking_first_hoist]="+experiment=recover_tracking_first assist=hoist assist.anneal_steps=$anneal_one"
-  # two stages at the same total budget: the baseline's checkpoint at half the iterations (a tracking run
-  # of the same seed), then the other half with fallen starts from the first step and the assist
-  [two_stage_hoist]="+experiment=recover_tracking_first recovery.fallen_starts_after_steps=0 assist=hoist assist.anneal_steps=$anneal_two algo.init_from=@stage1@ compute.iterations=$half"
-  [recover_fastsac_share]="+experiment=ablation_recover algo=fast_sac algo.support_from_reward=true observation=holosoma_wbt recovery.tracking_step_share=0.5"
-)
-checkpoint() {  # checkpoint() RUN N: train/model_N.pt of the run or of any part it was resumed into
-  for part in "$1" "$1"_part*; do [ -f "$part/train/model_$2.pt" ] && { echo "$part/train/model_$2.pt"; return 0; }; done
-  return 0  # none: an empty answer
-}
+source "$repo/experiments/cpu_long/rows.sh"
 quarters() {  # the saved checkpoints closest to 1/4, 1/2 and 3/4 of the run's last one (PPO iterations or FastSAC steps), but not it
   local all last q best
   all=$(ls "$1"/train/model_*.pt "$1"_part*/train/model_*.pt 2> /dev/null | sed 's/.*model_\([0-9]*\)\.pt/\1/' | sort -n -u)
@@ -48,7 +25,7 @@ quarters() {  # the saved checkpoints closest to 1/4, 1/2 and 3/4 of the run's l
 variants=("$@")
 [ ${#variants[@]} -eq 0 ] && variants=(recover_tracking_first)
 for v in "${variants[@]}"; do
-  [ -n "${V[$v]:-}" ] || { echo "unknown variant $v; known: ${!V[*]}" >&2; exit 2; }
+  known_row "$v"
   base="$repo/outputs/cpu_long/$(basename "$clip" .npz)/${v}_s${seed}"
   # A killed run continues in <base>_part2, _part3, ...: from the newest part that has a checkpoint.
   out=$base k=1

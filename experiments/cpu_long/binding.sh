@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Which part of the budget binds (issue: a laptop that learns to get up, §5), measured: from a finished
+# PPO row's checkpoint at half its iterations, the same number of further iterations in several arms,
+# each changing one part of the budget, every arm from the same weights with a fresh optimiser:
+#   same        the row as it is (the control)
+#   updates_x2  twice the gradient updates on the same samples (num_learning_epochs 5 -> 10)
+#   samples_x2  twice the samples per update (1024 envs instead of 512; the same updates)
+#   entropy_x4  more exploration (entropy_coef 0.005 -> 0.02)
+# An arm that gains more than `same` per iteration names what binds; binding_table.py tabulates them.
+#   bash experiments/cpu_long/binding.sh SEED ROW [ARM ...]        (BRANCH=250 iterations by default)
+set -euo pipefail
+repo=$(cd "$(dirname "$0")/../.." && pwd)
+seed=${1:?usage: binding.sh SEED ROW [ARM ...]}
+row=${2:?usage: binding.sh SEED ROW [ARM ...]}
+shift 2
+clip=${KFA_969:-$repo/../shared/motions/kfa969_single_leg_stance_qpos.npz}
+compute=${COMPUTE:-cpu_long}
+branch=${BRANCH:-250}
+source "$repo/experiments/cpu_long/rows.sh"
+known_row "$row"
+declare -A ARM=(
+  [same]=""
+  [updates_x2]="algo.runner.algorithm.num_learning_epochs=10"
+  [samples_x2]="env.num_envs=$(($(preset num_envs) * 2))"
+  [entropy_x4]="algo.runner.algorithm.entropy_coef=0.02"
+)
+arms=("$@")
+[ ${#arms[@]} -eq 0 ] && arms=(same updates_x2 samples_x2 entropy_x4)
+for a in "${arms[@]}"; do [ -n "${ARM[$a]+set}" ] || { echo "unknown arm $a; known: ${!ARM[*]}" >&2; exit 2; }; done
+args=${V[$row]}
+[[ $args != *fast_sac* && $args != *@stage1@* ]] || { echo "binding.sh takes a one-stage PPO row, not $row" >&2; exit 2; }
+# fallen starts from the branch's first step (the row had them from its first quarter on)
+[[ $args != *recover_tracking_first* ]] || args="$args recovery.fallen_starts_after_steps=0"
+data="$repo/outputs/cpu_long/$(basename "$clip" .npz)"
+start=$(checkpoint "$data/${row}_s$seed" "$half")
+[ -n "$start" ] || { echo "binding.sh needs ${row}_s$seed's model_$half.pt: run 'bash experiments/cpu_long/run.sh $seed $row' first" >&2; exit 2; }
+for a in "${arms[@]}"; do
+  out="$data/binding_${row}_s$seed/$a"
+  if [ -f "$out/metrics.json" ]; then echo "skip $out (done)"; continue; fi
+  rm -rf "$out"  # an arm is short (well under an hour): a killed one starts again
+  echo "== $row seed $seed, arm $a, $branch iterations from $start -> $out"
+  # shellcheck disable=SC2086
+  python -m kfa.run $args ${ARM[$a]} "algo.init_from=$start" "compute=$compute" "compute.iterations=$branch" \
+    "seed=$seed" "motion.path=$clip" "hydra.run.dir=$out"
+done

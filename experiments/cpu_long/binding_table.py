@@ -1,0 +1,94 @@
+"""The table of binding.sh: per arm, what it spent (env-steps, gradient updates, wall-clock) and what
+it reached (evaluation tracked time, successes, stand-up, return to tracking; the training episode
+length at the end), against the row's own checkpoint where the arms started. Writes
+``binding_<row>_s<seed>.md`` beside this file.
+
+    python experiments/cpu_long/binding_table.py outputs/cpu_long/<clip>/binding_<row>_s<seed>
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+HERE = Path(__file__).resolve().parent
+ARMS = ("same", "updates_x2", "samples_x2", "entropy_x4")
+LENGTH_KEYS = ("Episode/length_s/tracking", "Episode/length_s")  # no recovery task: every episode tracks
+LAST = 25  # training rows averaged for the episode length at the end
+
+
+def log_rows(run: Path) -> list[dict]:
+    path = run / "train" / "metrics.jsonl"
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()] if path.is_file() else []
+
+
+def episode_length(rows: list[dict]) -> float:
+    """Mean tracking-episode length (s) over the last LAST logged iterations (rsl-rl's running means)."""
+    key = next((k for k in LENGTH_KEYS if any(k in r for r in rows)), None)
+    vals = [r[key] for r in rows[-LAST:] if key in r] if key else []
+    return float(np.mean(vals)) if vals else float("nan")
+
+
+def evaluation(metrics: dict) -> dict:
+    rec = metrics.get("recovery") or {}
+    n = rec.get("num_trials")
+    return {"tracked_s": metrics["mean_tracked_s"], "succ": f"{metrics['successes']}/{metrics['num_trials']}",
+            "stood": f"{rec['stood']}/{n}" if n else "–", "back": f"{rec['recovered']}/{n}" if n else "–"}
+
+
+def arm_row(arm: Path) -> dict | None:
+    """One arm's spending and results (None while it has not finished)."""
+    if not (arm / "metrics.json").is_file():
+        return None
+    m = json.loads((arm / "metrics.json").read_text())
+    algo = yaml.safe_load((arm / "resolved_config.yaml").read_text())["algo"]["runner"]["algorithm"]
+    its = m["budget"]["iterations"]
+    rows = log_rows(arm)
+    return {"arm": arm.name, "env_steps": m["budget"]["total_env_steps"],
+            "updates": its * algo["num_learning_epochs"] * algo["num_mini_batches"],
+            "hours": rows[-1]["wall_time_s"] / 3600 if rows else float("nan"),
+            "length_s": episode_length(rows), **evaluation(m), "start": m["budget"]["init_from"]["path"]}
+
+
+def start_row(start: str) -> dict | None:
+    """The row's checkpoint the arms started from: its evaluation (run.sh's <run>_eval_<it>) and the
+    row's training episode length over the iterations before it."""
+    ckpt = Path(start)
+    it = int(ckpt.stem.split("_")[1])
+    part = ckpt.parent.parent
+    base = part.parent / part.name.split("_part")[0]
+    ev = base.parent / f"{base.name}_eval_{it}" / "metrics.json"
+    if not ev.is_file():
+        return None
+    rows = [r for p in [base, *sorted(base.parent.glob(f"{base.name}_part*"))] for r in log_rows(p) if r["iteration"] < it]
+    return {"arm": f"start ({base.name}, iteration {it})", "env_steps": 0, "updates": 0, "hours": 0.0,
+            "length_s": episode_length(rows), **evaluation(json.loads(ev.read_text()))}
+
+
+def main() -> None:
+    if len(sys.argv) != 2:
+        raise SystemExit(__doc__)
+    folder = Path(sys.argv[1])
+    arms = [r for r in (arm_row(folder / a) for a in ARMS) if r]
+    if not arms:
+        raise SystemExit(f"{folder}: no finished arm (binding.sh writes <arm>/metrics.json)")
+    start = start_row(arms[0]["start"])
+    lines = [f"# {folder.name}: which part of the budget binds (measured by kfa, 2 cores)", "",
+             "Every arm starts from the same checkpoint with a fresh optimiser and runs the same number of "
+             "PPO iterations; one part of the budget differs per arm (binding.sh).", "",
+             "| arm | env-steps (M) | gradient updates | wall-clock (h) | training episode (s) | tracked (s) | Succ. | stood up | back to tracking |",
+             "| --- | ---: | ---: | ---: | ---: | ---: | --- | --- | --- |"]
+    for r in ([start] if start else []) + arms:
+        lines.append(f"| {r['arm']} | {r['env_steps'] / 1e6:.1f} | {r['updates']} | {r['hours']:.2f} | {r['length_s']:.2f} "
+                     f"| {r['tracked_s']:.2f} | {r['succ']} | {r['stood']} | {r['back']} |")
+    path = HERE / f"{folder.name}.md"
+    path.write_text("\n".join(lines) + "\n")
+    sys.stdout.write("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    main()
