@@ -1,13 +1,15 @@
 """Curves and tables of the cpu_long study (run.sh): per run, training curves against env-steps and
 wall-clock (tracking and recovery episode lengths, the 1_rc step share, throughput) and the
 evaluation of its intermediate checkpoints (tracked time, successes, stand-up, return to
-tracking). Writes ``<variant>_curves.png``, ``results.md`` and ``results.json`` beside this file.
+tracking). Writes ``<variant>_curves.png``, ``results.md`` and ``results.json`` beside this file
+(``--out DIR``: there instead; the preset's first version is in ``first_version/``).
 
-    python experiments/cpu_long/collect.py RUN_DIR [RUN_DIR ...]
+    python experiments/cpu_long/collect.py [--out DIR] RUN_DIR [RUN_DIR ...]
 """
 
 from __future__ import annotations
 
+import gzip
 import json
 import sys
 from pathlib import Path
@@ -30,13 +32,22 @@ def parts_of(run: Path) -> list[Path]:
     return parts
 
 
+def log_text(part: Path) -> str:
+    """A run folder's training log: ``train/metrics.jsonl``, or the ``metrics.jsonl.gz`` kept in the
+    repository's copies of run folders; empty without either."""
+    if (part / "train" / "metrics.jsonl").is_file():
+        return (part / "train" / "metrics.jsonl").read_text()
+    if (part / "metrics.jsonl.gz").is_file():
+        return gzip.decompress((part / "metrics.jsonl.gz").read_bytes()).decode()
+    return ""
+
+
 def rows_of(run: Path) -> list[dict]:
     """metrics.jsonl rows of the run and its parts as one log: a part's rows replace those from its
     first iteration on, and its wall-clock continues the previous part's."""
     rows: list[dict] = []
     for part in parts_of(run):
-        path = part / "train" / "metrics.jsonl"
-        new = [json.loads(line) for line in path.read_text().splitlines() if line.strip()] if path.is_file() else []
+        new = [json.loads(line) for line in log_text(part).splitlines() if line.strip()]
         if not new:
             continue
         rows = [r for r in rows if r["iteration"] < new[0]["iteration"]]
@@ -145,9 +156,19 @@ def plot(run: Path, rows: list[dict], evals: list[dict], steps_per_it: int, path
 
 
 def main() -> None:
-    runs = [Path(a) for a in sys.argv[1:]]
+    args = sys.argv[1:]
+    dest = HERE
+    if args[:1] == ["--out"]:
+        if len(args) < 2:
+            raise SystemExit("--out: expected a folder")
+        dest, args = Path(args[1]), args[2:]
+        dest.mkdir(parents=True, exist_ok=True)
+    runs = [Path(a) for a in args]
     if not runs:
         raise SystemExit(__doc__)
+    missing = [str(r) for r in runs if not r.is_dir()]
+    if missing:
+        raise SystemExit(f"not a run folder: {', '.join(missing)}")
     out, lines = {}, ["# cpu_long study: measured by kfa on 2 cores", ""]
     for run in runs:
         rows = rows_of(run)
@@ -155,7 +176,7 @@ def main() -> None:
         cfg_budget = json.loads(final.read_text())["budget"] if final.is_file() else {}
         steps_per_it = int(cfg_budget.get("total_env_steps", 0) / max(last_iteration(cfg_budget) or 1, 1)) or 6144
         evals = evaluations(run, steps_per_it)
-        png = HERE / f"{run.name}_curves.png"
+        png = dest / f"{run.name}_curves.png"
         plot(run, rows, evals, steps_per_it, png)
         hours = rows[-1].get("wall_time_s", float("nan")) / 3600
         steps = env_steps_of(rows, steps_per_it)
@@ -175,8 +196,8 @@ def main() -> None:
         lines += ["", f"- tracked time: {rates['tracked_s']}", f"- stood up: {rates['stood']}",
                   f"- back to tracking: {rates['recovered']}", ""]
         out[run.name] = {"evaluations": evals, "hours": hours, "median_env_steps_per_s": sps, "growth": rates}
-    (HERE / "results.md").write_text("\n".join(lines))
-    (HERE / "results.json").write_text(json.dumps(out, indent=1) + "\n")
+    (dest / "results.md").write_text("\n".join(lines))
+    (dest / "results.json").write_text(json.dumps(out, indent=1) + "\n")
     sys.stdout.write("\n".join(lines))
 
 
