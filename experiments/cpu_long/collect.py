@@ -67,6 +67,15 @@ def last_iteration(budget: dict) -> int | None:
     return budget.get("iterations", budget.get("env_steps"))
 
 
+def configured_steps(run: Path) -> int:
+    """Env-steps per PPO iteration from the run's resolved config (env.num_envs x compute.num_steps_per_env),
+    for a run that has not finished (no metrics.json budget yet)."""
+    import yaml
+
+    cfg = yaml.safe_load((run / "resolved_config.yaml").read_text())
+    return int(cfg["env"]["num_envs"]) * int(cfg["compute"]["num_steps_per_env"])
+
+
 def env_steps_of(rows: list[dict], steps_per_it: int) -> np.ndarray:
     """(n,) env-steps (transitions, all envs) at each logged row."""
     return np.array([r.get("Perf/total_env_steps", (r["iteration"] + 1) * steps_per_it) for r in rows], dtype=float)
@@ -174,7 +183,7 @@ def main() -> None:
         rows = rows_of(run)
         final = final_of(run) / "metrics.json"
         cfg_budget = json.loads(final.read_text())["budget"] if final.is_file() else {}
-        steps_per_it = int(cfg_budget.get("total_env_steps", 0) / max(last_iteration(cfg_budget) or 1, 1)) or 6144
+        steps_per_it = int(cfg_budget.get("total_env_steps", 0) / max(last_iteration(cfg_budget) or 1, 1)) or configured_steps(run)
         evals = evaluations(run, steps_per_it)
         png = dest / f"{run.name}_curves.png"
         plot(run, rows, evals, steps_per_it, png)
