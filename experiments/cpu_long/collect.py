@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 HERE = Path(__file__).resolve().parent
 CURVES = ((("Episode/length_s/tracking", "Episode/length_s"), "tracking episode length (s)"),  # no recovery task: every episode tracks
@@ -70,9 +71,10 @@ def last_iteration(budget: dict) -> int | None:
 def configured_steps(run: Path) -> int:
     """Env-steps per PPO iteration from the run's resolved config (env.num_envs x compute.num_steps_per_env),
     for a run that has not finished (no metrics.json budget yet)."""
-    import yaml
-
-    cfg = yaml.safe_load((run / "resolved_config.yaml").read_text())
+    path = run / "resolved_config.yaml"
+    if not path.is_file():
+        raise SystemExit(f"{run}: no metrics.json and no resolved_config.yaml; expected a kfa run folder")
+    cfg = yaml.safe_load(path.read_text())
     return int(cfg["env"]["num_envs"]) * int(cfg["compute"]["num_steps_per_env"])
 
 
