@@ -104,3 +104,53 @@ def test_training_curves_split_episode_length_and_step_share_by_kind():
     assert list(length.lines[1].get_ydata()) == [0.4, 1.4, 2.4, 3.4]
     assert [line.get_label() for line in share.lines] == ["tracking episodes", "recovery episodes"]
     assert share.get_ylim() == (0.0, 1.0) and share.get_legend() is not None
+
+
+def test_resume_compares_the_motion_by_content_not_by_path(tmp_path):
+    """The same clip under another path (a moved run folder or checkout) is no env change; another
+    clip is, and so is a record whose file is gone. Records from before the digest compare by the
+    content their path names now."""
+    import shutil
+
+    from conftest import REPO, compose
+
+    from kfa.training.checkpoints import MOTION_DIGEST, env_config_changes, env_config_record
+
+    default = REPO / "kfa" / "assets" / "motions" / "default_horse_punch_single_leg.npz"
+    here, moved = tmp_path / "here" / "clip.npz", tmp_path / "moved" / "clip.npz"
+    for p in (here, moved):
+        p.parent.mkdir()
+        shutil.copy(default, p)
+    base = ["+experiment=ablation_beyondmimic", "compute=smoke"]
+    saved = env_config_record(compose([*base, f"motion.path={here}"]))
+    assert saved[MOTION_DIGEST] is not None
+    assert env_config_changes(saved, compose([*base, f"motion.path={moved}"])) == []
+    assert env_config_changes(saved, compose(base)) == []  # path null: the shipped default, the same bytes
+    other = tmp_path / "other.npz"
+    other.write_bytes(default.read_bytes() + b"\0")  # other bytes
+    assert env_config_changes(saved, compose([*base, f"motion.path={other}"])) == ["motion"]
+    old = {k: v for k, v in saved.items() if k != MOTION_DIGEST}  # a record written before the digest
+    assert env_config_changes(old, compose([*base, f"motion.path={moved}"])) == []
+    here.unlink()
+    assert env_config_changes(old, compose([*base, f"motion.path={moved}"])) == ["motion"]
+    assert env_config_changes(saved, compose([*base, "reward.terms.action_rate.weight=-0.5"])) == ["reward"]
+
+
+def test_a_library_digest_follows_its_clips_not_its_folder(tmp_path):
+    import shutil
+
+    from conftest import REPO
+
+    from kfa.motion.library import motion_digest
+
+    default = REPO / "kfa" / "assets" / "motions" / "default_horse_punch_single_leg.npz"
+    a, b = tmp_path / "a", tmp_path / "b"
+    for d in (a, b):
+        (d / "sub").mkdir(parents=True)
+        shutil.copy(default, d / "sub" / "one.npz")
+    assert motion_digest(a) == motion_digest(b) is not None
+    shutil.copy(default, b / "two.npz")
+    assert motion_digest(a) != motion_digest(b)
+    (b / "manifest.yaml").write_text("clips:\n  - {path: sub/one.npz, weight: 2}\n  - missing.npz\n")
+    assert motion_digest(b) is None and motion_digest(b / "manifest.yaml") is None
+    assert motion_digest(tmp_path / "nowhere.npz") is None

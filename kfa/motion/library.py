@@ -16,6 +16,7 @@ line naming it; ``skip_bad`` drops it with a warning instead.
 
 from __future__ import annotations
 
+import hashlib
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -183,6 +184,23 @@ def load_library(path: str | Path | None, robot, fmt: str = "auto", tags: Iterab
     return MotionLibrary(clips, [e.name for e in kept], [e.weight for e in kept], [e.tags for e in kept], str(p), skipped)
 
 
+def motion_digest(path: str | Path | None, default: str = "default") -> str | None:
+    """SHA-256 (hex) of what ``motion.path`` names, by content rather than by path string: a file's
+    bytes; a folder's or manifest's clips (name, weight, tags and each file's bytes). None when it
+    cannot be read (missing, or a library with a missing clip)."""
+    p = resolve_motion_path(str(path) if path is not None else default)
+    try:
+        if not is_library_path(p):
+            return hashlib.sha256(p.read_bytes()).hexdigest()
+        h = hashlib.sha256()
+        for e in folder_entries(p) if p.is_dir() else manifest_entries(p):
+            h.update(repr((e.name, e.weight, e.tags)).encode())
+            h.update(hashlib.sha256(e.path.read_bytes()).digest())
+        return h.hexdigest()
+    except (OSError, MotionFileError):
+        return None
+
+
 def _select_tags(entries: list[ClipEntry], tags: list[str], source: Path) -> list[ClipEntry]:
     chosen = [e for e in entries if set(e.tags) & set(tags)]
     if not chosen:
@@ -205,4 +223,4 @@ def write_manifest(path: Path, entries: list[ClipEntry]) -> None:
 
 
 __all__ = ["ClipEntry", "MotionLibrary", "load_library", "is_library_path", "manifest_entries", "folder_entries",
-           "write_manifest", "motion_suffixes", "MANIFEST_NAME"]
+           "write_manifest", "motion_suffixes", "motion_digest", "MANIFEST_NAME"]

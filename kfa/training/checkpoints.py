@@ -10,11 +10,13 @@ from pathlib import Path
 from typing import Any
 
 from kfa.errors import ConfigError
+from kfa.motion.library import motion_digest
 
 INIT_FROM = "algo.init_from"
 # the config sections that shape the training envs: a resume restores the envs' state only where they match
 ENV_SECTIONS = ("seed", "robot", "motion", "env", "reward", "termination", "observation", "sampler", "init_state",
                 "recovery", "domain_rand", "assist", "clip_sampler")
+MOTION_DIGEST = "motion.sha256"  # the record's content digest of motion.path: a moved file is the same motion
 
 
 
@@ -32,20 +34,38 @@ def find_checkpoint(path: Path) -> Path:
 
 
 def env_config_record(cfg: Any) -> dict[str, Any]:
-    """The resolved :data:`ENV_SECTIONS` of a run config (and ``compute.num_envs``), as plain values."""
+    """The resolved :data:`ENV_SECTIONS` of a run config, ``compute.num_envs`` and the content digest
+    of the motion (:data:`MOTION_DIGEST`), as plain values."""
     from omegaconf import OmegaConf
 
     out = {k: OmegaConf.to_container(cfg[k], resolve=True) if OmegaConf.is_config(cfg.get(k)) else cfg.get(k)
            for k in ENV_SECTIONS}
     out["compute.num_envs"] = cfg.compute.num_envs
+    out[MOTION_DIGEST] = motion_digest((out.get("motion") or {}).get("path"))
+    return out
+
+
+def _by_content(record: dict[str, Any]) -> dict[str, Any]:
+    """``record`` with ``motion.path`` replaced by the motion's content digest where it is known (a
+    record written before kfa kept the digest: that of the file its path names now, if any)."""
+    out = dict(record)
+    motion = dict(out.get("motion") or {})
+    digest = out.pop(MOTION_DIGEST, None) or motion_digest(motion.get("path"))
+    if digest is not None:
+        motion["path"] = f"sha256:{digest}"
+    out["motion"] = motion
     return out
 
 
 def env_config_changes(saved: dict[str, Any] | None, cfg: Any) -> list[str]:
     """The sections of :func:`env_config_record` in which ``cfg`` differs from a checkpoint's record
-    (all of them when it has none)."""
-    now = env_config_record(cfg)
-    return sorted(now) if saved is None else sorted(k for k in set(now) | set(saved) if now.get(k) != saved.get(k))
+    (all of them when it has none). The motion compares by content: the same file under another path
+    (a moved run folder or checkout) is no change."""
+    now = _by_content(env_config_record(cfg))
+    if saved is None:
+        return sorted(now)
+    saved = _by_content(saved)
+    return sorted(k for k in set(now) | set(saved) if now.get(k) != saved.get(k))
 
 
 def resolve_init_from(path: str | Path) -> tuple[Path, str]:
