@@ -166,6 +166,18 @@ def plot(run: Path, rows: list[dict], evals: list[dict], steps_per_it: int, path
     plt.close(fig)
 
 
+def warm_start_note(budget: dict) -> list[str]:
+    """A line naming a warm-started run's first stage (``algo.init_from``), whose env-steps and hours
+    the run's own numbers leave out; none for a run from scratch."""
+    src = budget.get("init_from")
+    if not src:
+        return []
+    p = Path(src["path"])
+    at = f"{p.parent.parent.name}'s {p.name}" if p.parent.name == "train" else p.name
+    return [f"Warm-started from {at} (`algo.init_from`): the env-steps, hours and extrapolations here are "
+            "this stage's alone; add the first stage's for the total budget.", ""]
+
+
 def main() -> None:
     args = sys.argv[1:]
     dest = HERE
@@ -195,6 +207,7 @@ def main() -> None:
         unit = "iterations" if "iterations" in cfg_budget or not cfg_budget else "vectorised steps"
         lines += [f"## {run.name}", "", f"{rows[-1]['iteration'] + 1} {unit}, {steps[-1] / 1e6:.1f} M "
                   f"env-steps in {hours:.2f} h of training (median {sps:.0f} env-steps/s); curves: {png.name}", "",
+                  *warm_start_note(cfg_budget),
                   "| checkpoint (iteration) | env-steps (M) | tracked (s) | Succ. | E_mpboe | stood up | back to tracking |",
                   "| ---: | ---: | ---: | --- | ---: | --- | --- |"]
         for e in evals:
