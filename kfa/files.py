@@ -1,7 +1,9 @@
-"""Writing files so that no half-written one is ever left: every kfa output goes through here."""
+"""Generic file helpers: writing so that no half-written file is ever left (every kfa output goes
+through here), and the SHA-256 that provenance records name a file by."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import tempfile
@@ -29,3 +31,8 @@ def atomic_write(path: Path, write: Callable[[Path], Any]) -> None:
 def write_json(path: Path, data: Any) -> None:
     """``data`` as indented JSON (with a final newline), atomically."""
     atomic_write(Path(path), lambda tmp: tmp.write_text(json.dumps(data, indent=2) + "\n"))
+
+
+def file_sha256(path: Path) -> str:
+    """SHA-256 (hex) of the file's bytes."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()

@@ -27,7 +27,7 @@ from kfa.evaluation.recovery import check_recovery_seed, evaluate_recovery, held
 from kfa.evaluation.render import render_side_by_side
 from kfa.evaluation.rewards import RewardMeter, format_report
 from kfa.evaluation.tracking import plot_tracking
-from kfa.files import atomic_write, write_json
+from kfa.files import atomic_write, file_sha256, write_json
 from kfa.launch.context import RunContext
 from kfa.launch.spec import RunSpec
 from kfa.motion.default_motion import SHIPPED as DEFAULT_MOTION
@@ -62,7 +62,7 @@ def write_video(ctx: RunContext, path: Path, robot_qpos: np.ndarray, ref_qpos: n
 
 def _file_record(path: str | Path) -> dict[str, Any]:
     p = Path(str(path)).expanduser().resolve()
-    digest = hashlib.sha256(p.read_bytes()).hexdigest() if p.is_file() else None
+    digest = file_sha256(p) if p.is_file() else None
     return {"path": str(p), "sha256": digest}
 
 

@@ -25,7 +25,7 @@ from typing import Iterable
 import yaml
 
 from kfa.errors import MotionFileError
-from kfa.files import atomic_write
+from kfa.files import atomic_write, file_sha256
 from kfa.motion.io import load_motion, resolve_motion_path
 from kfa.motion.motion import Motion
 from kfa.registry import REGISTRY
@@ -191,11 +191,11 @@ def motion_digest(path: str | Path | None, default: str = "default") -> str | No
     p = resolve_motion_path(str(path) if path is not None else default)
     try:
         if not is_library_path(p):
-            return hashlib.sha256(p.read_bytes()).hexdigest()
+            return file_sha256(p)
         h = hashlib.sha256()
         for e in folder_entries(p) if p.is_dir() else manifest_entries(p):
             h.update(repr((e.name, e.weight, e.tags)).encode())
-            h.update(hashlib.sha256(e.path.read_bytes()).digest())
+            h.update(file_sha256(e.path).encode())
         return h.hexdigest()
     except (OSError, MotionFileError):
         return None

@@ -11,7 +11,6 @@ No observation noise (evaluation). Reference motion for ``motion.path: null``:
 from __future__ import annotations
 
 import copy
-import hashlib
 import json
 import warnings
 from pathlib import Path
@@ -21,6 +20,7 @@ import numpy as np
 
 from kfa.env.terms import ObservationManager
 from kfa.errors import KfaError
+from kfa.files import file_sha256
 from kfa.motion.default_motion import SHIPPED
 from kfa.motion.io import load_motion
 from kfa.motion.library import load_library
@@ -63,7 +63,7 @@ def recorded_motion(policy: HolosomaPolicy, robot):
         library.clips = [pad(m) for m in library.clips]
         return library, f"the motion library recorded in the policy ({path})"
     if path.is_file():
-        digest = hashlib.sha256(path.read_bytes()).hexdigest()
+        digest = file_sha256(path)
         if rec.get("sha256") and digest != rec["sha256"]:
             warnings.warn(f"{policy.path.name}: the motion it was trained on, {path}, has changed since export "
                           "(sha256 differs); evaluating against the file as it is now", stacklevel=2)

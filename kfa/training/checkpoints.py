@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import os
 import shutil
 from pathlib import Path
 from typing import Any
 
 from kfa.errors import ConfigError
+from kfa.files import file_sha256
 from kfa.motion.library import motion_digest
 
 INIT_FROM = "algo.init_from"
@@ -93,7 +93,7 @@ def init_from_record(source: tuple[Path, str] | None, given: Any, **how: Any) ->
     if source is None:
         return {}
     file, kind = source
-    return {"init_from": {"path": str(file), "sha256": hashlib.sha256(file.read_bytes()).hexdigest(), "kind": kind,
+    return {"init_from": {"path": str(file), "sha256": file_sha256(file), "kind": kind,
                           "given": str(given), **how}}
 
 

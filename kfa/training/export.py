@@ -32,7 +32,6 @@ with one clip baked in.
 from __future__ import annotations
 
 import copy
-import hashlib
 import io
 import json
 import warnings
@@ -45,7 +44,7 @@ from omegaconf import DictConfig, OmegaConf
 
 import kfa
 from kfa.errors import KfaError
-from kfa.files import atomic_write
+from kfa.files import atomic_write, file_sha256
 from kfa.motion.default_motion import SHIPPED
 from kfa.policies.holosoma_onnx import INPUTS, OUTPUTS, load_policy
 from kfa.training.urdf import robot_urdf
@@ -124,7 +123,7 @@ def obs_slices(env) -> dict[str, list[int]]:
 def _motion_record(cfg: DictConfig) -> dict[str, Any]:
     given = cfg.motion.get("path")
     file = Path(str(given)).expanduser().resolve() if given else SHIPPED
-    digest = hashlib.sha256(file.read_bytes()).hexdigest() if file.is_file() else None
+    digest = file_sha256(file) if file.is_file() else None
     return {"path": str(file) if given else None, "sha256": digest, "format": str(cfg.motion.get("format", "auto"))}
 
 
