@@ -13,6 +13,9 @@ anneal_two=$((half * steps / 2))
 declare -A V=(
   [baseline]="+experiment=ablation_beyondmimic"
   [recover_tracking_first]="+experiment=recover_tracking_first"
+  # the probe that separates what holds the recovery row's tracking back: the same row with BeyondMimic's
+  # z-only terminations in its tracking episodes (the baseline's), the 3 s bad-tracking patience kept for fallen starts
+  [recover_tracking_first_zonly]="+experiment=recover_tracking_first termination=beyondmimic_recovery"
   [recover_tracking_first_hoist]="+experiment=recover_tracking_first assist=hoist assist.anneal_steps=$anneal_one"
   # two stages at the same total budget: the baseline's checkpoint at half the iterations (a tracking run
   # of the same seed), then the other half with fallen starts from the first step and the assist
