@@ -51,3 +51,40 @@ def test_a_folder_that_is_not_a_run_is_one_line(tmp_path):
         res = collect("--out", tmp_path / "out", bad, cwd=tmp_path)
         assert res.returncode != 0 and len(res.stderr.strip().splitlines()) == 1, res.stderr
         assert str(bad) in res.stderr
+
+
+HAZARD = REPO / "experiments" / "cpu_long" / "tracking_hazard.py"
+
+
+def hazard(*args, cwd) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(HAZARD), *map(str, args)], cwd=cwd, capture_output=True, text=True,
+                          timeout=300)
+
+
+@pytest.mark.skipif(not (RUNS / "recover_tracking_first_s0_part2").is_dir(),
+                    reason="the study's run folders are not in this checkout")
+def test_tracking_failures_per_second_come_from_the_training_logs(tmp_path):
+    import gzip
+
+    res = hazard("--out", tmp_path, "--at", 1000, RUNS / "baseline_s0", RUNS / "recover_tracking_first_s0", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-2000:]
+    md = (tmp_path / "tracking_hazard.md").read_text()
+    assert (tmp_path / "tracking_hazard.png").stat().st_size > 10_000
+    for run, kind, terms in (("baseline_s0", "", "anchor_height_error, anchor_gravity_error, body_height_error"),
+                             ("recover_tracking_first_s0", "/tracking", "bad_tracking")):
+        rows = [json.loads(line) for line in gzip.decompress((RUNS / run / "metrics.jsonl.gz").read_bytes()).splitlines()]
+        window = [r for r in rows if 975 < r["iteration"] <= 1000]
+        length = sum(r[f"Episode/length_s{kind}"] for r in window) / len(window)
+        failed = 1 - sum(r[f"Episode_Termination/time_out{kind}"] for r in window) / len(window)
+        line = next(x for x in md.splitlines() if x.startswith(f"| {run} ({terms}) | 1000 |"))
+        cells = [c.strip() for c in line.split("|")[1:-1]]
+        assert float(cells[3]) == pytest.approx(length, abs=0.005) and float(cells[4]) == pytest.approx(failed, abs=0.005)
+        assert float(cells[5]) == pytest.approx(failed / length, abs=0.0005)
+    # the resumed part joins the curve: the last row is the final iteration of _part2
+    assert "| recover_tracking_first_s0 (bad_tracking) | 2999 |" in md
+
+
+def test_tracking_hazard_on_a_folder_that_is_not_a_run_is_one_line(tmp_path):
+    res = hazard("--out", tmp_path, tmp_path / "missing", cwd=tmp_path)
+    assert res.returncode != 0 and len(res.stderr.strip().splitlines()) == 1, res.stderr
+    assert str(tmp_path / "missing") in res.stderr
