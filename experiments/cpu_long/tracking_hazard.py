@@ -15,7 +15,6 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-
 from collect import HERE, configured_steps, rows_of
 
 LAST = 25
