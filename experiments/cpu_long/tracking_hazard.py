@@ -48,6 +48,11 @@ def at(s: dict[str, np.ndarray], it: int) -> dict[str, float] | None:
             "tracking_msteps": float(s["tracking_msteps"][sel][-1])}
 
 
+def running_mean(y: np.ndarray, k: int) -> np.ndarray:
+    """Means of each k consecutive values (len(y) - k + 1 of them)."""
+    return np.convolve(np.nan_to_num(y), np.ones(k) / k, mode="valid")
+
+
 def plot(curves: dict[str, tuple[dict, str]], path: Path) -> None:
     import matplotlib
 
@@ -56,9 +61,8 @@ def plot(curves: dict[str, tuple[dict, str]], path: Path) -> None:
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     for name, (s, terms) in curves.items():
-        hazard = s["failed"] / np.maximum(s["length_s"], 1e-9)
-        k = min(LAST, len(hazard))
-        smooth = np.convolve(np.nan_to_num(hazard), np.ones(k) / k, mode="valid")
+        k = min(LAST, len(s["iteration"]))
+        smooth = running_mean(s["failed"], k) / np.maximum(running_mean(s["length_s"], k), 1e-9)  # as in the table
         label = f"{name} ({terms})"
         axes[0].plot(s["iteration"][k - 1:], smooth, lw=1.2, label=label)
         axes[1].plot(s["tracking_msteps"][k - 1:], smooth, lw=1.2, label=label)
