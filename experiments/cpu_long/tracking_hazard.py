@@ -59,7 +59,7 @@ def plot(curves: dict[str, tuple[dict, str]], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8))
     for name, (s, terms) in curves.items():
         k = min(LAST, len(s["iteration"]))
         smooth = running_mean(s["failed"], k) / np.maximum(running_mean(s["length_s"], k), 1e-9)  # as in the table
@@ -70,9 +70,10 @@ def plot(curves: dict[str, tuple[dict, str]], path: Path) -> None:
         ax.set_yscale("log")
         ax.set_xlabel(xlabel)
         ax.set_ylabel("failed tracking episodes per tracking-second")
-    axes[0].legend(fontsize=7)
+    handles, labels = axes[0].get_legend_handles_labels()
     fig.suptitle("tracking failures in training (measured by kfa; compute=cpu_long)", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.06 + 0.04 * len(labels), 1, 1))
+    fig.legend(handles, labels, loc="lower center", fontsize=8, frameon=False)
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
