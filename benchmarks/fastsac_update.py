@@ -113,8 +113,8 @@ def env_dims() -> tuple[int, int, int]:
 
     cfg = compose(["+experiment=ablation_beyondmimic", "compute=smoke"])
     robot = robot_from_config(cfg.robot)
-    env = TrackingEnv(robot, load_motion(SHIPPED, robot), env_config(cfg.env, num_envs=1, num_threads=1), cfg.reward,
-                      cfg.termination, cfg.observation, cfg.sampler, cfg.init_state)
+    env = TrackingEnv.from_config(robot, load_motion(SHIPPED, robot), env_config(cfg.env, num_envs=1, num_threads=1), cfg.reward,
+                                  cfg.termination, cfg.observation, cfg.sampler, cfg.init_state)
     dims = env.obs["policy"].shape[1], env.obs["critic"].shape[1], env.num_actions
     env.close()
     return dims

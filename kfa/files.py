@@ -7,25 +7,34 @@ import hashlib
 import json
 import os
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 
-def atomic_write(path: Path, write: Callable[[Path], Any]) -> None:
-    """Call ``write(tmp_path)`` then rename onto ``path`` (parents created), so no half-written file
-    is ever left; on any error the temporary file is removed and the error raised."""
+@contextmanager
+def atomic_output(path: Path) -> Iterator[Path]:
+    """``with atomic_output(path) as tmp:`` write ``tmp``; on leaving the block it is renamed onto
+    ``path`` (parents created), so no half-written file is ever left; on any error the temporary
+    file is removed and the error raised."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
     os.close(fd)
     try:
-        write(Path(tmp))
+        yield Path(tmp)
         os.chmod(tmp, 0o644)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def atomic_write(path: Path, write: Callable[[Path], Any]) -> None:
+    """Call ``write(tmp_path)`` inside :func:`atomic_output`."""
+    with atomic_output(path) as tmp:
+        write(tmp)
 
 
 def write_json(path: Path, data: Any) -> None:

@@ -81,9 +81,9 @@ def make_env(robot, default_motion):
 
     def factory(overrides=None, num_envs=4, motion=None, training=True, seed=0, final_obs=False):
         cfg = compose(["compute=smoke", *(overrides or [])])
-        env = TrackingEnv(robot, motion or default_motion, env_config(cfg.env, num_envs=num_envs, num_threads=1),
-                          cfg.reward, cfg.termination, cfg.observation, cfg.sampler, cfg.init_state,
-                          seed=seed, training=training, recovery=cfg.recovery, final_obs=final_obs)
+        env = TrackingEnv.from_config(robot, motion or default_motion, env_config(cfg.env, num_envs=num_envs, num_threads=1),
+                                      cfg.reward, cfg.termination, cfg.observation, cfg.sampler, cfg.init_state,
+                                      seed=seed, training=training, recovery=cfg.recovery, final_obs=final_obs)
         made.append(env)
         return env
 

@@ -59,7 +59,7 @@ def test_a_ramped_penalty_grows_linearly_in_training_and_is_whole_in_evaluation(
     s.action = np.ones_like(s.action)  # action rate = 29 in every env
     cfg = {"terms": {"ramped": {"type": "action_rate", "weight": -1.0, "ramp_steps": 4},
                      "whole": {"type": "action_rate", "weight": -1.0}}}
-    train, evaluation = RewardManager(cfg, 2, env.dt), RewardManager(cfg, 2, env.dt, training=False)
+    train, evaluation = RewardManager.from_config(cfg, 2, env.dt), RewardManager.from_config(cfg, 2, env.dt, training=False)
     got = []
     for _ in range(6):
         before = {k: v.copy() for k, v in train.episode_sums.items()}
@@ -75,4 +75,4 @@ def test_a_bad_ramp_is_one_line():
     from kfa.errors import ConfigError
 
     with pytest.raises(ConfigError, match=r"reward.terms.a.ramp_steps: must be >= 0, got -3"):
-        RewardManager({"terms": {"a": {"type": "action_rate", "weight": -1.0, "ramp_steps": -3}}}, 1, 0.02)
+        RewardManager.from_config({"terms": {"a": {"type": "action_rate", "weight": -1.0, "ramp_steps": -3}}}, 1, 0.02)

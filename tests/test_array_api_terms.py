@@ -25,8 +25,8 @@ def states(robot, default_motion):
     from kfa.env.tracking_env import TrackingEnv, env_config
 
     cfg = compose(["compute=smoke", "+experiment=kfa"])
-    env = TrackingEnv(robot, default_motion, env_config(cfg.env, num_envs=6, num_threads=1), cfg.reward,
-                      cfg.termination, cfg.observation, cfg.sampler, cfg.init_state, seed=3, recovery=cfg.recovery)
+    env = TrackingEnv.from_config(robot, default_motion, env_config(cfg.env, num_envs=6, num_threads=1), cfg.reward,
+                                  cfg.termination, cfg.observation, cfg.sampler, cfg.init_state, seed=3, recovery=cfg.recovery)
     rng = np.random.default_rng(0)
     for _ in range(25):
         env.advance(rng.normal(0.0, 0.6, (env.num_envs, env.num_actions)))
@@ -66,9 +66,9 @@ def test_managers_keep_torch_and_agree_with_numpy(states):
     cfg = compose(["compute=smoke", "+experiment=kfa"])
     totals = []
     for s in (np_state, t_state):
-        r = RewardManager(cfg.reward, s.num_envs, 0.02)
-        t = TerminationManager(cfg.termination, s.num_envs, 0.02)
-        o = ObservationManager(cfg.observation, np.random.default_rng(0))
+        r = RewardManager.from_config(cfg.reward, s.num_envs, 0.02)
+        t = TerminationManager.from_config(cfg.termination, s.num_envs, 0.02)
+        o = ObservationManager.from_config(cfg.observation, np.random.default_rng(0))
         totals.append((r.compute(s), t.compute(s), o.compute(s, noise=False)))
     (r_np, t_np, o_np), (r_t, t_t, o_t) = totals
     assert isinstance(r_t, torch.Tensor) and isinstance(t_t, torch.Tensor)
@@ -77,6 +77,6 @@ def test_managers_keep_torch_and_agree_with_numpy(states):
     for g in o_np:
         assert o_t[g].dtype == torch.float32
         np.testing.assert_allclose(o_t[g].numpy(), o_np[g], rtol=1e-4, atol=1e-4)
-    noisy = ObservationManager(cfg.observation, np.random.default_rng(0)).compute(t_state, noise=True)
+    noisy = ObservationManager.from_config(cfg.observation, np.random.default_rng(0)).compute(t_state, noise=True)
     assert all(isinstance(v, torch.Tensor) for v in noisy.values())
     assert not torch.equal(noisy["policy"], o_t["policy"])  # noise drawn on the tensors' device

@@ -20,9 +20,9 @@ def make_env(robot, default_motion, overrides, num_envs=4, training=True):
     from kfa.env.tracking_env import TrackingEnv, env_config
 
     cfg = compose([*RECOVER, *overrides])
-    return TrackingEnv(robot, default_motion, env_config(cfg.env, num_envs=num_envs, num_threads=1), cfg.reward,
-                       cfg.termination, cfg.observation, cfg.sampler, cfg.init_state, training=training,
-                       recovery=cfg.recovery, assist=cfg.assist)
+    return TrackingEnv.from_config(robot, default_motion, env_config(cfg.env, num_envs=num_envs, num_threads=1), cfg.reward,
+                                   cfg.termination, cfg.observation, cfg.sampler, cfg.init_state, training=training,
+                                   recovery=cfg.recovery, assist=cfg.assist)
 
 
 def lying(robot, n):

@@ -14,9 +14,9 @@ pytestmark = pytest.mark.slow
 def _env(robot, default_motion, cfg):
     from kfa.env.tracking_env import TrackingEnv, env_config
 
-    return TrackingEnv(robot, default_motion, env_config(cfg.env, num_envs=16, num_threads=1), cfg.reward,
-                       cfg.termination, cfg.observation, cfg.sampler, cfg.init_state, seed=3, training=True,
-                       recovery=cfg.recovery, domain_rand=cfg.domain_rand)
+    return TrackingEnv.from_config(robot, default_motion, env_config(cfg.env, num_envs=16, num_threads=1), cfg.reward,
+                                   cfg.termination, cfg.observation, cfg.sampler, cfg.init_state, seed=3,
+                                   training=True, recovery=cfg.recovery, domain_rand=cfg.domain_rand)
 
 
 def test_a_restored_env_steps_exactly_as_the_one_it_was_taken_from(robot, default_motion):
@@ -46,6 +46,25 @@ def test_a_restored_env_steps_exactly_as_the_one_it_was_taken_from(robot, defaul
     finally:
         for env in (a, b, c):
             env.close()
+
+
+def test_config_is_no_resumable_state_and_an_older_checkpoint_s_record_of_it_is_passed_over(robot, default_motion):
+    """The recovery node is config: a snapshot does not hold it, and a checkpoint of an older kfa that
+    did (its values, the fallen node as a dict) restores without overriding the new run's own."""
+    from kfa.env.snapshot import restore
+
+    cfg = compose(["+experiment=kfa", "compute=smoke", "recovery.fallen.num_states=4", "recovery.fallen.seed=7"])
+    env = _env(robot, default_motion, cfg)
+    try:
+        snap = env.snapshot()
+        assert snap and not any(p[0] == "recovery" or p[:2] == ("start_mix", "cfg") for p in snap)
+        old = {**snap, ("recovery", "p_reference"): ("value", 0.9), ("recovery", "fallen", "name"): ("value", "grsi"),
+               ("recovery", "fallen", "num_states"): ("value", 4)}
+        restore(env, old)
+        assert env.recovery.p_reference == cfg.recovery.p_reference != 0.9
+        assert env.recovery.fallen.plugin.name == "grsi" and env.start_mix.cfg is env.recovery
+    finally:
+        env.close()
 
 
 def test_a_snapshot_of_another_config_is_refused_naming_what_is_missing(robot, default_motion):

@@ -88,3 +88,14 @@ def test_tracking_hazard_on_a_folder_that_is_not_a_run_is_one_line(tmp_path):
     res = hazard("--out", tmp_path, tmp_path / "missing", cwd=tmp_path)
     assert res.returncode != 0 and len(res.stderr.strip().splitlines()) == 1, res.stderr
     assert str(tmp_path / "missing") in res.stderr
+
+
+@pytest.mark.parametrize("script", [COLLECT, HAZARD], ids=["collect", "tracking_hazard"])
+def test_the_study_scripts_answer_help_and_name_an_unknown_option(tmp_path, script):
+    run = lambda *a: subprocess.run([sys.executable, str(script), *map(str, a)], cwd=tmp_path,  # noqa: E731
+                                    capture_output=True, text=True, timeout=120)
+    res = run("--help")
+    assert res.returncode == 0 and f"experiments/cpu_long/{script.name}" in res.stdout and not list(tmp_path.iterdir())
+    res = run("--outt", tmp_path, tmp_path)
+    assert res.returncode != 0 and len(res.stderr.strip().splitlines()) == 1, res.stderr
+    assert "unknown option --outt" in res.stderr

@@ -30,9 +30,9 @@ def dr_env(robot, default_motion):
 
     def factory(events, num_envs=8, num_variants=4, seed=0, training=True):
         cfg = compose(["compute=smoke"])
-        env = TrackingEnv(robot, default_motion, env_config(cfg.env, num_envs=num_envs, num_threads=1), cfg.reward,
-                          cfg.termination, cfg.observation, cfg.sampler, cfg.init_state, seed=seed, training=training,
-                          recovery=cfg.recovery, domain_rand={"num_variants": num_variants, "events": events})
+        env = TrackingEnv.from_config(robot, default_motion, env_config(cfg.env, num_envs=num_envs, num_threads=1), cfg.reward,
+                                      cfg.termination, cfg.observation, cfg.sampler, cfg.init_state, seed=seed, training=training,
+                                      recovery=cfg.recovery, domain_rand={"num_variants": num_variants, "events": events})
         made.append(env)
         return env
 

@@ -180,9 +180,9 @@ def _library_env(robot, lib, overrides=(), num_envs=16, clip_sampler=None, train
     from kfa.env.tracking_env import TrackingEnv, env_config
 
     cfg = compose([f"+experiment={experiment}", f"compute.num_envs={num_envs}", "compute.sim_threads=1", *overrides])
-    return TrackingEnv(robot, lib, env_config(cfg.env), cfg.reward, cfg.termination, cfg.observation, cfg.sampler,
-                       cfg.init_state, seed=0, training=training, recovery=cfg.recovery,
-                       clip_sampler=clip_sampler or cfg.clip_sampler)
+    return TrackingEnv.from_config(robot, lib, env_config(cfg.env), cfg.reward, cfg.termination, cfg.observation, cfg.sampler,
+                                   cfg.init_state, seed=0, training=training, recovery=cfg.recovery,
+                                   clip_sampler=clip_sampler or cfg.clip_sampler)
 
 
 def test_episodes_stay_inside_their_clip_and_its_end_ends_them(lib_dir, robot):

@@ -33,7 +33,7 @@ def _groups(critic_offset: float, noise: float = 0.0) -> dict:
 def test_a_term_in_two_groups_is_computed_once_with_equal_values(make_env):
     s = exact_reset(make_env(num_envs=3), 50)
     CALLS.clear()
-    out = ObservationManager(_groups(0.0), np.random.default_rng(0)).compute(s, noise=False)
+    out = ObservationManager.from_config(_groups(0.0), np.random.default_rng(0)).compute(s, noise=False)
     assert CALLS == [0.0]
     assert np.array_equal(out["policy"], out["critic"])
     assert np.array_equal(out["policy"], s.joint_pos[:, :3].astype(np.float32))
@@ -42,7 +42,7 @@ def test_a_term_in_two_groups_is_computed_once_with_equal_values(make_env):
 def test_other_parameters_are_another_term(make_env):
     s = exact_reset(make_env(num_envs=3), 50)
     CALLS.clear()
-    out = ObservationManager(_groups(1.0), np.random.default_rng(0)).compute(s, noise=False)
+    out = ObservationManager.from_config(_groups(1.0), np.random.default_rng(0)).compute(s, noise=False)
     assert CALLS == [0.0, 1.0]
     assert np.allclose(out["critic"] - out["policy"], 1.0)
 
@@ -50,7 +50,7 @@ def test_other_parameters_are_another_term(make_env):
 def test_each_group_adds_its_own_noise_to_the_shared_value(make_env):
     s = exact_reset(make_env(num_envs=3), 50)
     CALLS.clear()
-    out = ObservationManager(_groups(0.0, noise=0.1), np.random.default_rng(0)).compute(s, noise=True)
+    out = ObservationManager.from_config(_groups(0.0, noise=0.1), np.random.default_rng(0)).compute(s, noise=True)
     assert CALLS == [0.0]
     clean = s.joint_pos[:, :3].astype(np.float32)
     assert np.array_equal(out["critic"], clean)  # the critic's entry has no noise

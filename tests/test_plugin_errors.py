@@ -36,10 +36,10 @@ for kind in ("reward", "termination", "observation"):
 def _manager(kind, mode, n):
     cfg = {"terms": {"bad": {"type": "test_misbehaving", "mode": mode, **({"weight": 1.0} if kind == "reward" else {})}}}
     if kind == "reward":
-        return RewardManager(cfg, n, 0.02).compute
+        return RewardManager.from_config(cfg, n, 0.02).compute
     if kind == "termination":
-        return TerminationManager(cfg, n, 0.02).compute
-    return lambda s: ObservationManager({"groups": {"policy": cfg}}, np.random.default_rng(0)).compute(s, noise=False)
+        return TerminationManager.from_config(cfg, n, 0.02).compute
+    return lambda s: ObservationManager.from_config({"groups": {"policy": cfg}}, np.random.default_rng(0)).compute(s, noise=False)
 
 
 KEYS = {"reward": "reward.terms.bad", "termination": "termination.terms.bad",
@@ -91,6 +91,6 @@ def test_a_nan_term_is_named_even_when_its_weight_is_zero(make_env):
     cfg = {"terms": {"fine": {"type": "test_misbehaving", "mode": "ok", "weight": 1.0},
                      "bad": {"type": "test_misbehaving", "mode": "nan", "weight": 0.0}}}
     with pytest.raises(PluginError, match=r"^reward\.terms\.bad: .*returned non-finite values \(NaN or inf\) in 1 of 3"):
-        RewardManager(cfg, 3, 0.02).compute(s)
+        RewardManager.from_config(cfg, 3, 0.02).compute(s)
     cfg["terms"]["bad"]["mode"] = "ok"
-    assert np.all(RewardManager(cfg, 3, 0.02).compute(s) == 0.0)
+    assert np.all(RewardManager.from_config(cfg, 3, 0.02).compute(s) == 0.0)

@@ -75,7 +75,7 @@ def test_a_gated_reward_counts_only_where_its_gate_is_open(make_env):
     cfg = {"terms": {"a": {"type": "action_rate", "weight": -1.0, "gate": "recovering"},
                      "b": {"type": "action_rate", "weight": -1.0, "gate": "below_reference"},
                      "c": {"type": "action_rate", "weight": -1.0}}}
-    rm = RewardManager(cfg, 3, env.dt)
+    rm = RewardManager.from_config(cfg, 3, env.dt)
     total = rm.compute(s)
     np.testing.assert_allclose(rm.episode_sums["a"], [0.0, -29 * env.dt, 0.0])
     np.testing.assert_allclose(rm.episode_sums["b"], [0.0, -29 * env.dt, 0.0])  # 0.05 m is not below ε
@@ -107,7 +107,7 @@ def test_patience_applies_to_recovery_episodes_only(make_env, episodes, fires_at
     s = exact_reset(env, 100)
     s.recovery_episode = np.array([True, False])
     cfg = {"terms": {"bad_tracking": {"patience_s": 3 * env.dt, "patience_episodes": episodes}}}
-    tm = TerminationManager(cfg, 2, env.dt)
+    tm = TerminationManager.from_config(cfg, 2, env.dt)
     assert first_firing(tm, anchor_1m_low(s), 5) == fires_at
 
 
@@ -118,7 +118,7 @@ def test_a_termination_can_end_one_kind_of_episode_only(make_env, episodes, fire
     env = make_env(num_envs=2)
     s = exact_reset(env, 100)
     s.recovery_episode = np.array([True, False])
-    tm = TerminationManager({"terms": {"anchor_height_error": {"threshold": 0.25, "episodes": episodes}}}, 2, env.dt)
+    tm = TerminationManager.from_config({"terms": {"anchor_height_error": {"threshold": 0.25, "episodes": episodes}}}, 2, env.dt)
     assert first_firing(tm, anchor_1m_low(s), 5) == fires_at
 
 

@@ -29,7 +29,7 @@ def gated(**entry):
     """The reward entry ``entry`` (type, gate, stand_epsilon, plugin parameters) as the term
     manager gives it with weight 1 and dt 1: state → (N,) gate masks × r."""
     cfg = OmegaConf.create({"terms": {"x": {"weight": 1.0, **entry}}})
-    return lambda state: RewardManager(cfg, state.num_envs, 1.0, training=False).compute(state)
+    return lambda state: RewardManager.from_config(cfg, state.num_envs, 1.0, training=False).compute(state)
 
 
 @pytest.fixture
@@ -303,7 +303,7 @@ def test_recovery_gate_of_the_paper_set_against_the_ungated_authors_set(make_env
     fallen, crouched = -2.0 * 2 * 1.2**2, -2.0 * 2 * 0.5**2  # weight · Σ_shoulders Δz²
     for name, expect in (("kfa_paper", [fallen, 0.0]), ("kfa_authors_969", [fallen, crouched])):
         cfg = compose([f"reward={name}"])
-        rm = RewardManager(OmegaConf.to_container(cfg.reward, resolve=True), 2, s.dt)
+        rm = RewardManager.from_config(OmegaConf.to_container(cfg.reward, resolve=True), 2, s.dt)
         assert np.isfinite(rm.compute(s)).all()
         np.testing.assert_allclose(rm.episode_sums["penalty_relative_shoulder_height"], np.array(expect) * s.dt,
                                    rtol=1e-9, err_msg=name)

@@ -42,7 +42,7 @@ def test_every_term_gives_its_recorded_rewards(recorded, reward_set):
     expected = {k.split("/")[2]: v for k, v in recorded.items() if k.startswith(f"reward/{reward_set}/")}
     got: dict[str, list] = {}
     for state in states(recorded):
-        manager = RewardManager(cfg, state.num_envs, state.dt, training=False)
+        manager = RewardManager.from_config(cfg, state.num_envs, state.dt, training=False)
         total = manager.compute(state)
         np.testing.assert_allclose(total, sum(manager.episode_sums.values()), rtol=0, atol=1e-12)
         for name, value in manager.episode_sums.items():
@@ -94,7 +94,7 @@ def test_runs_recorded_with_the_former_stand_plugins_give_the_same_rewards(recor
     cfg = OmegaConf.create({"terms": terms})
     expected = {k.split("/")[2]: v for k, v in recorded.items() if k.startswith(f"reward/{reward_set}/")}
     for i, state in enumerate(states(recorded)):
-        manager = RewardManager(cfg, state.num_envs, state.dt, training=False)
+        manager = RewardManager.from_config(cfg, state.num_envs, state.dt, training=False)
         manager.compute(state)
         for name in terms:
             np.testing.assert_allclose(manager.episode_sums[name], expected[name][i], rtol=1e-12, atol=1e-15,

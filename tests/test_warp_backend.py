@@ -145,9 +145,9 @@ def test_domain_randomisation_is_the_same_on_both(robot, default_motion):
     for backend in ("mujoco", "mujoco_warp"):
         cfg = compose(["compute=smoke", "+experiment=ablation_beyondmimic", "domain_rand=kfa_authors",
                        f"env.backend={backend}", f"env.device={DEVICE}"])
-        envs.append(TrackingEnv(robot, default_motion, env_config(cfg.env, num_envs=N, num_threads=1), cfg.reward,
-                                cfg.termination, cfg.observation, cfg.sampler, cfg.init_state, seed=4,
-                                training=True, recovery=cfg.recovery, domain_rand=cfg.domain_rand))
+        envs.append(TrackingEnv.from_config(robot, default_motion, env_config(cfg.env, num_envs=N, num_threads=1), cfg.reward,
+                                            cfg.termination, cfg.observation, cfg.sampler, cfg.init_state, seed=4,
+                                            training=True, recovery=cfg.recovery, domain_rand=cfg.domain_rand))
     cpu, warp = envs
     try:
         ev = warp.events

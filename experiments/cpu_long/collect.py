@@ -181,11 +181,17 @@ def warm_start_note(budget: dict) -> list[str]:
 def main() -> None:
     args = sys.argv[1:]
     dest = HERE
+    if any(a in ("-h", "--help") for a in args):
+        print(__doc__)
+        return
     if args[:1] == ["--out"]:
         if len(args) < 2:
             raise SystemExit("--out: expected a folder")
         dest, args = Path(args[1]), args[2:]
         dest.mkdir(parents=True, exist_ok=True)
+    unknown = [a for a in args if a.startswith("-")]
+    if unknown:
+        raise SystemExit(f"unknown option {unknown[0]} (options come before the run folders); see --help")
     runs = [Path(a) for a in args]
     if not runs:
         raise SystemExit(__doc__)

@@ -80,6 +80,9 @@ def plot(curves: dict[str, tuple[dict, str]], path: Path) -> None:
 
 def main() -> None:
     args, dest, points = sys.argv[1:], HERE, list(AT)
+    if any(a in ("-h", "--help") for a in args):
+        print(__doc__)
+        return
     if args[:1] == ["--out"]:
         if len(args) < 2:
             raise SystemExit("--out: expected a folder")
@@ -92,6 +95,9 @@ def main() -> None:
             points.append(int(args.pop(0)))
         if not points:
             raise SystemExit("--at: expected one or more iteration numbers")
+    unknown = [a for a in args if a.startswith("-")]
+    if unknown:
+        raise SystemExit(f"unknown option {unknown[0]} (options come before the run folders); see --help")
     runs = [Path(a) for a in args]
     if not runs:
         raise SystemExit(__doc__)

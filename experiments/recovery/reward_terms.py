@@ -49,7 +49,7 @@ def rollout(ctx, policy, sets: dict, qpos: np.ndarray, seconds: float) -> dict:
         start = qpos.copy()
         start[:, 0:2] += env.ref.root_pos[t0, 0:2]
         env.reset(np.arange(n), t0, states=(start, np.zeros((n, env.robot.model.nv))))
-        managers = {name: RewardManager(cfg, n, env.dt, training=False) for name, cfg in sets.items()}
+        managers = {name: RewardManager.from_config(cfg, n, env.dt, training=False) for name, cfg in sets.items()}
         sums = {name: {t.name: 0.0 for t in m.terms} for name, m in managers.items()}
         gates = {"recovering": 0.0, "below_reference": 0.0}
         active = np.ones(n, dtype=bool)

@@ -5,18 +5,22 @@ z = 1 starts from the reference init-state source (``init_state``), z = 0 from t
 from __future__ import annotations
 
 import inspect
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any, Optional
 
 from kfa.errors import ConfigError
 from kfa.ranges import ranged
-from kfa.registry import REGISTRY, validate_params
+from kfa.registry import REGISTRY, Choice, validate_params
 
 
 @dataclass
 class RecoveryConfig:
+    """The ``recovery`` node. Config, fixed once built: not part of an env's resumable state
+    (kfa.env.snapshot), so a resumed run reads its own."""
+
+    snapshot = False
     p_reference: float = ranged(1.0, ge=0, le=1)  # probability of a reference start; 1.0: tracking only, no recovery episodes
-    fallen: Any = None  # init_state plugin node of the fallen starts, e.g. {name: grsi}
+    fallen: Any = None  # init_state plugin node of the fallen starts, e.g. {name: grsi}; checked (recovery_config): its Choice
     shoulder_threshold: float = ranged(0.5, ge=0, unit="m")  # τ_h (m): 1_rc = |h_ref − h_robot| > τ_h, h = mean shoulder height (paper: 1.0)
     stand_epsilon: float = ranged(0.1, ge=0, unit="m")  # ε (m) of the below_reference / stood gates (below_reference: h_ref − h_robot > ε) of terms that set none
     # target share of training env-steps in tracking episodes: p_reference (its start value) then
@@ -33,17 +37,22 @@ class RecoveryConfig:
 
 
 def recovery_config(node: Any) -> RecoveryConfig:
-    """Validated :class:`RecoveryConfig` from the ``recovery`` config node (None: tracking only)."""
+    """Validated :class:`RecoveryConfig` from the ``recovery`` config node (None: tracking only;
+    a RecoveryConfig is checked again), its ``fallen`` source resolved to its plugin and checked
+    parameters (a :class:`~kfa.registry.Choice`; None without fallen starts)."""
+    if isinstance(node, RecoveryConfig):
+        if node.fallen is None or isinstance(node.fallen, Choice):
+            return node
+        node = asdict(node)
     cfg = validate_params(RecoveryConfig, node, "recovery")
-    if cfg.p_reference < 1.0:
-        if not cfg.fallen:
-            raise ConfigError("recovery.fallen: an init_state source for fallen starts (e.g. {name: grsi}) is "
-                              f"required when recovery.p_reference < 1 (got {cfg.p_reference})")
-        REGISTRY.named("init_state", cfg.fallen, "recovery.fallen")
+    if cfg.p_reference < 1.0 and not cfg.fallen:
+        raise ConfigError("recovery.fallen: an init_state source for fallen starts (e.g. {name: grsi}) is "
+                          f"required when recovery.p_reference < 1 (got {cfg.p_reference})")
     if cfg.p_reference_min > cfg.p_reference_max:
         raise ConfigError(f"recovery.p_reference_min: must be <= p_reference_max ({cfg.p_reference_max}), "
                           f"got {cfg.p_reference_min}")
-    return cfg
+    fallen = REGISTRY.named("init_state", cfg.fallen, "recovery.fallen") if cfg.fallen else None
+    return replace(cfg, fallen=fallen)
 
 
 class StartMix:
@@ -79,10 +88,11 @@ class StartMix:
 
 
 def fallen_source(cfg: RecoveryConfig, robot, reference, rng) -> Any:
-    """The fallen init-state plugin instance, or None when every episode starts from the reference."""
+    """The fallen init-state plugin instance of a checked ``cfg`` (:func:`recovery_config`), or None
+    when every episode starts from the reference."""
     if cfg.p_reference >= 1.0:
         return None
-    plugin, params = REGISTRY.named("init_state", cfg.fallen, "recovery.fallen")
+    plugin, params = cfg.fallen
     if "key" in inspect.signature(plugin.obj).parameters:  # lets the source name this node in its errors
         return plugin.obj(params, robot, reference, rng, key="recovery.fallen")
     return plugin.obj(params, robot, reference, rng)

@@ -41,6 +41,11 @@ def _walked(obj: Any, packages: set[str]) -> bool:
     return top in packages and hasattr(obj, "__dict__") and getattr(type(obj), "snapshot", True) is not False
 
 
+def _fixed(obj: Any) -> bool:
+    """An object of a class that sets ``snapshot = False``: fixed once built, never recorded or restored."""
+    return getattr(type(obj), "snapshot", True) is False
+
+
 def _is_leaf(value: Any) -> bool:
     """Whether ``value`` is stored as it is (see :func:`_leaf`), without copying it to find out."""
     torch = _torch()
@@ -140,6 +145,10 @@ def restore(root: Any, snapshot: Snapshot) -> None:
         try:
             for part in parents:
                 holder = _get(holder, part)
+                if _fixed(holder):  # config a checkpoint of an older kfa recorded: the new run's own applies
+                    break
+            if _fixed(holder):
+                continue
             grows = isinstance(holder, dict) and name not in holder and not (name.isdigit() and int(name) in holder)
             current = None if kind == "value" or grows else _get(holder, name)
         except (AttributeError, KeyError, IndexError, ValueError):

@@ -18,7 +18,7 @@ keep that namespace and device.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
@@ -100,6 +100,19 @@ def check_finite(deferred: list) -> None:
         return
     for term, out in deferred:
         term.check_finite(out)
+
+
+def build_groups(observation: Any) -> dict[str, list[Term]]:
+    """The observation groups of an ``observation`` node (``{groups: {name: {terms: ...}}}``), each
+    group's terms built and checked; errors name ``observation.groups.<group>.terms.<term>``."""
+    groups = (observation or {}).get("groups") or {}
+    if isinstance(groups, DictConfig):
+        groups = OmegaConf.to_container(groups, resolve=True)
+    out = {g: build_terms("observation", (body or {}).get("terms"), f"observation.groups.{g}.terms")
+           for g, body in groups.items()}
+    if not out:
+        raise ConfigError("observation.groups: at least one group expected")
+    return out
 
 
 def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Term]:
@@ -191,14 +204,20 @@ class RewardManager:
     is min(1, steps so far / ``ramp_steps``) for terms that set ``ramp_steps`` when ``training``,
     else 1."""
 
-    def __init__(self, cfg, num_envs: int, dt: float, training: bool = True) -> None:
-        self.terms = build_terms("reward", cfg.get("terms"), "reward.terms")
+    def __init__(self, terms: Sequence[Term], num_envs: int, dt: float, training: bool = True) -> None:
+        """``terms``: built and checked (:func:`build_terms`; a run spec's ``reward``)."""
+        self.terms = list(terms)
         self.dt = dt
         self.training = training
         self.steps = 0  # compute() calls so far: the ramps' clock
         self.episode_sums = {t.name: np.zeros(num_envs) for t in self.terms}
         self.probe: Any = None  # a kfa.training.reward_scale.RewardScaleProbe while it measures
         self.probe_metrics: dict[str, float] | None = None  # its metrics, on the step that completed it
+
+    @classmethod
+    def from_config(cls, cfg: Any, num_envs: int, dt: float, training: bool = True) -> RewardManager:
+        """From a ``reward`` config node (``{terms: {...}}``)."""
+        return cls(build_terms("reward", cfg.get("terms"), "reward.terms"), num_envs, dt, training=training)
 
     def weights(self) -> dict[str, float]:
         """Each term's configured weight, by term name."""
@@ -251,11 +270,17 @@ class TerminationManager:
     fallen (``recovery``; the others end at the first bad step). A term with ``episodes:
     tracking`` (``recovery``) ends only episodes that started from the reference (fallen)."""
 
-    def __init__(self, cfg, num_envs: int, dt: float) -> None:
-        self.terms = build_terms("termination", cfg.get("terms"), "termination.terms")
+    def __init__(self, terms: Sequence[Term], num_envs: int, dt: float) -> None:
+        """``terms``: built and checked (:func:`build_terms`; a run spec's ``termination``)."""
+        self.terms = list(terms)
         self.dt = dt
         self.counters = {t.name: np.zeros(num_envs, dtype=int) for t in self.terms}
         self.last = {t.name: np.zeros(num_envs, dtype=bool) for t in self.terms}
+
+    @classmethod
+    def from_config(cls, cfg: Any, num_envs: int, dt: float) -> TerminationManager:
+        """From a ``termination`` config node (``{terms: {...}}``)."""
+        return cls(build_terms("termination", cfg.get("terms"), "termination.terms"), num_envs, dt)
 
     def compute(self, state) -> np.ndarray:
         """(N,) bool: some term fired, in the state's namespace."""
@@ -289,18 +314,20 @@ class ObservationManager:
     pure functions of the state: one that several groups list with the same type and parameters
     is computed once per step and shared (each group adds its own noise)."""
 
-    def __init__(self, cfg, rng: np.random.Generator) -> None:
-        groups = cfg.get("groups") or {}
-        if isinstance(groups, DictConfig):
-            groups = OmegaConf.to_container(groups, resolve=True)
-        self.groups = {g: build_terms("observation", (body or {}).get("terms"), f"observation.groups.{g}.terms")
-                       for g, body in groups.items()}
+    def __init__(self, groups: Mapping[str, Sequence[Term]], rng: np.random.Generator) -> None:
+        """``groups``: built and checked (:func:`build_groups`; a run spec's ``observation``)."""
+        self.groups = {g: list(terms) for g, terms in groups.items()}
         if not self.groups:
             raise ConfigError("observation.groups: at least one group expected")
         self._keys = {g: [(t.fn, repr(t.params)) for t in terms] for g, terms in self.groups.items()}
         self.rng = rng
         self._torch_gen = None  # noise on torch states: a generator on their device, seeded from rng
         self.sizes: dict[str, list[tuple[str, int]]] = {}  # per group: (term name, width), after compute
+
+    @classmethod
+    def from_config(cls, cfg: Any, rng: np.random.Generator) -> ObservationManager:
+        """From an ``observation`` config node (``{groups: {name: {terms: {...}}}}``)."""
+        return cls(build_groups(cfg), rng)
 
     def layout(self, group: str) -> list[tuple[str, int]]:
         """``group``'s concatenation order: (term name, width) pairs (known after one compute)."""

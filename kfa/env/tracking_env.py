@@ -19,7 +19,7 @@ from __future__ import annotations
 import importlib.util
 import logging
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 from omegaconf import OmegaConf
@@ -33,11 +33,11 @@ from kfa.env.sim import BatchedSim, build_sim_model
 from kfa.env.sim_warp import WarpSim
 from kfa.env.snapshot import Snapshot, capture, restore
 from kfa.env.state import TrackingState
-from kfa.env.terms import ObservationManager, RewardManager, TerminationManager
+from kfa.env.terms import ObservationManager, RewardManager, Term, TerminationManager, build_groups, build_terms
 from kfa.errors import ConfigError
 from kfa.motion.library import MotionLibrary
 from kfa.ranges import ranged
-from kfa.registry import REGISTRY, validate_params
+from kfa.registry import REGISTRY, Choice, validate_params
 from kfa.xp import to_numpy
 
 
@@ -119,23 +119,41 @@ class StepResult:
     info: dict[str, Any] = field(default_factory=dict)
 
 
+def _check_inputs(**given: Any) -> None:
+    """A one-line TypeError for a config node where :class:`TrackingEnv` takes a checked input."""
+    for name, value in given.items():
+        if value is None and name in ("assist", "clip_sampler", "domain_rand"):
+            continue
+        want = {"recovery": RecoveryConfig, "domain_rand": tuple}.get(name, Choice)
+        ok = isinstance(value, want) and (name != "recovery" or value.fallen is None or isinstance(value.fallen, Choice))
+        if not ok:
+            raise TypeError(f"TrackingEnv: {name} must be checked ({want.__name__}, as a run spec holds it), got "
+                            f"{type(value).__name__}; build an env from config nodes with TrackingEnv.from_config")
+
+
 class TrackingEnv:
-    def __init__(self, robot, motion, env: EnvConfig, reward: Any, termination: Any, observation: Any,
-                 sampler: Any, init_state: Any, seed: int = 0, training: bool = True, recovery: Any = None,
-                 final_obs: bool = False, domain_rand: Any = None, init_noise_scale: float = 1.0,
-                 assist: Any = None, clip_sampler: Any = None) -> None:
-        """``init_noise_scale``: multiplies the init-state sources' noise at every automatic reset
-        (evaluation's ``eval.init_noise_scale``; 0: exactly on the reference). ``final_obs``: also return, in ``step``'s ``info["final_obs"]``, the observation groups
-        before the automatic reset (rows of done environments; off-policy learners bootstrap
-        time-outs from them). ``domain_rand``: a ``domain_rand`` config node (``num_variants``,
-        ``events``) or its checked ``(DomainRandConfig, terms)``; None or no events: no
-        randomisation (``events`` is None). ``assist``: an ``assist`` config node or checked
-        Choice (kfa.env.assist), applied in training envs only. ``sampler``, ``clip_sampler`` and ``init_state`` are config
-        nodes or a run spec's checked :class:`~kfa.registry.Choice`, ``recovery`` a node or a RecoveryConfig.
-        ``motion``: a Motion, a MotionLibrary (kfa.motion.library; episodes draw a clip with
-        ``clip_sampler``, default uniform, then a frame in it with ``sampler``) or an already built
-        Reference of this robot at this control rate (shared between envs)."""
-        to_dict = lambda c: OmegaConf.to_container(c, resolve=True) if not isinstance(c, dict) else dict(c)  # noqa: E731
+    def __init__(self, robot, motion, env: EnvConfig, reward: Sequence[Term], termination: Sequence[Term],
+                 observation: Mapping[str, Sequence[Term]], sampler: Choice, init_state: Choice, seed: int = 0,
+                 training: bool = True, recovery: RecoveryConfig | None = None, final_obs: bool = False,
+                 domain_rand: tuple | None = None, init_noise_scale: float = 1.0, assist: Choice | None = None,
+                 clip_sampler: Choice | None = None) -> None:
+        """An env from checked inputs, as a run spec holds them (kfa.launch.spec.RunSpec; config
+        nodes: :meth:`from_config`): the built ``reward`` and ``termination`` terms and
+        ``observation`` groups (kfa.env.terms), the ``sampler``, ``init_state``, ``assist`` and
+        ``clip_sampler`` plugins with their parameters (:class:`~kfa.registry.Choice`), ``recovery``
+        from :func:`~kfa.env.recovery.recovery_config` (None: tracking only) and ``domain_rand`` as
+        ``(DomainRandConfig, terms)`` (None or no terms: no randomisation; ``events`` is None).
+        ``init_noise_scale``: multiplies the init-state sources' noise at every automatic reset
+        (evaluation's ``eval.init_noise_scale``; 0: exactly on the reference). ``final_obs``: also
+        return, in ``step``'s ``info["final_obs"]``, the observation groups before the automatic reset
+        (rows of done environments; off-policy learners bootstrap time-outs from them). ``assist``
+        applies in training envs only. ``motion``: a Motion, a MotionLibrary (kfa.motion.library;
+        episodes draw a clip with ``clip_sampler``, default uniform, then a frame in it with
+        ``sampler``) or an already built Reference of this robot at this control rate (shared
+        between envs)."""
+        recovery = RecoveryConfig() if recovery is None else recovery
+        _check_inputs(sampler=sampler, init_state=init_state, assist=assist, clip_sampler=clip_sampler,
+                      recovery=recovery, domain_rand=domain_rand)
         self.cfg = env
         self.robot = robot
         self.training = training
@@ -148,7 +166,7 @@ class TrackingEnv:
         r_sampler, r_init, r_obs, r_fallen, self._r_start = rng.spawn(5)
         model, self.layout = build_sim_model(robot, env.physics_dt)
         self.backend = resolve_backend(env)
-        dr_cfg, dr_terms = domain_rand if isinstance(domain_rand, tuple) else domain_rand_config(domain_rand)
+        dr_cfg, dr_terms = domain_rand if domain_rand is not None else (None, [])
         self.sim = make_sim(env, model, self.backend)
         self.xp = self.sim.xp
         dev = self.sim.to_device
@@ -159,18 +177,16 @@ class TrackingEnv:
                                                          "contact", "com")}
         self._ref = {k: dev(getattr(self.ref, k)) for k in ("joint_pos", "joint_vel", "body_pos", "body_quat",
                                                               "body_lin_vel", "body_ang_vel")}
-        self.rewards = RewardManager(to_dict(reward), self.num_envs, self.dt, training=training)
-        self.terminations = TerminationManager(to_dict(termination), self.num_envs, self.dt)
-        self.observations = ObservationManager(to_dict(observation), r_obs)
-        clips = REGISTRY.chosen("clip_sampler", clip_sampler, "clip_sampler") if clip_sampler is not None else None
-        self.sampler = LibrarySampler(REGISTRY.chosen("sampler", sampler, "sampler"), clips, self.ref,
-                                      self.ref.clip_weights, 1.0 / self.dt, r_sampler)
+        self.rewards = RewardManager(reward, self.num_envs, self.dt, training=training)
+        self.terminations = TerminationManager(termination, self.num_envs, self.dt)
+        self.observations = ObservationManager(observation, r_obs)
+        self.sampler = LibrarySampler(sampler, clip_sampler, self.ref, self.ref.clip_weights, 1.0 / self.dt, r_sampler)
         self._clip_first, self._clip_last = dev(self.ref.clip_start), dev(self.ref.clip_last)
         self._episode_t0 = np.zeros(self.num_envs, dtype=int)  # global start frame of each episode (host)
-        plugin, params = REGISTRY.chosen("init_state", init_state, "init_state")
+        plugin, params = init_state
         self.init_state = plugin.obj(params, robot, self.ref, r_init)
         self.init_noise_scale = float(init_noise_scale)
-        self.recovery = recovery if isinstance(recovery, RecoveryConfig) else recovery_config(recovery)
+        self.recovery = recovery
         self.fallen = fallen_source(self.recovery, robot, self.ref, r_fallen)
         self.start_mix = StartMix(self.recovery, training)
         if env.end_of_motion not in END_OF_MOTION:
@@ -181,13 +197,31 @@ class TrackingEnv:
             self.state = self.state.map_arrays(dev)
         # a stream of its own, spawned after the others: without events nothing else changes
         self.events = EventManager(dr_cfg, dr_terms, self.sim, robot, self.dt, rng.spawn(1)[0]) if dr_terms else None
-        self.assist = Assist(REGISTRY.chosen("assist", assist, "assist"), model, self.num_envs,
-                             delay=self.start_mix.delay) if training and assist else None
+        self.assist = Assist(assist, model, self.num_envs, delay=self.start_mix.delay) if training and assist else None
         self._r_motion = rng.spawn(1)[0]  # frame-0 starts and holds; spawned last, so the other streams stay as they were
         self._step_counts = [0, 0, 0, 0]  # env-steps, 1_rc, below-reference and recovery-episode steps since the last log (on device)
         self.nonfinite_resets = 0
         self.obs: dict[str, np.ndarray] = {}
         self.reset()
+
+    @classmethod
+    def from_config(cls, robot, motion, env: EnvConfig, reward: Any, termination: Any, observation: Any,
+                    sampler: Any, init_state: Any, seed: int = 0, training: bool = True, recovery: Any = None,
+                    final_obs: bool = False, domain_rand: Any = None, init_noise_scale: float = 1.0,
+                    assist: Any = None, clip_sampler: Any = None) -> TrackingEnv:
+        """An env from config nodes, as composed (DictConfig or dicts; scripts, tests, benchmarks):
+        ``reward`` and ``termination`` ``{terms: ...}``, ``observation`` ``{groups: ...}``; the plugin
+        nodes ``{name: ..., <params>}`` (or their checked Choice); ``recovery`` and ``domain_rand``
+        nodes (or their checked forms). Errors name the config key. The rest as :meth:`__init__`."""
+        return cls(robot, motion, env, build_terms("reward", reward.get("terms"), "reward.terms"),
+                   build_terms("termination", termination.get("terms"), "termination.terms"),
+                   build_groups(observation), REGISTRY.chosen("sampler", sampler, "sampler"),
+                   REGISTRY.chosen("init_state", init_state, "init_state"), seed=seed, training=training,
+                   recovery=recovery_config(recovery), final_obs=final_obs,
+                   domain_rand=domain_rand if isinstance(domain_rand, tuple) else domain_rand_config(domain_rand),
+                   init_noise_scale=init_noise_scale,
+                   assist=REGISTRY.chosen("assist", assist, "assist") if assist else None,
+                   clip_sampler=REGISTRY.chosen("clip_sampler", clip_sampler, "clip_sampler") if clip_sampler else None)
 
     # -- setup ----------------------------------------------------------------------------------
     def _initial_state(self) -> TrackingState:

@@ -31,12 +31,13 @@ DEFINITIONS = {
 
 
 def training_generation(recovery_cfg) -> tuple[dict, int | None]:
-    """(GRSI generation overrides, seed) of the training fallen source, as the source declares them
-    (``generation(params)`` on its plugin, e.g. ``grsi``); ({}, None) for a source that declares none
-    (a state file of another kind) or a run without fallen starts."""
-    if not recovery_cfg.fallen:
+    """(GRSI generation overrides, seed) of the training fallen source of a checked ``recovery_cfg``
+    (kfa.env.recovery.recovery_config), as the source declares them (``generation(params)`` on its
+    plugin, e.g. ``grsi``); ({}, None) for a source that declares none (a state file of another kind)
+    or a run without fallen starts."""
+    if recovery_cfg.fallen is None:
         return {}, None
-    plugin, params = REGISTRY.named("init_state", recovery_cfg.fallen, "recovery.fallen")
+    plugin, params = recovery_cfg.fallen
     declared = getattr(plugin.obj, "generation", None)
     return declared(params) if declared is not None else ({}, None)
 

@@ -33,7 +33,7 @@ class RewardMeter:
 
     def __init__(self, sets: dict[str, dict], num_envs: int, dt: float) -> None:
         self.dt = dt
-        self.managers = {name: RewardManager(OmegaConf.create(cfg), num_envs, dt, training=False)
+        self.managers = {name: RewardManager.from_config(OmegaConf.create(cfg), num_envs, dt, training=False)
                          for name, cfg in sets.items()}
         self.sums = {name: {t.name: 0.0 for t in m.terms} for name, m in self.managers.items()}
         self.steps = 0

@@ -27,7 +27,7 @@ from kfa.evaluation.recovery import check_recovery_seed, evaluate_recovery, held
 from kfa.evaluation.render import render_side_by_side
 from kfa.evaluation.rewards import RewardMeter, format_report
 from kfa.evaluation.tracking import plot_tracking
-from kfa.files import atomic_write, file_sha256, write_json
+from kfa.files import atomic_output, file_sha256, write_json
 from kfa.launch.context import RunContext
 from kfa.launch.spec import RunSpec
 from kfa.motion.default_motion import SHIPPED as DEFAULT_MOTION
@@ -53,8 +53,8 @@ def write_video(ctx: RunContext, path: Path, robot_qpos: np.ndarray, ref_qpos: n
     """GIF of evaluation trial 0 beside its reference; a machine without OpenGL only warns."""
     try:
         fps = 1.0 / (ctx.spec.env.physics_dt * ctx.spec.env.decimation)
-        atomic_write(path, lambda tmp: render_side_by_side(ctx.robot.model, robot_qpos, ref_qpos, tmp, fps=fps,
-                                                           max_frames=ctx.spec.eval.video_frames))
+        with atomic_output(path) as tmp:
+            render_side_by_side(ctx.robot.model, robot_qpos, ref_qpos, tmp, fps=fps, max_frames=ctx.spec.eval.video_frames)
     except Exception as exc:  # rendering is a convenience: never lose the numbers over it
         warnings.warn(f"{path.name} not written: offscreen rendering failed ({type(exc).__name__}: {exc}); "
                       "set MUJOCO_GL=egl or osmesa, or eval.video=false", stacklevel=2)
@@ -88,9 +88,10 @@ def input_files(spec: RunSpec, heldout_file: str | None, motion=None) -> dict[st
                            else _file_record(resolve_motion_path(spec.motion.path or DEFAULT_MOTION))}
     if spec.cfg.algo.get("path"):
         out["policy"] = _file_record(spec.cfg.algo.path)
-    fallen = spec.recovery.fallen or {}
-    if spec.recovery.p_reference < 1.0 and fallen.get("path"):
-        out["fallen_states"] = _file_record(fallen["path"])
+    fallen = spec.recovery.fallen
+    path = getattr(fallen.params, "path", None) if fallen is not None else None
+    if spec.recovery.p_reference < 1.0 and path:
+        out["fallen_states"] = _file_record(path)
     if heldout_file is not None:
         out["heldout_states"] = _file_record(heldout_file)
     return out
@@ -110,15 +111,16 @@ def write_reward_report(run_dir: Path, meters: dict[str, Any], title: str) -> No
     """``reward_report.json`` and ``reward_report.md`` from the evaluation's reward meters."""
     report = {"sets": list(next(iter(meters.values())).managers), "windows": {w: m.result() for w, m in meters.items()}}
     write_json(run_dir / "reward_report.json", report)
-    atomic_write(run_dir / "reward_report.md", lambda tmp: tmp.write_text(format_report(report, title)))
+    with atomic_output(run_dir / "reward_report.md") as tmp:
+        tmp.write_text(format_report(report, title))
 
 
 def write_training_curves(ctx: RunContext, run_dir: Path) -> None:
     """``train_curves.png`` from ``train/metrics.jsonl`` when the algorithm logged one."""
     jsonl = run_dir / "train" / "metrics.jsonl"
     if jsonl.is_file():
-        atomic_write(run_dir / "train_curves.png",
-                     lambda tmp: plot_training(jsonl, tmp, f"{ctx.cfg.run_name}: {ctx.cfg.algo.name} training"))
+        with atomic_output(run_dir / "train_curves.png") as tmp:
+            plot_training(jsonl, tmp, f"{ctx.cfg.run_name}: {ctx.cfg.algo.name} training")
 
 
 def write_sampler_state(ctx: RunContext, run_dir: Path) -> None:
@@ -129,8 +131,8 @@ def write_sampler_state(ctx: RunContext, run_dir: Path) -> None:
     snap = sampler.snapshot()
     write_json(run_dir / "sampler.json", snap)
     dt = ctx.spec.env.physics_dt * ctx.spec.env.decimation
-    atomic_write(run_dir / "sampler_weights.png",
-                 lambda tmp: plot_sampler(snap, tmp, dt, f"{ctx.cfg.run_name}: {snap['sampler']} sampler after training"))
+    with atomic_output(run_dir / "sampler_weights.png") as tmp:
+        plot_sampler(snap, tmp, dt, f"{ctx.cfg.run_name}: {snap['sampler']} sampler after training")
 
 
 def write_policy_onnx(ctx: RunContext, algo: Any, run_dir: Path) -> Path | None:
@@ -234,7 +236,8 @@ def write_run_header(cfg: DictConfig, run_dir: Path, algo: Any = None) -> None:
     """``resolved_config.yaml`` and ``provenance.json`` (with the algorithm's ``provenance_record()``,
     e.g. the file a warm start read)."""
     run_dir.mkdir(parents=True, exist_ok=True)
-    atomic_write(run_dir / "resolved_config.yaml", lambda tmp: OmegaConf.save(cfg, tmp, resolve=True))
+    with atomic_output(run_dir / "resolved_config.yaml") as tmp:
+        OmegaConf.save(cfg, tmp, resolve=True)
     write_json(run_dir / "provenance.json", {**provenance(), **algo_provenance(algo)})
 
 
@@ -318,11 +321,11 @@ def evaluate_and_write(ctx: RunContext, algo: Any, heldout: Any, run_dir: Path, 
     }
     write_json(run_dir / "metrics.json", metrics)
     table = format_table([(str(cfg.algo.name), metrics)], budget=budget)
-    atomic_write(run_dir / "eval_table.md", lambda tmp: tmp.write_text(table))
+    with atomic_output(run_dir / "eval_table.md") as tmp:
+        tmp.write_text(table)
     if eval_cfg.plot:
-        atomic_write(run_dir / "eval_tracking.png",
-                     lambda tmp: plot_tracking({**result, "_pos_err_trace": trace}, tmp, dt,
-                                               f"{cfg.run_name}: {cfg.algo.name}"))
+        with atomic_output(run_dir / "eval_tracking.png") as tmp:
+            plot_tracking({**result, "_pos_err_trace": trace}, tmp, dt, f"{cfg.run_name}: {cfg.algo.name}")
     if meters:
         write_reward_report(run_dir, meters, f"{cfg.run_name}: {cfg.algo.name} ({ctx.motion.source})")
     if eval_cfg.video:

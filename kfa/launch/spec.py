@@ -13,6 +13,7 @@ from omegaconf import DictConfig
 
 from kfa.env.events import DomainRandConfig, EventTerm
 from kfa.env.recovery import RecoveryConfig
+from kfa.env.terms import Term
 from kfa.env.tracking_env import EnvConfig
 from kfa.evaluation.config import EvalConfig
 from kfa.ranges import ranged
@@ -68,11 +69,11 @@ class RunSpec:
     motion: MotionConfig
     env: EnvConfig
     eval: EvalConfig
-    recovery: RecoveryConfig
+    recovery: RecoveryConfig  # checked (kfa.env.recovery.recovery_config): ``fallen`` is its Choice or None
     domain_rand: tuple[DomainRandConfig, list[EventTerm]]  # the config and its event terms ([]: none)
-    reward: dict  # term-manager nodes, resolved (their terms were built once to check them)
-    termination: dict
-    observation: dict
+    reward: tuple[Term, ...]  # the built and checked terms (kfa.env.terms.build_terms)
+    termination: tuple[Term, ...]
+    observation: dict[str, tuple[Term, ...]]  # group → its terms (kfa.env.terms.build_groups)
     sampler: Choice
     init_state: Choice
     algo: Choice

@@ -104,7 +104,7 @@ class KfaController:
             body = recorded.get(name)
             terms[name] = {k: v for k, v in (body or {}).items() if k != "noise"} if body is not None else {}
         try:
-            self.obs = ObservationManager({"groups": {"policy": {"terms": terms}}}, np.random.default_rng(0))
+            self.obs = ObservationManager.from_config({"groups": {"policy": {"terms": terms}}}, np.random.default_rng(0))
         except KfaError as exc:
             raise PolicyFileError(f"{policy.path}: metadata 'obs_layout': {exc}") from None
 

@@ -34,7 +34,7 @@ def term_rewards(reward_cfg, state) -> dict[str, np.ndarray]:
     """Each term's weighted, gated reward of one step (N,) under a reward set (no ramps)."""
     from kfa.env.terms import RewardManager
 
-    manager = RewardManager(reward_cfg, state.num_envs, state.dt, training=False)
+    manager = RewardManager.from_config(reward_cfg, state.num_envs, state.dt, training=False)
     manager.compute(state)
     return {name: np.array(v) for name, v in manager.episode_sums.items()}
 
@@ -48,9 +48,9 @@ def main() -> None:
 
     robot = default_robot()
     cfg = compose(["compute=smoke", "+experiment=kfa_authors_969"])
-    env = TrackingEnv(robot, load_motion(SHIPPED, robot), env_config(cfg.env, num_envs=NUM_ENVS, num_threads=1),
-                      cfg.reward, cfg.termination, cfg.observation, cfg.sampler, cfg.init_state, seed=3,
-                      training=True, recovery=cfg.recovery)
+    env = TrackingEnv.from_config(robot, load_motion(SHIPPED, robot), env_config(cfg.env, num_envs=NUM_ENVS, num_threads=1),
+                                  cfg.reward, cfg.termination, cfg.observation, cfg.sampler, cfg.init_state, seed=3,
+                                  training=True, recovery=cfg.recovery)
     rng = np.random.default_rng(7)
     env.reset()
     states = []
