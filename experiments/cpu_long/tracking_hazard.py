@@ -18,7 +18,7 @@ import yaml
 from collect import HERE, configured_steps, rows_of
 
 LAST = 25
-AT = (250, 500, 750, 1000, 1500, 2250, 2999)
+AT = (250, 500, 750, 1000, 1250, 1500, 2250, 2999)
 
 
 def tracking_terms(run: Path) -> str:
