@@ -36,12 +36,17 @@ class RecoveryConfig:
     fallen_starts_after_steps: int = ranged(0, ge=0)
 
 
+def recovery_checked(cfg: RecoveryConfig) -> bool:
+    """Whether ``cfg`` came from :func:`recovery_config`: its ``fallen`` is a Choice, or there is none."""
+    return cfg.fallen is None or isinstance(cfg.fallen, Choice)
+
+
 def recovery_config(node: Any) -> RecoveryConfig:
     """Validated :class:`RecoveryConfig` from the ``recovery`` config node (None: tracking only;
     a RecoveryConfig is checked again), its ``fallen`` source resolved to its plugin and checked
     parameters (a :class:`~kfa.registry.Choice`; None without fallen starts)."""
     if isinstance(node, RecoveryConfig):
-        if node.fallen is None or isinstance(node.fallen, Choice):
+        if recovery_checked(node):
             return node
         node = asdict(node)
     cfg = validate_params(RecoveryConfig, node, "recovery")

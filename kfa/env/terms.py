@@ -115,6 +115,15 @@ def build_groups(observation: Any) -> dict[str, list[Term]]:
     return out
 
 
+def build_term_sets(reward: Any, termination: Any, observation: Any) -> tuple[tuple[Term, ...], tuple[Term, ...],
+                                                                          dict[str, tuple[Term, ...]]]:
+    """The reward terms, termination terms and observation groups of the three manager nodes, built
+    and checked (what a run spec holds and :class:`~kfa.env.tracking_env.TrackingEnv` takes)."""
+    return (tuple(build_terms("reward", reward.get("terms"), "reward.terms")),
+            tuple(build_terms("termination", termination.get("terms"), "termination.terms")),
+            {g: tuple(terms) for g, terms in build_groups(observation).items()})
+
+
 def build_terms(kind: str, terms: dict | DictConfig | None, key: str) -> list[Term]:
     """Validate and build the terms of one group; errors name ``key.<term>``."""
     if terms is None:

@@ -27,13 +27,13 @@ from omegaconf import OmegaConf
 from kfa.env.assist import Assist
 from kfa.env.events import EventManager, domain_rand_config
 from kfa.env.library_sampler import LibrarySampler
-from kfa.env.recovery import RecoveryConfig, StartMix, fallen_source, recovery_config
+from kfa.env.recovery import RecoveryConfig, StartMix, fallen_source, recovery_checked, recovery_config
 from kfa.env.reference import Reference
 from kfa.env.sim import BatchedSim, build_sim_model
 from kfa.env.sim_warp import WarpSim
 from kfa.env.snapshot import Snapshot, capture, restore
 from kfa.env.state import TrackingState
-from kfa.env.terms import ObservationManager, RewardManager, Term, TerminationManager, build_groups, build_terms
+from kfa.env.terms import ObservationManager, RewardManager, Term, TerminationManager, build_term_sets
 from kfa.errors import ConfigError
 from kfa.motion.library import MotionLibrary
 from kfa.ranges import ranged
@@ -125,8 +125,7 @@ def _check_inputs(**given: Any) -> None:
         if value is None and name in ("assist", "clip_sampler", "domain_rand"):
             continue
         want = {"recovery": RecoveryConfig, "domain_rand": tuple}.get(name, Choice)
-        ok = isinstance(value, want) and (name != "recovery" or value.fallen is None or isinstance(value.fallen, Choice))
-        if not ok:
+        if not isinstance(value, want) or (name == "recovery" and not recovery_checked(value)):
             raise TypeError(f"TrackingEnv: {name} must be checked ({want.__name__}, as a run spec holds it), got "
                             f"{type(value).__name__}; build an env from config nodes with TrackingEnv.from_config")
 
@@ -213,9 +212,8 @@ class TrackingEnv:
         ``reward`` and ``termination`` ``{terms: ...}``, ``observation`` ``{groups: ...}``; the plugin
         nodes ``{name: ..., <params>}`` (or their checked Choice); ``recovery`` and ``domain_rand``
         nodes (or their checked forms). Errors name the config key. The rest as :meth:`__init__`."""
-        return cls(robot, motion, env, build_terms("reward", reward.get("terms"), "reward.terms"),
-                   build_terms("termination", termination.get("terms"), "termination.terms"),
-                   build_groups(observation), REGISTRY.chosen("sampler", sampler, "sampler"),
+        return cls(robot, motion, env, *build_term_sets(reward, termination, observation),
+                   REGISTRY.chosen("sampler", sampler, "sampler"),
                    REGISTRY.chosen("init_state", init_state, "init_state"), seed=seed, training=training,
                    recovery=recovery_config(recovery), final_obs=final_obs,
                    domain_rand=domain_rand if isinstance(domain_rand, tuple) else domain_rand_config(domain_rand),

@@ -18,7 +18,7 @@ from omegaconf import DictConfig, OmegaConf
 from kfa.env.events import DomainRandConfig, domain_rand_config
 from kfa.env.recovery import RecoveryConfig, recovery_config
 from kfa.env.sim_warp import warp_device
-from kfa.env.terms import build_groups, build_terms
+from kfa.env.terms import build_term_sets
 from kfa.env.tracking_env import EnvConfig, env_config, resolve_backend
 from kfa.errors import ConfigError
 from kfa.evaluation.config import EvalConfig
@@ -71,10 +71,7 @@ def validate_config(cfg: DictConfig) -> RunSpec:
     check_algorithm_compute(cfg)
     robot = robot_config(cfg.robot)
     motion = validate_params(MotionConfig, cfg.motion, "motion")
-    managers = {kind: OmegaConf.to_container(cfg[kind], resolve=True) for kind in ("reward", "termination", "observation")}
-    reward = tuple(build_terms("reward", managers["reward"].get("terms"), "reward.terms"))
-    termination = tuple(build_terms("termination", managers["termination"].get("terms"), "termination.terms"))
-    observation = {g: tuple(terms) for g, terms in build_groups(managers["observation"]).items()}
+    reward, termination, observation = build_term_sets(cfg.reward, cfg.termination, cfg.observation)
     sampler = REGISTRY.named("sampler", cfg.sampler, "sampler")
     clip_sampler = REGISTRY.named("clip_sampler", cfg.get("clip_sampler") or {"name": "uniform"}, "clip_sampler")
     init_state = REGISTRY.named("init_state", cfg.init_state, "init_state")
@@ -96,8 +93,8 @@ def validate_config(cfg: DictConfig) -> RunSpec:
     return RunSpec(cfg=cfg, seed=int(seed), run_name=str(cfg.run_name),
                    resume=Path(str(cfg.resume)).expanduser() if cfg.resume else None, compute=compute, robot=robot,
                    motion=motion, env=env, eval=eval_cfg, recovery=recovery, domain_rand=domain_rand,
-                   reward=reward, termination=termination, observation=observation, sampler=sampler, init_state=init_state, algo=algo,
-                   assist=assist, clip_sampler=clip_sampler, logger=str(name))
+                   reward=reward, termination=termination, observation=observation, sampler=sampler,
+                   init_state=init_state, algo=algo, assist=assist, clip_sampler=clip_sampler, logger=str(name))
 
 
 def check_algorithm_compute(cfg: DictConfig) -> None:
