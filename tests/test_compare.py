@@ -100,6 +100,10 @@ def test_sweep_folder_groups_the_seeds_and_writes_into_the_current_directory(swe
     assert int(row["recovered"]) == sum(m["recovery"]["recovered"] for m in ms)
     assert int(row["recovery_trials"]) == sum(m["recovery"]["num_trials"] for m in ms)
     assert int(row["stood"]) == sum(m["recovery"]["stood"] for m in ms)
+    gaps = [t["min_shoulder_gap_m"] for m in ms for t in m["recovery"]["trials"]]
+    assert len(gaps) == sum(m["recovery"]["num_trials"] for m in ms)
+    assert float(row["median_min_shoulder_gap_m"]) == pytest.approx(statistics.median(gaps))
+    assert md_row(tmp_path, "ablation_beyondmimic")[9] == f"{statistics.median(gaps):.2f}"
     assert row["budget"].startswith("compute=smoke, 2 iterations") and row["flags"] == ""
     for name in OUTPUTS:
         assert (tmp_path / name).is_file()
@@ -124,6 +128,8 @@ def test_real_ablation_rows_pool_seeds_as_table_3(study, tmp_path, capsys):
         stood = [m["recovery"].get("stood") for m in ms]
         n_rec = sum(m['recovery']['num_trials'] for m in ms)
         assert cells[7] == ("—" if None in stood else f"{sum(stood)}/{n_rec}"), (row, cells[7])
+        gaps = [t.get("min_shoulder_gap_m") for m in ms for t in m["recovery"].get("trials", [])]
+        assert cells[9] == ("—" if None in gaps or not gaps else f"{statistics.median(gaps):.2f}"), (row, cells[9])
         assert "| " + " | ".join(cells) + " |" in table
     assert md_row(tmp_path, "ablation_beyondmimic")[3] == "13/18"  # the README's number, seeds 0-2
     has_contact = any("contact_phase" in m for row in ROWS for m in real_metrics(row))  # runs since evaluation gained it

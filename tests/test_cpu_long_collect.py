@@ -45,6 +45,25 @@ def test_the_tables_are_the_evaluations_and_a_warm_start_is_named(tmp_path):
     assert "target 5.4 reached" in section(md, "baseline_s0")  # 6/6 of the whole 15.66 s clip
 
 
+@pytest.mark.skipif(not (RUNS / "recover_tracking_first_s0_eval_2999").is_dir(),
+                    reason="the study's run folders are not in this checkout")
+def test_a_re_evaluation_of_the_final_checkpoint_stands_in_and_shows_how_far_up_the_trials_got(tmp_path):
+    """The final checkpoint's re-evaluation (<run>_eval_2999, by a kfa.eval that records the smallest
+    shoulder gaps) replaces the run's own evaluation in the table, once; its numbers are the same."""
+    run = "recover_tracking_first_s0"
+    res = collect("--out", tmp_path, RUNS / run, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-2000:]
+    evals = json.loads((tmp_path / "results.json").read_text())[run]["evaluations"]
+    assert [e["iteration"] for e in evals] == [750, 1500, 2250, 3000]  # 2999 is the final, not a fifth row
+    again = json.loads((RUNS / f"{run}_eval_2999" / "metrics.json").read_text())
+    own = json.loads((RUNS / f"{run}_part2" / "metrics.json").read_text())
+    assert "median_min_shoulder_gap_m" not in own["recovery"] and again["mean_tracked_s"] == own["mean_tracked_s"]
+    gap, rose = again["recovery"]["median_min_shoulder_gap_m"], again["recovery"]["reached_tau_h"]
+    assert (evals[-1]["min_gap_m"], evals[-1]["reached_tau_h"]) == (gap, rose)
+    assert f"| 3000 | 36.9 | {own['mean_tracked_s']:.2f} | 0/6 | {own['e_mpboe']:.1f} | 0/16 | 0/16 | {rose}/16 | {gap:.2f} |" \
+        in section((tmp_path / "results.md").read_text(), run)
+
+
 def test_a_folder_that_is_not_a_run_is_one_line(tmp_path):
     (tmp_path / "empty").mkdir()
     for bad in (tmp_path / "missing", tmp_path / "empty"):

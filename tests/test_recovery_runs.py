@@ -118,6 +118,10 @@ def test_recovery_trials_on_real_physics(make_env, robot):
     assert not t[1]["stood"] and t[1]["stood_s"] is None and res["stood"] == 1
     assert res["recovered"] == 1 and res["share"] == 0.5 and res["median_time_s"] == pytest.approx(0.02)
     assert res["_video_qpos"].shape == (101, robot.model.nq)
+    tau_h = env.state.shoulder_threshold
+    assert abs(t[0]["min_shoulder_gap_m"]) < 0.1 < tau_h < t[1]["min_shoulder_gap_m"] <= t[1]["final_shoulder_gap_m"]
+    assert res["reached_tau_h"] == 1  # the standing start; the fallen one never rose within tau_h
+    assert res["median_min_shoulder_gap_m"] == pytest.approx((t[0]["min_shoulder_gap_m"] + t[1]["min_shoulder_gap_m"]) / 2)
 
 
 @pytest.mark.slow

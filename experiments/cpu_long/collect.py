@@ -1,7 +1,7 @@
 """Curves and tables of the cpu_long study (run.sh): per run, training curves against env-steps and
 wall-clock (tracking and recovery episode lengths, the 1_rc step share, throughput) and the
 evaluation of its intermediate checkpoints (tracked time, successes, stand-up, return to
-tracking). Writes ``<variant>_curves.png``, ``results.md`` and ``results.json`` beside this file
+tracking, and how far up the fallen trials got: the median of each trial's smallest shoulder gap). Writes ``<variant>_curves.png``, ``results.md`` and ``results.json`` beside this file
 (``--out DIR``: there instead; the preset's first version is in ``first_version/``).
 
     python experiments/cpu_long/collect.py [--out DIR] RUN_DIR [RUN_DIR ...]
@@ -78,6 +78,13 @@ def configured_steps(run: Path) -> int:
     return int(cfg["env"]["num_envs"]) * int(cfg["compute"]["num_steps_per_env"])
 
 
+def stand_epsilon(run: Path) -> float:
+    """The run's recovery.stand_epsilon (m): the shoulder gap at which an evaluation trial stands."""
+    path = run / "resolved_config.yaml"
+    cfg = yaml.safe_load(path.read_text()) if path.is_file() else {}
+    return float(((cfg or {}).get("recovery") or {}).get("stand_epsilon", 0.1))
+
+
 def env_steps_of(rows: list[dict], steps_per_it: int) -> np.ndarray:
     """(n,) env-steps (transitions, all envs) at each logged row."""
     return np.array([r.get("Perf/total_env_steps", (r["iteration"] + 1) * steps_per_it) for r in rows], dtype=float)
@@ -93,35 +100,51 @@ def throughput_of(rows: list[dict], steps: np.ndarray) -> np.ndarray:
     return rate
 
 
-def growth(evals: list[dict], key: str, target: float) -> str:
-    """How fast ``key`` grew per M env-steps between the first and last evaluation, and the env-steps a
-    linear extrapolation of that slope needs for ``target`` (an extrapolation, not a measurement)."""
+def growth(evals: list[dict], key: str, target: float, falling: bool = False) -> str:
+    """How fast ``key`` grew (``falling``: fell) per M env-steps between the first and last evaluation,
+    and the env-steps a linear extrapolation of that slope needs for ``target`` (an extrapolation, not
+    a measurement)."""
     pts = [(e["env_steps"] / 1e6, e[key]) for e in evals if e.get(key) is not None]
     if len(pts) < 2:
         return "–"
     (s0, v0), (s1, v1) = pts[0], pts[-1]
     slope = (v1 - v0) / max(s1 - s0, 1e-9)
-    if v1 >= target:
+    sign = -1 if falling else 1
+    if sign * (v1 - target) >= 0:
         return f"{slope:+.3f} per M env-steps; target {target:g} reached"
-    if slope <= 0:
-        return f"{slope:+.3f} per M env-steps; not growing, so no extrapolation to {target:g}"
+    if sign * slope <= 0:
+        return f"{slope:+.3f} per M env-steps; not {'falling' if falling else 'growing'}, so no extrapolation to {target:g}"
     return f"{slope:+.3f} per M env-steps; {target:g} at about {s1 + (target - v1) / slope:.0f} M env-steps if linear"
 
 
+def newest_checkpoint(part: Path) -> int | None:
+    """N of the part's newest train/model_N.pt (None without one)."""
+    found = [int(p.stem.split("_")[1]) for p in (part / "train").glob("model_*.pt") if p.stem.split("_")[1].isdigit()]
+    return max(found) if found else None
+
+
 def evaluations(run: Path, steps_per_it: int) -> list[dict]:
-    """The run's own evaluation and those of its intermediate checkpoints (<run>_eval_<it>)."""
-    found = []
+    """The run's own evaluation and those of its intermediate checkpoints (<run>_eval_<it>). A
+    re-evaluation of the final checkpoint (<run>_eval_<N> for the final part's newest model_N.pt, e.g.
+    by a newer kfa.eval that records more) stands in for the run's own."""
+    found, again = [], None
     checkpoints = [d for d in run.parent.glob(f"{run.name}_eval_*") if d.name.rsplit("_", 1)[1].isdigit()]
     final = final_of(run)
+    last_ckpt = newest_checkpoint(final)
     for d in sorted(checkpoints) + [final]:  # other evaluations (e.g. _eval_from100) are not checkpoints of the curve
         m = json.loads((d / "metrics.json").read_text()) if (d / "metrics.json").is_file() else None
         if m is None:
             continue
+        if d != final and int(d.name.rsplit("_", 1)[1]) == last_ckpt:
+            again = m
+            continue
         it = int(d.name.rsplit("_", 1)[1]) if d != final else last_iteration(m["budget"])
+        m = again if d == final and again is not None else m
         rec = m.get("recovery") or {}
         found.append({"iteration": it, "env_steps": it * steps_per_it, "tracked_s": m["mean_tracked_s"],
                       "successes": m["successes"], "trials": m["num_trials"], "e_mpboe": m["e_mpboe"],
-                      "stood": rec.get("stood"), "recovered": rec.get("recovered"), "recovery_trials": rec.get("num_trials")})
+                      "stood": rec.get("stood"), "recovered": rec.get("recovered"), "recovery_trials": rec.get("num_trials"),
+                      "reached_tau_h": rec.get("reached_tau_h"), "min_gap_m": rec.get("median_min_shoulder_gap_m")})
     return sorted(found, key=lambda r: r["iteration"])
 
 
@@ -159,6 +182,12 @@ def plot(run: Path, rows: list[dict], evals: list[dict], steps_per_it: int, path
     axes[1, 2].plot(e_steps, [e["recovered"] or 0 for e in evals], "s-", label="back to tracking")
     axes[1, 2].set_title(f"evaluation: of {evals[-1]['recovery_trials'] if evals else '?'} held-out fallen states", fontsize=9)
     axes[1, 2].set_xlabel("env-steps (M)")
+    gaps = [(x, e["min_gap_m"]) for x, e in zip(e_steps, evals) if e.get("min_gap_m") is not None]
+    if gaps:  # evaluations since the evaluation records it
+        right = axes[1, 2].twinx()
+        right.plot(*zip(*gaps), "^--", color="tab:green", label="median smallest shoulder gap (m)")
+        right.set_ylabel("smallest shoulder gap (m)", fontsize=8)
+        right.legend(fontsize=8, loc="center right")
     axes[1, 2].legend(fontsize=8)
     fig.suptitle(f"{run.name} (measured by kfa; compute=cpu_long)", fontsize=10)
     fig.tight_layout()
@@ -214,17 +243,22 @@ def main() -> None:
         lines += [f"## {run.name}", "", f"{rows[-1]['iteration'] + 1} {unit}, {steps[-1] / 1e6:.1f} M "
                   f"env-steps in {hours:.2f} h of training (median {sps:.0f} env-steps/s); curves: {png.name}", "",
                   *warm_start_note(cfg_budget),
-                  "| checkpoint (iteration) | env-steps (M) | tracked (s) | Succ. | E_mpboe | stood up | back to tracking |",
-                  "| ---: | ---: | ---: | --- | ---: | --- | --- |"]
+                  "| checkpoint (iteration) | env-steps (M) | tracked (s) | Succ. | E_mpboe | stood up | back to tracking "
+                  "| shoulders within τ_h | median smallest shoulder gap (m) |",
+                  "| ---: | ---: | ---: | --- | ---: | --- | --- | --- | ---: |"]
         for e in evals:
             rec = "–" if e["stood"] is None else f"{e['stood']}/{e['recovery_trials']}"
             back = "–" if e["recovered"] is None else f"{e['recovered']}/{e['recovery_trials']}"
+            rose = "–" if e["reached_tau_h"] is None else f"{e['reached_tau_h']}/{e['recovery_trials']}"
+            gap = "–" if e["min_gap_m"] is None else f"{e['min_gap_m']:.2f}"
             lines.append(f"| {e['iteration']} | {e['env_steps'] / 1e6:.1f} | {e['tracked_s']:.2f} | {e['successes']}/{e['trials']} "
-                         f"| {e['e_mpboe']:.1f} | {rec} | {back} |")
+                         f"| {e['e_mpboe']:.1f} | {rec} | {back} | {rose} | {gap} |")
+        eps = stand_epsilon(run)
         rates = {"tracked_s": growth(evals, "tracked_s", 5.4), "stood": growth(evals, "stood", 8),
-                 "recovered": growth(evals, "recovered", 4)}
+                 "recovered": growth(evals, "recovered", 4), "min_gap_m": growth(evals, "min_gap_m", eps, falling=True)}
         lines += ["", f"- tracked time: {rates['tracked_s']}", f"- stood up: {rates['stood']}",
-                  f"- back to tracking: {rates['recovered']}", ""]
+                  f"- back to tracking: {rates['recovered']}",
+                  f"- median smallest shoulder gap (m; ε = {eps:g} m is standing): {rates['min_gap_m']}", ""]
         out[run.name] = {"evaluations": evals, "hours": hours, "median_env_steps_per_s": sps, "growth": rates}
     (dest / "results.md").write_text("\n".join(lines))
     (dest / "results.json").write_text(json.dumps(out, indent=1) + "\n")

@@ -36,7 +36,8 @@ def definitions(s: Summary) -> str:
     if s.has_recovery:
         text += (" Recov.: the held-out fallen trials back to tracking; stood up: those whose shoulders came within"
                  " stand_epsilon of the reference height and stayed (— for runs that predate it). Recovery time: median over the"
-                 " recovered trials of all seeds.")
+                 " recovered trials of all seeds. Smallest gap: median over the trials of all seeds of each trial's smallest"
+                 " shoulder height gap to the reference (m; how far up the robot got; — for runs that predate it).")
     if s.baseline is not None:
         text += f" Δ: row − baseline ({s.baseline}); shares in percentage points."
     return text + " Measured by kfa under each run's budget."
@@ -69,7 +70,8 @@ def _columns(s: Summary) -> list[tuple[str, Callable[[Row], str]]]:
     if s.has_recovery:
         cols += [("Recov.", lambda r: _ratio(r.recovered, r.recovery_trials)),
                  ("stood up", lambda r: _ratio(r.stood, r.recovery_trials)),
-                 ("recovery time (s)", lambda r: DASH if r.recovery_time_s is None else f"{r.recovery_time_s:.2f}")]
+                 ("recovery time (s)", lambda r: DASH if r.recovery_time_s is None else f"{r.recovery_time_s:.2f}"),
+                 ("smallest gap (m)", lambda r: DASH if r.min_gap_m is None else f"{r.min_gap_m:.2f}")]
     if s.has_contact:
         cols.append(("contact phase", lambda r: _stat(r.stats.get("contact_phase"), 3)))
     if s.baseline is not None:
@@ -142,7 +144,7 @@ def to_csv(s: Summary) -> str:
         header += [f"{col}_mean", f"{col}_std"]
     header += ["successes", "trials", "success_share", "success_std", "recovered", "recovery_trials",
                "recovery_share", "recovery_std", "recovery_median_time_s", "stood",
-               "delta_e_mpboe", "delta_smoothness", "delta_tracked_s", "delta_contact_phase",
+               "median_min_shoulder_gap_m", "delta_e_mpboe", "delta_smoothness", "delta_tracked_s", "delta_contact_phase",
                "delta_success_share", "delta_recovery_share", "baseline", "flags", "budget", "motion", "commit", "folders"]
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
@@ -154,7 +156,7 @@ def to_csv(s: Summary) -> str:
             cells += [_num(st.mean if st else None), _num(st.std if st else None)]
         cells += [str(r.successes), str(r.trials), _num(r.success_share), _num(r.success_std), _num(r.recovered),
                   _num(r.recovery_trials), _num(r.recovery_share), _num(r.recovery_std), _num(r.recovery_time_s),
-                  _num(r.stood)]
+                  _num(r.stood), _num(r.min_gap_m)]
         cells += [_num(r.deltas.get(k)) for k in ("e_mpboe", "smoothness", "tracked_s", "contact_phase", "success", "recovery")]
         cells += [str(int(r.baseline)), "; ".join(r.flags), r.budget, r.motion, r.commit,
                   "; ".join(map(str, r.paths + r.missing))]

@@ -47,6 +47,7 @@ class Row:
     success_std: float | None = None  # std over seeds of the per-seed success share
     recovered: int | None = None
     stood: int | None = None  # recovery trials that stood up (run metrics that record it)
+    min_gap_m: float | None = None  # median over the recovery trials of their smallest shoulder gap (m; metrics that record it)
     recovery_trials: int | None = None
     recovery_std: float | None = None
     recovery_time_s: float | None = None
@@ -149,6 +150,9 @@ def group_row(g: Group, props: dict[str, Callable[[Run], str]]) -> Row:
         row.recovered = int(sum(r["recovered"] for r in recs))
         if all("stood" in r for r in recs):
             row.stood = int(sum(r["stood"] for r in recs))
+        gaps = [t.get("min_shoulder_gap_m") for r in recs for t in (r.get("trials") or [])]
+        if gaps and None not in gaps:
+            row.min_gap_m = float(np.median(gaps))
         row.recovery_trials = int(sum(r["num_trials"] for r in recs))
         row.recovery_std = float(np.std([r["recovered"] / max(r["num_trials"], 1) for r in recs]))
         row.recovery_time_s = _recovery_time(recs)

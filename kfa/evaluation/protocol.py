@@ -88,16 +88,18 @@ def format_table(rows: list[tuple[str, dict[str, Any]]], budget: str) -> str:
         lines += ["", f"Recovery trials of {name} (held-out GRSI states; limit {rec['time_limit_s']:.0f} s, "
                       f"hold {rec['hold_s']:.2f} s):", "",
                   "| trial | source | start torso height (m) | recovered | time (s) | stood up | time (s) "
-                  "| final shoulder gap (m) |",
-                  "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+                  "| smallest shoulder gap (m) | final shoulder gap (m) |",
+                  "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
         for t in rec["trials"]:
             time = "–" if t["time_s"] is None else f"{t['time_s']:.2f}"
             stood = "–" if t["stood_s"] is None else f"{t['stood_s']:.2f}"
             lines.append(f"| {t['trial']} | {'recombined' if t['source'] else 'drop'} | {t['start_torso_height_m']:.2f} "
                          f"| {'yes' if t['recovered'] else 'no'} | {time} | {'yes' if t['stood'] else 'no'} | {stood} "
-                         f"| {t['final_shoulder_gap_m']:.2f} |")
+                         f"| {t['min_shoulder_gap_m']:.2f} | {t['final_shoulder_gap_m']:.2f} |")
         lines.append(f"\nStood up: {rec['stood']}/{rec['num_trials']}; recovered (back to tracking): "
                      f"{rec['recovered']}/{rec['num_trials']}.")
+        lines.append(f"Shoulders within tau_h of the reference at some step: {rec['reached_tau_h']}/{rec['num_trials']}; "
+                     f"median smallest shoulder gap {rec['median_min_shoulder_gap_m']:.2f} m.")
     for name, m in rows:
         if m.get("push"):
             lines += format_push(name, m["push"])

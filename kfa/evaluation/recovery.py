@@ -27,6 +27,10 @@ DEFINITIONS = {
     "stood": "the shoulders come within stand_epsilon (recovery.stand_epsilon) of the reference height and stay "
              "there for recovery_hold_s (standing up, wherever the robot is in the plane; HoST-style)",
     "stood_s": "seconds from the fallen start to the beginning of that hold",
+    "min_shoulder_gap_m": "the smallest shoulder height gap of the trial (m, mean reference minus mean robot shoulder "
+                          "height, from the fallen start on): how far up the robot got, whether or not it stood",
+    "reached_tau_h": "trials whose shoulders came within tau_h of the reference height at some step (1_rc cleared "
+                     "at least once: the robot sat or rose that far, for however short a time)",
 }
 
 
@@ -86,6 +90,7 @@ def evaluate_recovery(make_env: Callable[[int], Any], policy: Callable[[Any], np
         run, stand_run = np.zeros(n, dtype=int), np.zeros(n, dtype=int)
         began, stood = np.full(n, -1), np.full(n, -1)
         getting_up = np.ones(n, dtype=bool)
+        min_gap = np.asarray(env.state.shoulder_gap, dtype=float).copy()
         qpos_trace = [env.sim.qpos.copy()]
         frames = [env.state.time_idx.copy()]
         for k in tqdm(range(steps), desc="evaluate recovery", disable=not progress, leave=False):
@@ -99,6 +104,7 @@ def evaluate_recovery(make_env: Callable[[int], Any], policy: Callable[[Any], np
             if on_step is not None:
                 on_step(s, getting_up)
             getting_up &= s.shoulder_gap > s.stand_epsilon
+            min_gap = np.minimum(min_gap, s.shoulder_gap)
             qpos_trace.append(env.sim.qpos.copy())
             frames.append(s.time_idx.copy())
             env.observe()
@@ -108,6 +114,7 @@ def evaluate_recovery(make_env: Callable[[int], Any], policy: Callable[[Any], np
                    "time_s": float(began[i] * dt) if began[i] >= 0 else None,
                    "stood": bool(stood[i] >= 0), "stood_s": float(stood[i] * dt) if stood[i] >= 0 else None,
                    "final_shoulder_gap_m": float(env.state.shoulder_gap[i]),
+                   "min_shoulder_gap_m": float(min_gap[i]),
                    "start_torso_height_m": float(start_height[i])} for i in range(n)]
         times = np.array([t["time_s"] for t in trials if t["recovered"]])
         qpos_trace, frames = np.array(qpos_trace), np.array(frames)
@@ -122,6 +129,8 @@ def evaluate_recovery(make_env: Callable[[int], Any], policy: Callable[[Any], np
             "p95_time_s": float(np.percentile(times, 95)) if len(times) else None,
             "stood": int((stood >= 0).sum()),
             "median_stood_s": float(np.median(stood[stood >= 0] * dt)) if (stood >= 0).any() else None,
+            "reached_tau_h": int((min_gap <= env.state.shoulder_threshold).sum()),
+            "median_min_shoulder_gap_m": float(np.median(min_gap)) if n else None,
             "time_limit_s": float(steps * dt),
             "hold_s": float(hold * dt),
             "trials": trials,
