@@ -173,9 +173,38 @@ def test_a_gate_list_opens_only_where_every_gate_is_open(state):
     np.testing.assert_allclose(gated(type="xy_root_movement", gate=["always"])(state), 0.05, atol=1e-12)
 
 
+def test_upright_is_the_complement_of_recovering(state):
+    moved_root(state)
+    lower_shoulders(state, [0.6, 0.3, -0.7])  # τ_h 0.5: env 1 within it; env 2 high above the reference
+    assert state.recovering.tolist() == [True, False, True]
+    up = gated(type="xy_root_movement", gate="upright")(state)
+    down = gated(type="xy_root_movement", gate="recovering")(state)
+    np.testing.assert_allclose(up, [0.0, 0.05, 0.0], atol=1e-12)
+    np.testing.assert_allclose(up + down, 0.05, atol=1e-12)
+
+
+def test_the_upright_reward_set_pays_tracking_only_while_1rc_is_clear(state):
+    """beyondmimic_recovery_upright: beyondmimic_recovery with every motion_* term gated upright,
+    and nothing else changed."""
+    base = compose(["reward=beyondmimic_recovery"]).reward
+    up = compose(["reward=beyondmimic_recovery_upright"]).reward
+    assert set(up.terms) == set(base.terms)
+    for name, entry in up.terms.items():
+        moved = name.startswith("motion_")
+        assert (entry.get("gate") == "upright") == moved, name
+        assert {k: v for k, v in entry.items() if k != "gate"} == {k: v for k, v in base.terms[name].items() if k != "gate"}
+    lower_shoulders(state, [0.9, 0.0, 0.0])  # env 0 fallen
+    r_up = RewardManager.from_config(up, state.num_envs, 1.0, training=False)
+    r_base = RewardManager.from_config(base, state.num_envs, 1.0, training=False)
+    total_up, total_base = r_up.compute(state), r_base.compute(state)
+    motion = sum(r_base.episode_sums[n] for n in base.terms if n.startswith("motion_"))
+    assert motion[0] > 0  # tracking terms pay the fallen env under the paper's formulation
+    np.testing.assert_allclose(total_up, total_base - motion * np.array([1.0, 0.0, 0.0]), atol=1e-9)
+
+
 @pytest.mark.parametrize("entry,expected", [
     ({"gate": "standing"}, "reward.terms.x.gate: unknown gate 'standing'; expected one of ['always', 'recovering', "
-                           "'below_reference', 'stood']"),
+                           "'upright', 'below_reference', 'stood']"),
     ({"gate": ["recovering", "stod"]}, "reward.terms.x.gate: unknown gate 'stod'"),
     ({"gate": []}, "reward.terms.x.gate: expected a gate or a list of gates"),
     ({"gate": 3}, "reward.terms.x.gate: expected a gate or a list of gates"),

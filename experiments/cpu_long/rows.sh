@@ -16,6 +16,10 @@ declare -A V=(
   # the probe that separates what holds the recovery row's tracking back: the same row with BeyondMimic's
   # z-only terminations in its tracking episodes (the baseline's), the 3 s bad-tracking patience kept for fallen starts
   [recover_tracking_first_zonly]="+experiment=recover_tracking_first termination=beyondmimic_recovery"
+  # the probe of what lying still earns: the same row with its tracking terms paid only while 1_rc is
+  # clear (reward=beyondmimic_recovery_upright), so a fallen robot that keeps still under a still
+  # reference no longer matches its zero body velocities for reward
+  [recover_tracking_first_upright]="+experiment=recover_tracking_first reward=beyondmimic_recovery_upright"
   [recover_tracking_first_hoist]="+experiment=recover_tracking_first assist=hoist assist.anneal_steps=$anneal_one"
   # two stages at the same total budget: the baseline's checkpoint at half the iterations (a tracking run
   # of the same seed), then the other half with fallen starts from the first step and the assist

@@ -23,10 +23,11 @@ from kfa.geometry import quat_apply, quat_conj, quat_mul, yaw_quat
 from kfa.robot import match_joints
 from kfa.xp import asarray_like, namespace
 
-GATES = ("always", "recovering", "below_reference", "stood")
-"""Reward gates: every step; only while 1_rc; only while the shoulders are more than ε below the
-reference (shoulder_gap > ε, "before stand"); only once they are at most ε below it (shoulder_gap ≤ ε,
-"after stand"). ε is the term's ``stand_epsilon``, else the state's (``recovery.stand_epsilon``)."""
+GATES = ("always", "recovering", "upright", "below_reference", "stood")
+"""Reward gates: every step; only while 1_rc; only while 1_rc is clear (the shoulders within τ_h of
+the reference height: not fallen); only while the shoulders are more than ε below the reference
+(shoulder_gap > ε, "before stand"); only once they are at most ε below it (shoulder_gap ≤ ε, "after
+stand"). ε is the term's ``stand_epsilon``, else the state's (``recovery.stand_epsilon``)."""
 
 
 @dataclass(eq=False)
@@ -141,6 +142,8 @@ class TrackingState:
             return xp.ones_like(gap)
         if name == "recovering":
             return xp.astype(self.recovering, gap.dtype)
+        if name == "upright":
+            return xp.astype(~self.recovering, gap.dtype)
         if name == "below_reference":
             return xp.astype(gap > eps, gap.dtype)
         if name == "stood":
