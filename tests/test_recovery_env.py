@@ -36,7 +36,7 @@ def test_tracking_only_has_no_recovery_episodes(make_env):
     ("recovery.p_reference=0.5", "recovery.fallen: an init_state source for fallen starts"),
     ("recovery.shoulder_threshold=-1", "recovery.shoulder_threshold: must be >= 0"),
     ("recovery.stand_epsilon=-0.1", "recovery.stand_epsilon: must be >= 0"),
-    ("+reward.terms.action_rate.gate=sometimes", "reward.terms.action_rate.gate: unknown gate 'sometimes'; expected one of ['always', 'recovering', 'below_reference', 'stood']"),
+    ("+reward.terms.action_rate.gate=sometimes", "reward.terms.action_rate.gate: unknown gate 'sometimes'; expected one of ['always', 'recovering', 'upright', 'below_reference', 'stood']"),
     ("termination.terms.bad_tracking.patience_episodes=some", "termination.terms.bad_tracking.patience_episodes: unknown patience_episodes 'some'"),
     ("+termination.terms.bad_tracking.episodes=fallen", "termination.terms.bad_tracking.episodes: unknown episodes 'fallen'"),
     ("termination.terms.bad_tracking.patience_s=-3", "termination.terms.bad_tracking.patience_s: must be >= 0"),

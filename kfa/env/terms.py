@@ -2,8 +2,9 @@
 
 A term's config is ``{type: <plugin name, default = the key>, <manager keys>, <plugin params>}``;
 manager keys are ``weight``, ``gate`` (rewards: one gate or a list, all of which must be open:
-``always``, ``recovering`` = only while 1_rc, ``below_reference`` = only while the shoulders are
-more than ε below the reference, ``stood`` = only once they are at most ε below it),
+``always``, ``recovering`` = only while 1_rc, ``upright`` = only while 1_rc is clear,
+``below_reference`` = only while the shoulders are more than ε below the reference, ``stood`` =
+only once they are at most ε below it),
 ``stand_epsilon`` (rewards: ε in m of those two gates; null = ``recovery.stand_epsilon``) and
 ``ramp_steps`` (rewards: in training, the weight grows linearly from 0 to its value over the first
 ``ramp_steps`` control steps; an rsl-rl iteration is ``num_steps_per_env`` of them),
