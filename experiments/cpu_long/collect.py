@@ -1,8 +1,9 @@
 """Curves and tables of the cpu_long study (run.sh): per run, training curves against env-steps and
 wall-clock (tracking and recovery episode lengths, the 1_rc step share, throughput) and the
 evaluation of its intermediate checkpoints (tracked time, successes, stand-up, return to
-tracking, and how far up the fallen trials got: the median of each trial's smallest shoulder gap). Writes ``<variant>_curves.png``, ``results.md`` and ``results.json`` beside this file
-(``--out DIR``: there instead; the preset's first version is in ``first_version/``).
+tracking, and how far up the fallen trials got: the median of each trial's smallest shoulder gap).
+Writes ``<variant>_curves.png``, ``results.md`` and ``results.json`` beside this file (``--out
+DIR``: there instead; the preset's first version is in ``first_version/``).
 
     python experiments/cpu_long/collect.py [--out DIR] RUN_DIR [RUN_DIR ...]
 """
@@ -16,6 +17,9 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+
+from kfa.errors import ConfigError
+from kfa.training.checkpoints import find_checkpoint
 
 HERE = Path(__file__).resolve().parent
 CURVES = ((("Episode/length_s/tracking", "Episode/length_s"), "tracking episode length (s)"),  # no recovery task: every episode tracks
@@ -68,21 +72,24 @@ def last_iteration(budget: dict) -> int | None:
     return budget.get("iterations", budget.get("env_steps"))
 
 
+def run_config(run: Path) -> dict:
+    """The run's resolved_config.yaml as plain values ({} without one)."""
+    path = run / "resolved_config.yaml"
+    return (yaml.safe_load(path.read_text()) or {}) if path.is_file() else {}
+
+
 def configured_steps(run: Path) -> int:
     """Env-steps per PPO iteration from the run's resolved config (env.num_envs x compute.num_steps_per_env),
     for a run that has not finished (no metrics.json budget yet)."""
-    path = run / "resolved_config.yaml"
-    if not path.is_file():
+    cfg = run_config(run)
+    if not cfg:
         raise SystemExit(f"{run}: no metrics.json and no resolved_config.yaml; expected a kfa run folder")
-    cfg = yaml.safe_load(path.read_text())
     return int(cfg["env"]["num_envs"]) * int(cfg["compute"]["num_steps_per_env"])
 
 
 def stand_epsilon(run: Path) -> float:
     """The run's recovery.stand_epsilon (m): the shoulder gap at which an evaluation trial stands."""
-    path = run / "resolved_config.yaml"
-    cfg = yaml.safe_load(path.read_text()) if path.is_file() else {}
-    return float(((cfg or {}).get("recovery") or {}).get("stand_epsilon", 0.1))
+    return float((run_config(run).get("recovery") or {}).get("stand_epsilon", 0.1))
 
 
 def env_steps_of(rows: list[dict], steps_per_it: int) -> np.ndarray:
@@ -119,8 +126,10 @@ def growth(evals: list[dict], key: str, target: float, falling: bool = False) ->
 
 def newest_checkpoint(part: Path) -> int | None:
     """N of the part's newest train/model_N.pt (None without one)."""
-    found = [int(p.stem.split("_")[1]) for p in (part / "train").glob("model_*.pt") if p.stem.split("_")[1].isdigit()]
-    return max(found) if found else None
+    try:
+        return int(find_checkpoint(part).stem.split("_")[1])
+    except ConfigError:
+        return None
 
 
 def evaluations(run: Path, steps_per_it: int) -> list[dict]:
