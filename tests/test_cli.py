@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from conftest import REPO, run_kfa, shared_motion
+from kfa.grsi.store import states_sha256
 
 pytestmark = pytest.mark.slow
 SMOKE = ["+experiment=ablation_beyondmimic", "compute=smoke"]
@@ -181,7 +182,8 @@ def test_run_record_holds_the_values_that_ran_and_absolute_input_paths(tmp_path)
     motion = m["inputs"]["motion"]
     assert motion["path"] == str((tmp_path / "clip.npz").resolve())
     assert motion["sha256"] == hashlib.sha256(SHIPPED.read_bytes()).hexdigest()
-    assert Path(m["inputs"]["heldout_states"]["path"]).is_absolute()
+    held = m["inputs"]["heldout_states"]
+    assert Path(held["path"]).is_absolute() and held["arrays_sha256"] == states_sha256(held["path"])
 
 
 def test_variants_get_their_own_clean_folder_names(tmp_path):

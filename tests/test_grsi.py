@@ -14,6 +14,7 @@ import pytest
 from conftest import compose
 from warm_process import run_module
 from kfa.errors import ConfigError
+from kfa.files import file_sha256
 from kfa.geometry import quat_angle, quat_from_euler_xyz
 from kfa.grsi import GrsiFileError, GrsiParams, cache_dir, cache_path, ensure_states, generate_file, load_states
 from kfa.grsi.cache import cache_key
@@ -21,6 +22,7 @@ from kfa.grsi.info import POSTURES, posture
 from kfa.grsi.model import with_floor_friction, zero_torque_model
 from kfa.grsi.poses import inspect_poses
 from kfa.grsi.starts import sample_starts
+from kfa.grsi.store import states_sha256
 
 REPO = Path(__file__).resolve().parents[1]
 MOTION = REPO / "kfa" / "assets" / "motions" / "default_horse_punch_single_leg.npz"
@@ -149,6 +151,19 @@ def test_recombined_states_record_their_parents_and_are_regrounded(robot, genera
 def _write(path: Path, **arrays) -> Path:
     np.savez(path, **arrays)
     return path
+
+
+def test_states_digest_ignores_the_provenance_and_sees_every_array(generated, tmp_path):
+    good = _arrays(generated[0])
+    prov = json.loads(str(good["provenance"]))
+    again = _write(tmp_path / "again.npz", **{**good, "provenance": np.array(json.dumps({**prov, "seconds": -1.0}))})
+    assert file_sha256(again) != file_sha256(generated[0])
+    assert states_sha256(again) == states_sha256(generated[0])
+    q = good["qpos"].copy()
+    q[0, 9] += 1e-9
+    moved = _write(tmp_path / "moved.npz", **{**good, "qpos": q})
+    dropped = _write(tmp_path / "dropped.npz", **{k: v for k, v in good.items() if k != "friction"})
+    assert len({states_sha256(p) for p in (generated[0], moved, dropped)}) == 3
 
 
 @pytest.mark.parametrize("case", ["missing", "garbage", "motion", "joint_names", "nan", "limits", "penetrating"])

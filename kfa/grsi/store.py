@@ -22,6 +22,7 @@ optional, written by kfa.grsi generate:
 
 from __future__ import annotations
 
+import hashlib
 import json
 import zipfile
 import zlib
@@ -81,6 +82,20 @@ def save_states(path: str | Path, robot, arrays: dict[str, np.ndarray], provenan
 
     atomic_write(path, write)
     return path
+
+
+def states_sha256(path: str | Path) -> str:
+    """SHA-256 of a state file's arrays (every key but ``provenance``: name, dtype, shape, bytes),
+    so a file regenerated elsewhere from the same parameters, whose provenance records another
+    commit and generation time, has the same digest when its states are the same."""
+    path = Path(path)
+    z = _read(path)
+    h = hashlib.sha256()
+    for key in sorted(k for k in z if k != "provenance"):
+        a = np.ascontiguousarray(z[key])
+        h.update(f"{key}|{a.dtype.str}|{a.shape}|".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
 
 
 def _fail(path: Path, msg: str) -> GrsiFileError:

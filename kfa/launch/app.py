@@ -28,6 +28,7 @@ from kfa.evaluation.render import render_side_by_side
 from kfa.evaluation.rewards import RewardMeter, format_report
 from kfa.evaluation.tracking import plot_tracking
 from kfa.files import atomic_output, file_sha256, write_json
+from kfa.grsi.store import states_sha256
 from kfa.launch.context import RunContext
 from kfa.launch.spec import RunSpec
 from kfa.motion.default_motion import SHIPPED as DEFAULT_MOTION
@@ -83,7 +84,7 @@ def motion_record(motion) -> dict[str, Any]:
 
 def input_files(spec: RunSpec, heldout_file: str | None, motion=None) -> dict[str, Any]:
     """Absolute paths and SHA-256 of the files a run read: motion (``motion``: the one it used,
-    else ``motion.path``), policy, fallen states."""
+    else ``motion.path``), policy, fallen states (training and held-out, each also by content)."""
     out: dict[str, Any] = {"motion": motion_record(motion) if motion is not None
                            else _file_record(resolve_motion_path(spec.motion.path or DEFAULT_MOTION))}
     if spec.cfg.algo.get("path"):
@@ -91,10 +92,18 @@ def input_files(spec: RunSpec, heldout_file: str | None, motion=None) -> dict[st
     fallen = spec.recovery.fallen
     path = getattr(fallen.params, "path", None) if fallen is not None else None
     if spec.recovery.p_reference < 1.0 and path:
-        out["fallen_states"] = _file_record(path)
+        out["fallen_states"] = _states_record(path)
     if heldout_file is not None:
-        out["heldout_states"] = _file_record(heldout_file)
+        out["heldout_states"] = _states_record(heldout_file)
     return out
+
+
+def _states_record(path: str | Path) -> dict[str, Any]:
+    """A GRSI state file's record, with ``arrays_sha256``: the digest of its states without the
+    provenance it embeds, equal for two files holding the same states (``sha256`` is then not)."""
+    record = _file_record(path)
+    record["arrays_sha256"] = states_sha256(record["path"]) if record["sha256"] else None
+    return record
 
 
 def effective_budget(spec: RunSpec, algo: Any) -> dict[str, Any]:
