@@ -70,6 +70,19 @@ def test_the_action_rate_probe_arm_changes_that_one_weight_only():
     assert probe == row
 
 
+def test_the_getup_arm_changes_only_where_fallen_episodes_start_and_its_file_loads(robot):
+    from kfa.grsi.store import load_states
+
+    row = compose([*ROWS["recover_tracking_first"], "compute=cpu_long"])
+    probe = compose([*ROWS["recover_tracking_first"], *ARMS["getup_starts"], "compute=cpu_long"])
+    path = Path(probe.recovery.fallen.path)
+    assert row.recovery.fallen.path is None and path.parent == REPO / "experiments" / "cpu_long" / "getup_states"
+    states = load_states(path, robot)  # the committed file, validated as training loads it
+    assert states.provenance["stood"] == states.provenance["trials"] and states.num_states > states.provenance["trials"]
+    probe.recovery.fallen.path = None
+    assert probe == row
+
+
 def test_the_binding_table_knows_every_arm_of_binding_sh():
     import importlib.util
     import sys

@@ -9,6 +9,9 @@
 # and a probe arm that changes one setting of the row instead of the budget (run it by name):
 #   action_rate_tenth  the fallen episodes' largest penalty a tenth as strong
 #                      (penalty_action_rate_before_stand -2 -> -0.2): does it hold a rise back?
+#   getup_starts       fallen episodes start anywhere along the released policy's get-ups
+#                      (getup_states.py's file) instead of lying: is finding a whole rise what binds?
+#                      Its training columns count other starts; its evaluation, the same held-out ones.
 # An arm that gains more than `same` per iteration names what binds; binding_table.py tabulates them.
 #   bash experiments/cpu_long/binding.sh SEED ROW [ARM ...]        (BRANCH=250 iterations by default)
 set -euo pipefail
@@ -27,6 +30,7 @@ declare -A ARM=(
   [samples_x2]="env.num_envs=$(($(preset num_envs) * 2))"
   [entropy_x4]="algo.runner.algorithm.entropy_coef=0.02"
   [action_rate_tenth]="reward.terms.penalty_action_rate_before_stand.weight=-0.2"
+  [getup_starts]="recovery.fallen.path=$repo/experiments/cpu_long/getup_states/kfa969_single_leg_stance_getups.npz"
 )
 arms=("$@")
 [ ${#arms[@]} -eq 0 ] && arms=(same updates_x2 samples_x2 entropy_x4)
