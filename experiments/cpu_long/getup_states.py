@@ -52,7 +52,7 @@ def record(policy: Path, motion: Path, trials: int, every: int, time_s: float, s
                                 f"seed={seed}", *extra])
     spec = validate_config(cfg)
     ctx, algo = setup(spec, None, progress=False)
-    plugin, params = spec.recovery.fallen
+    _, params = spec.recovery.fallen
     start_file = ensure_states(ctx.robot, grsi_params(params, "recovery.fallen"), progress=True)
     starts = load_states(start_file, ctx.robot)
     rng = np.random.default_rng(seed)
@@ -90,7 +90,6 @@ def record(policy: Path, motion: Path, trials: int, every: int, time_s: float, s
 def summary(out: Path, rec: dict, prov: dict) -> str:
     res, progress, gap = rec["result"], rec["progress"], rec["shoulder_gap"]
     times = [t["stood_s"] for t in res["trials"] if t["stood"]]
-    bins = np.histogram(progress, bins=[0, 1e-9, 0.25, 0.5, 0.75, 1.0 + 1e-9])[0]
     lines = [f"# States along {Path(prov['policy']['path']).name}'s get-ups (measured by kfa)", "",
              f"`{out.name}`: {len(progress)} states from the {len(times)} of {res['num_trials']} trials that "
              f"stood up within {res['time_limit_s']:g} s (median time to stand {np.median(times):.2f} s, max "
@@ -101,9 +100,9 @@ def summary(out: Path, rec: dict, prov: dict) -> str:
              "| --- | ---: | ---: |"]
     labels = ["0 (the fallen start)", "(0, 0.25)", "[0.25, 0.5)", "[0.5, 0.75)", "[0.75, 1]"]
     edges = [(0, 1e-9), (1e-9, 0.25), (0.25, 0.5), (0.5, 0.75), (0.75, 1.0 + 1e-9)]
-    for label, count, (lo, hi) in zip(labels, bins, edges):
+    for label, (lo, hi) in zip(labels, edges):
         sel = (progress >= lo) & (progress < hi)
-        lines.append(f"| {label} | {count} | {np.median(gap[sel]):.2f} |" if sel.any() else f"| {label} | 0 | – |")
+        lines.append(f"| {label} | {sel.sum()} | {np.median(gap[sel]):.2f} |" if sel.any() else f"| {label} | 0 | – |")
     lines += ["", "    python experiments/cpu_long/getup_states.py " + " ".join(prov["argv"]), ""]
     return "\n".join(lines)
 

@@ -100,7 +100,7 @@ def input_files(spec: RunSpec, heldout_file: str | None, motion=None) -> dict[st
 
 def _states_record(path: str | Path) -> dict[str, Any]:
     """A GRSI state file's record, with ``arrays_sha256``: the digest of its states without the
-    provenance it embeds, equal for two files holding the same states (``sha256`` is then not)."""
+    provenance it embeds: equal for two files holding the same states, whose ``sha256`` may differ."""
     record = _file_record(path)
     record["arrays_sha256"] = states_sha256(record["path"]) if record["sha256"] else None
     return record
