@@ -163,9 +163,12 @@ def plot(run: Path, rows: list[dict], evals: list[dict], steps_per_it: int, path
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
     steps = env_steps_of(rows, steps_per_it) / 1e6
     wall = np.array([r.get("wall_time_s", np.nan) for r in rows]) / 3600
+    hour_ticks = MaxNLocator(7).tick_values(0.0, np.nanmax(wall))
+    hour_ticks = hour_ticks[(hour_ticks >= 0) & (hour_ticks <= np.nanmax(wall))]
     fig, axes = plt.subplots(2, 3, figsize=(13, 6.5))
     for ax, (keys, label) in zip(axes.flat, CURVES):
         key = next((k for k in keys if any(k in r for r in rows) or k == "Performance/steps_per_second"), None)
@@ -184,6 +187,7 @@ def plot(run: Path, rows: list[dict], evals: list[dict], steps_per_it: int, path
         ax.set_xlabel("env-steps (M)")
         top = ax.secondary_xaxis("top", functions=(lambda s: np.interp(s, steps, wall), lambda h: np.interp(h, wall, steps)))
         top.set_xlabel("wall-clock (h)", fontsize=8)
+        top.set_xticks(hour_ticks)  # within the run's hours: beyond them the interpolation clamps and ticks pile up
     e_steps = [e["env_steps"] / 1e6 for e in evals]
     axes[1, 1].plot(e_steps, [e["tracked_s"] for e in evals], "o-")
     axes[1, 1].set_title("evaluation: mean tracked time (s)", fontsize=9)
