@@ -64,6 +64,27 @@ def test_a_re_evaluation_of_the_final_checkpoint_stands_in_and_shows_how_far_up_
         in section((tmp_path / "results.md").read_text(), run)
 
 
+@pytest.mark.skipif(not (RUNS / "recover_fastsac_share_s0_eval_9000").is_dir(),
+                    reason="the study's run folders are not in this checkout")
+def test_a_stopped_fast_sac_row_counts_vectorised_steps_of_all_its_envs(tmp_path):
+    """The FastSAC row was stopped before its own evaluation: its checkpoints count vectorised steps (one
+    transition per env each), so 9000 of them at 256 envs are 2.3 M env-steps (from its resolved config,
+    not PPO's envs x steps per iteration), and the evaluation of its newest checkpoint is the last row."""
+    run = "recover_fastsac_share_s0"
+    assert not (RUNS / run / "metrics.json").exists()
+    res = collect("--out", tmp_path, RUNS / run, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-2000:]
+    md = section((tmp_path / "results.md").read_text(), run)
+    assert "| checkpoint (vectorised step) |" in md and " vectorised steps, " in md
+    evals = json.loads((tmp_path / "results.json").read_text())[run]["evaluations"]
+    newest = max(int(p.stem.split("_")[1]) for p in (RUNS / run / "train").glob("model_*.pt"))
+    assert [e["iteration"] for e in evals] == [9000, 18000, 27000, newest]
+    for e in evals:
+        m = json.loads((RUNS / f"{run}_eval_{e['iteration']}" / "metrics.json").read_text())
+        assert e["env_steps"] == e["iteration"] * 256
+        assert f"| {e['iteration']} | {e['iteration'] * 256 / 1e6:.1f} | {m['mean_tracked_s']:.2f} | {m['successes']}/6 |" in md
+
+
 def test_a_folder_that_is_not_a_run_is_one_line(tmp_path):
     (tmp_path / "empty").mkdir()
     for bad in (tmp_path / "missing", tmp_path / "empty"):

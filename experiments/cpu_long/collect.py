@@ -79,13 +79,20 @@ def run_config(run: Path) -> dict:
     return (yaml.safe_load(path.read_text()) or {}) if path.is_file() else {}
 
 
+def is_fast_sac(run: Path) -> bool:
+    """Whether the run trained with FastSAC (its checkpoints count vectorised steps, not PPO iterations)."""
+    return (run_config(run).get("algo") or {}).get("name") == "fast_sac"
+
+
 def configured_steps(run: Path) -> int:
-    """Env-steps per PPO iteration from the run's resolved config (env.num_envs x compute.num_steps_per_env),
-    for a run that has not finished (no metrics.json budget yet)."""
+    """Env-steps per checkpoint count from the run's resolved config, for a run that has not finished
+    (no metrics.json budget yet): env.num_envs x compute.num_steps_per_env per PPO iteration, or
+    env.num_envs per FastSAC vectorised step."""
     cfg = run_config(run)
     if not cfg:
         raise SystemExit(f"{run}: no metrics.json and no resolved_config.yaml; expected a kfa run folder")
-    return int(cfg["env"]["num_envs"]) * int(cfg["compute"]["num_steps_per_env"])
+    per_env = 1 if is_fast_sac(run) else int(cfg["compute"]["num_steps_per_env"])
+    return int(cfg["env"]["num_envs"]) * per_env
 
 
 def stand_epsilon(run: Path) -> float:
@@ -136,7 +143,8 @@ def newest_checkpoint(part: Path) -> int | None:
 def evaluations(run: Path, steps_per_it: int) -> list[dict]:
     """The run's own evaluation and those of its intermediate checkpoints (<run>_eval_<it>). A
     re-evaluation of the final checkpoint (<run>_eval_<N> for the final part's newest model_N.pt, e.g.
-    by a newer kfa.eval that records more) stands in for the run's own."""
+    by a newer kfa.eval that records more) stands in for the run's own; for a run stopped before its
+    own evaluation, it is the last row."""
     found, again = [], None
     checkpoints = [d for d in run.parent.glob(f"{run.name}_eval_*") if d.name.rsplit("_", 1)[1].isdigit()]
     final = final_of(run)
@@ -145,7 +153,7 @@ def evaluations(run: Path, steps_per_it: int) -> list[dict]:
         m = json.loads((d / "metrics.json").read_text()) if (d / "metrics.json").is_file() else None
         if m is None:
             continue
-        if d != final and int(d.name.rsplit("_", 1)[1]) == last_ckpt:
+        if d != final and int(d.name.rsplit("_", 1)[1]) == last_ckpt and (final / "metrics.json").is_file():
             again = m
             continue
         it = int(d.name.rsplit("_", 1)[1]) if d != final else last_iteration(m["budget"])
@@ -253,11 +261,11 @@ def main() -> None:
         hours = rows[-1].get("wall_time_s", float("nan")) / 3600
         steps = env_steps_of(rows, steps_per_it)
         sps = np.nanmedian(throughput_of(rows, steps))
-        unit = "iterations" if "iterations" in cfg_budget or not cfg_budget else "vectorised steps"
+        unit, counted = ("vectorised steps", "vectorised step") if is_fast_sac(run) else ("iterations", "iteration")
         lines += [f"## {run.name}", "", f"{rows[-1]['iteration'] + 1} {unit}, {steps[-1] / 1e6:.1f} M "
                   f"env-steps in {hours:.2f} h of training (median {sps:.0f} env-steps/s); curves: {png.name}", "",
                   *warm_start_note(cfg_budget),
-                  "| checkpoint (iteration) | env-steps (M) | tracked (s) | Succ. | E_mpboe | stood up | back to tracking "
+                  f"| checkpoint ({counted}) | env-steps (M) | tracked (s) | Succ. | E_mpboe | stood up | back to tracking "
                   "| shoulders within τ_h | median smallest shoulder gap (m) |",
                   "| ---: | ---: | ---: | --- | ---: | --- | --- | --- | ---: |"]
         for e in evals:
