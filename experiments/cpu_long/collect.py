@@ -261,8 +261,9 @@ def main() -> None:
         hours = rows[-1].get("wall_time_s", float("nan")) / 3600
         steps = env_steps_of(rows, steps_per_it)
         sps = np.nanmedian(throughput_of(rows, steps))
-        unit, counted = ("vectorised steps", "vectorised step") if is_fast_sac(run) else ("iterations", "iteration")
-        lines += [f"## {run.name}", "", f"{rows[-1]['iteration'] + 1} {unit}, {steps[-1] / 1e6:.1f} M "
+        fast = is_fast_sac(run)  # FastSAC logs the steps done; rsl-rl the 0-based iteration
+        unit, counted = ("vectorised steps", "vectorised step") if fast else ("iterations", "iteration")
+        lines += [f"## {run.name}", "", f"{rows[-1]['iteration'] + (0 if fast else 1)} {unit}, {steps[-1] / 1e6:.1f} M "
                   f"env-steps in {hours:.2f} h of training (median {sps:.0f} env-steps/s); curves: {png.name}", "",
                   *warm_start_note(cfg_budget),
                   f"| checkpoint ({counted}) | env-steps (M) | tracked (s) | Succ. | E_mpboe | stood up | back to tracking "
