@@ -13,7 +13,8 @@
 #                      (getup_states.py's file) instead of lying: is finding a whole rise what binds?
 #                      Its training columns count other starts; its evaluation, the same held-out ones.
 # An arm that gains more than `same` per iteration names what binds; binding_table.py tabulates them.
-#   bash experiments/cpu_long/binding.sh SEED ROW [ARM ...]        (BRANCH=250 iterations by default)
+#   bash experiments/cpu_long/binding.sh SEED ROW [ARM ...]        (BRANCH=250 iterations by default;
+#   another BRANCH writes its arms to binding_<row>_s<seed>_branch<BRANCH>/)
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 seed=${1:?usage: binding.sh SEED ROW [ARM ...]}
@@ -42,8 +43,11 @@ args=${V[$row]}
 data="$repo/outputs/cpu_long/$(basename "$clip" .npz)"
 start=$(checkpoint "$data/${row}_s$seed" "$half")
 [ -n "$start" ] || { echo "binding.sh needs ${row}_s$seed's model_$half.pt: run 'bash experiments/cpu_long/run.sh $seed $row' first" >&2; exit 2; }
+# the default branch's arms share one folder (one table); a longer or shorter branch gets its own
+folder="$data/binding_${row}_s$seed"
+[ "$branch" = 250 ] || folder="${folder}_branch$branch"
 for a in "${arms[@]}"; do
-  out="$data/binding_${row}_s$seed/$a"
+  out="$folder/$a"
   if [ -f "$out/metrics.json" ]; then echo "skip $out (done)"; continue; fi
   rm -rf "$out"  # an arm is short (well under an hour): a killed one starts again
   echo "== $row seed $seed, arm $a, $branch iterations from $start -> $out"
