@@ -45,14 +45,9 @@ def measure(motion_path: str, fraction: float) -> dict:
     def zero(env) -> np.ndarray:
         return np.zeros((env.num_envs, env.num_actions))
 
-    lowest = np.full(len(qpos), np.inf)  # each trial's smallest shoulder gap (m) over its steps
-
-    def track(state, _counted) -> None:
-        np.minimum(lowest, state.shoulder_gap, out=lowest)
-
-    result = evaluate_recovery(lambda n: ctx.make_env(n, training=True), zero, cfg.eval, qpos, source, progress=False,
-                               on_step=track)
+    result = evaluate_recovery(lambda n: ctx.make_env(n, training=True), zero, cfg.eval, qpos, source, progress=False)
     gaps = [t["final_shoulder_gap_m"] for t in result["trials"]]
+    lowest = [t["min_shoulder_gap_m"] for t in result["trials"]]  # the evaluation's own, from the fallen start on
     return {"weight_fraction": fraction, "trials": result["num_trials"], "stood": result["stood"],
             "recovered": result["recovered"], "median_stood_s": result["median_stood_s"],
             "final_shoulder_gap_m": {"median": float(np.median(gaps)), "max": float(np.max(gaps))},

@@ -204,16 +204,23 @@ def plot(run: Path, rows: list[dict], evals: list[dict], steps_per_it: int, path
     axes[1, 2].plot(e_steps, [e["recovered"] or 0 for e in evals], "s-", label="back to tracking")
     axes[1, 2].set_title(f"evaluation: of {evals[-1]['recovery_trials'] if evals else '?'} held-out fallen states", fontsize=9)
     axes[1, 2].set_xlabel("env-steps (M)")
+    trials = evals[-1].get("recovery_trials") if evals else None
+    if trials:
+        axes[1, 2].set_ylim(-0.5, trials + 0.5)  # counts of the held-out trials, 0 at the bottom
+    handles, labels = axes[1, 2].get_legend_handles_labels()
     gaps = [(x, e["min_gap_m"]) for x, e in zip(e_steps, evals) if e.get("min_gap_m") is not None]
     if gaps:  # evaluations since the evaluation records it
         right = axes[1, 2].twinx()
-        right.plot(*zip(*gaps), "^--", color="tab:green", label="median smallest shoulder gap (m)")
+        line, = right.plot(*zip(*gaps), "^--", color="tab:green")
         right.set_ylabel("smallest shoulder gap (m)", fontsize=8)
-        right.legend(fontsize=8, loc="center right")
-    axes[1, 2].legend(fontsize=8)
+        g = [v for _, v in gaps]  # lying is about 0.9 m, standing 0: a flat curve reads flat
+        right.set_ylim(min(-0.1, min(g) - 0.05), max(1.0, max(g) + 0.05))
+        handles, labels = handles + [line], labels + ["median smallest shoulder gap (m, right)"]
+    # one legend under the panel, where no line of either axis can run through it
+    axes[1, 2].legend(handles, labels, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.3), ncol=2)
     fig.suptitle(f"{run.name} (measured by kfa; compute=cpu_long)", fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
 
 
