@@ -6,6 +6,8 @@
 #   updates_x2  twice the gradient updates on the same samples (num_learning_epochs 5 -> 10)
 #   samples_x2  twice the samples per update (1024 envs instead of 512; the same updates)
 #   entropy_x4  more exploration (entropy_coef 0.005 -> 0.02)
+#   kl_x4       a larger step per update (the adaptive learning rate's desired_kl 0.01 -> 0.04: the rows'
+#               rate sits at 1e-5..1e-4, held down by the KL, so more epochs alone move the policy no further)
 # and a probe arm that changes one setting of the row instead of the budget (run it by name):
 #   action_rate_tenth  the fallen episodes' largest penalty a tenth as strong
 #                      (penalty_action_rate_before_stand -2 -> -0.2): does it hold a rise back?
@@ -30,6 +32,7 @@ declare -A ARM=(
   [updates_x2]="algo.runner.algorithm.num_learning_epochs=10"
   [samples_x2]="env.num_envs=$(($(preset num_envs) * 2))"
   [entropy_x4]="algo.runner.algorithm.entropy_coef=0.02"
+  [kl_x4]="algo.runner.algorithm.desired_kl=0.04"
   [action_rate_tenth]="reward.terms.penalty_action_rate_before_stand.weight=-0.2"
   [getup_starts]="recovery.fallen.path=$repo/experiments/cpu_long/getup_states/kfa969_single_leg_stance_getups.npz"
 )

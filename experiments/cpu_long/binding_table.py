@@ -21,7 +21,7 @@ from collect import log_text
 from kfa.files import atomic_write
 
 HERE = Path(__file__).resolve().parent
-ARMS = ("same", "updates_x2", "samples_x2", "entropy_x4", "action_rate_tenth", "getup_starts")  # binding.sh's, in its order
+ARMS = ("same", "updates_x2", "samples_x2", "entropy_x4", "kl_x4", "action_rate_tenth", "getup_starts")  # binding.sh's, in its order
 LENGTH_KEYS = ("Episode/length_s/tracking", "Episode/length_s")  # no recovery task: every episode tracks
 LAST = 25  # training rows averaged for the values at the end of training
 
@@ -38,8 +38,10 @@ def last_mean(rows: list[dict], keys: tuple[str, ...]) -> float:
 
 
 def end_of_training(rows: list[dict]) -> dict:
-    """The tracking-episode length (s) and the 1_rc share of env-steps at the end of training."""
-    return {"length_s": last_mean(rows, LENGTH_KEYS), "rc_share": last_mean(rows, ("Recovery/rc_step_share",))}
+    """The tracking-episode length (s), the 1_rc share of env-steps and PPO's (adaptive) learning rate
+    at the end of training."""
+    return {"length_s": last_mean(rows, LENGTH_KEYS), "rc_share": last_mean(rows, ("Recovery/rc_step_share",)),
+            "lr": last_mean(rows, ("Optimizer/learning_rate",))}
 
 
 def evaluation(metrics: dict) -> dict:
@@ -93,11 +95,11 @@ def main() -> None:
              "PPO iterations; one part of the budget differs per arm, or one setting of the row in a probe "
              "arm (binding.sh). Training columns: means over the last 25 logged iterations.", "",
              "| arm | env-steps (M) | gradient updates | wall-clock (h) | training episode (s) | 1_rc share "
-             "| tracked (s) | Succ. | stood up | back to tracking | median smallest gap (m) |",
-             "| --- | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- | --- | ---: |"]
+             "| learning rate | tracked (s) | Succ. | stood up | back to tracking | median smallest gap (m) |",
+             "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- | --- | ---: |"]
     for r in ([start] if start else []) + arms:
         lines.append(f"| {r['arm']} | {r['env_steps'] / 1e6:.1f} | {r['updates']} | {r['hours']:.2f} | {r['length_s']:.2f} "
-                     f"| {r['rc_share']:.3f} | {r['tracked_s']:.2f} | {r['succ']} | {r['stood']} | {r['back']} "
+                     f"| {r['rc_share']:.3f} | {r['lr']:.1e} | {r['tracked_s']:.2f} | {r['succ']} | {r['stood']} | {r['back']} "
                      f"| {r['gap']} |")
     atomic_write(HERE / f"{folder.name}.md", lambda tmp: tmp.write_text("\n".join(lines) + "\n"))
     sys.stdout.write("\n".join(lines) + "\n")
