@@ -70,6 +70,16 @@ def test_the_action_rate_probe_arm_changes_that_one_weight_only():
     assert probe == row
 
 
+def test_the_patience_arm_changes_only_how_long_a_fallen_episode_may_track_badly():
+    row = compose([*ROWS["recover_tracking_first"], "compute=cpu_long"])
+    probe = compose([*ROWS["recover_tracking_first"], *ARMS["patience_10s"], "compute=cpu_long"])
+    bad = row.termination.terms.bad_tracking
+    assert (bad.patience_s, bad.patience_episodes) == (3.0, "recovery")
+    assert probe.termination.terms.bad_tracking.patience_s == 10.0
+    probe.termination.terms.bad_tracking.patience_s = 3.0
+    assert probe == row
+
+
 def test_the_getup_arm_changes_only_where_fallen_episodes_start_and_its_file_loads(robot):
     from kfa.grsi.store import load_states
 

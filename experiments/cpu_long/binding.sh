@@ -14,6 +14,9 @@
 #   getup_starts       fallen episodes start anywhere along the released policy's get-ups
 #                      (getup_states.py's file) instead of lying: is finding a whole rise what binds?
 #                      Its training columns count other starts; its evaluation, the same held-out ones.
+#   patience_10s       a fallen episode ends by bad tracking after 10 s of it instead of the paper's 3 s
+#                      (the episode's length): lying pays about -2.2/s, so ending at 3 s is an escape
+#                      that a rise has to beat; with 10 s there is none, and three times as long to rise
 # An arm that gains more than `same` per iteration names what binds; binding_table.py tabulates them.
 #   bash experiments/cpu_long/binding.sh SEED ROW [ARM ...]        (BRANCH=250 iterations by default;
 #   another BRANCH writes its arms to binding_<row>_s<seed>_branch<BRANCH>/)
@@ -34,6 +37,7 @@ declare -A ARM=(
   [entropy_x4]="algo.runner.algorithm.entropy_coef=0.02"
   [kl_x4]="algo.runner.algorithm.desired_kl=0.04"
   [action_rate_tenth]="reward.terms.penalty_action_rate_before_stand.weight=-0.2"
+  [patience_10s]="termination.terms.bad_tracking.patience_s=10.0"
   [getup_starts]="recovery.fallen.path=$repo/experiments/cpu_long/getup_states/kfa969_single_leg_stance_getups.npz"
 )
 arms=("$@")
