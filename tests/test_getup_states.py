@@ -1,6 +1,7 @@
 """experiments/cpu_long/getup_states.py: states along a policy's get-ups, written as a GRSI state file
 that a recovery row trains on with ``recovery.fallen.path`` (the released policy in ../shared; the
-get-up test skips without it)."""
+get-up test skips without it); and rise_from.py, which runs policies from those states."""
+import json
 import subprocess
 import sys
 
@@ -73,3 +74,45 @@ def test_states_along_the_released_get_ups_train_a_recovery_row(robot, tmp_path)
 
 class _Reference:
     root_pos = np.zeros((1, 3))
+
+
+RISE = REPO / "experiments" / "cpu_long" / "rise_from.py"
+GETUPS = REPO / "experiments" / "cpu_long" / "getup_states" / "kfa969_single_leg_stance_getups.npz"
+
+
+def _rise(args: list[str], cwd) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(RISE), *args], cwd=cwd, capture_output=True, text=True, timeout=900)
+
+
+@pytest.mark.parametrize("case", ["no_target", "no_states", "no_progress", "per_share"])
+def test_rise_from_refuses_bad_input_in_one_line_and_writes_nothing(case, smoke_run, tmp_path):
+    plain = tmp_path / "plain.npz"
+    np.savez(plain, qpos=np.zeros((2, 36)))
+    ckpt = str(sorted((smoke_run / "train").glob("model_*.pt"))[-1])
+    args, expect = {"no_target": ([str(tmp_path / "none.pt")], "no such checkpoint"),
+                    "no_states": ([ckpt, "--states", str(tmp_path / "none.npz")], "--states: "),
+                    "no_progress": ([ckpt, "--states", str(plain)], "no 'progress' array"),
+                    "per_share": ([ckpt, "--per-share", "0"], "--per-share must be")}[case]
+    res = _rise([*args, "--out", str(tmp_path / "r.md")], tmp_path)
+    last = res.stderr.strip().splitlines()[-1]
+    assert res.returncode != 0 and expect in last and "Traceback" not in res.stderr
+    assert not list(tmp_path.glob("r.*"))
+
+
+def test_rise_from_counts_trials_per_share_of_the_get_up(smoke_run, tmp_path):
+    ckpt = sorted((smoke_run / "train").glob("model_*.pt"))[-1]
+    out = tmp_path / "rise.md"
+    res = _rise([str(ckpt), f"zero:{smoke_run}", "--per-share", "2", "--time", "0.3", "--out", str(out)], tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    record = json.loads(out.with_suffix(".json").read_text())
+    names = [f"{smoke_run.name}/{ckpt.name}", f"zero action ({smoke_run.name}'s environments)"]
+    assert list(record["results"]) == names and all(n in out.read_text() for n in names)
+    with np.load(GETUPS) as z:
+        progress = z["progress"]
+    rows = record["rows"]
+    assert [len(r) for r in rows] == [2] * 5 and len({i for r in rows for i in r}) == 10
+    assert progress[rows[0]].max() == 0 and progress[rows[-1]].min() >= 0.75  # lying, then the last quarter
+    for per in record["results"].values():
+        assert [p["num_trials"] for p in per] == [2] * 5
+        # 0.3 s is too short to rise or fall far: the last quarter's states stay higher than the lying ones
+        assert per[-1]["median_min_shoulder_gap_m"] < per[0]["median_min_shoulder_gap_m"]
