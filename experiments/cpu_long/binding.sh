@@ -11,6 +11,9 @@
 # and a probe arm that changes one setting of the row instead of the budget (run it by name):
 #   action_rate_tenth  the fallen episodes' largest penalty a tenth as strong
 #                      (penalty_action_rate_before_stand -2 -> -0.2): does it hold a rise back?
+#   normalizer_all     the actor's observation statistics from every transition (algo.actor_normalizer_episodes=all)
+#                      instead of tracking ones only: under the tracking-only statistics a lying robot's
+#                      inputs reach 20-45 standard deviations
 #   getup_starts       fallen episodes start anywhere along the released policy's get-ups
 #                      (getup_states.py's file) instead of lying: is finding a whole rise what binds?
 #                      Its training columns count other starts; its evaluation, the same held-out ones.
@@ -38,6 +41,7 @@ declare -A ARM=(
   [kl_x4]="algo.runner.algorithm.desired_kl=0.04"
   [action_rate_tenth]="reward.terms.penalty_action_rate_before_stand.weight=-0.2"
   [patience_10s]="termination.terms.bad_tracking.patience_s=10.0"
+  [normalizer_all]="algo.actor_normalizer_episodes=all"
   [getup_starts]="recovery.fallen.path=$repo/experiments/cpu_long/getup_states/kfa969_single_leg_stance_getups.npz"
 )
 arms=("$@")
