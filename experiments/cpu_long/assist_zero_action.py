@@ -38,14 +38,14 @@ def measure(motion_path: str, fraction: float) -> dict:
     with initialize_config_module(version_base="1.3", config_module="kfa.conf"):
         cfg = compose("config", overrides=overrides)
     robot = robot_from_config(cfg.robot)
-    ctx = RunContext(spec=validate_config(cfg), robot=robot, motion=load_motion(motion_path, robot), run_dir=None,
-                     progress=False)
-    qpos, source, _ = heldout_states(robot, cfg.eval, cfg.recovery, progress=False)
+    spec = validate_config(cfg)
+    ctx = RunContext(spec=spec, robot=robot, motion=load_motion(motion_path, robot), run_dir=None, progress=False)
+    qpos, source, _ = heldout_states(robot, spec.eval, spec.recovery, progress=False)
 
     def zero(env) -> np.ndarray:
         return np.zeros((env.num_envs, env.num_actions))
 
-    result = evaluate_recovery(lambda n: ctx.make_env(n, training=True), zero, cfg.eval, qpos, source, progress=False)
+    result = evaluate_recovery(lambda n: ctx.make_env(n, training=True), zero, spec.eval, qpos, source, progress=False)
     gaps = [t["final_shoulder_gap_m"] for t in result["trials"]]
     lowest = [t["min_shoulder_gap_m"] for t in result["trials"]]  # the evaluation's own, from the fallen start on
     return {"weight_fraction": fraction, "trials": result["num_trials"], "stood": result["stood"],
