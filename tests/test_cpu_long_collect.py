@@ -67,12 +67,17 @@ def test_a_re_evaluation_of_the_final_checkpoint_stands_in_and_shows_how_far_up_
 @pytest.mark.skipif(not (RUNS / "recover_fastsac_share_s0_eval_9000").is_dir(),
                     reason="the study's run folders are not in this checkout")
 def test_a_stopped_fast_sac_row_counts_vectorised_steps_of_all_its_envs(tmp_path):
-    """The FastSAC row was stopped before its own evaluation: its checkpoints count vectorised steps (one
-    transition per env each), so 9000 of them at 256 envs are 2.3 M env-steps (from its resolved config,
-    not PPO's envs x steps per iteration), and the evaluation of its newest checkpoint is the last row."""
+    """The FastSAC row's first part was stopped before its own evaluation (seen here without the part it
+    was resumed into): its checkpoints count vectorised steps (one transition per env each), so 9000 of
+    them at 256 envs are 2.3 M env-steps (from its resolved config, not PPO's envs x steps per
+    iteration), and the evaluation of its newest checkpoint is the last row."""
     run = "recover_fastsac_share_s0"
     assert not (RUNS / run / "metrics.json").exists()
-    res = collect("--out", tmp_path, RUNS / run, cwd=tmp_path)
+    stopped = tmp_path / "runs"
+    stopped.mkdir()
+    for folder in [RUNS / run, *RUNS.glob(f"{run}_eval_*")]:
+        (stopped / folder.name).symlink_to(folder, target_is_directory=True)
+    res = collect("--out", tmp_path, stopped / run, cwd=tmp_path)
     assert res.returncode == 0, res.stderr[-2000:]
     md = section((tmp_path / "results.md").read_text(), run)
     assert "| checkpoint (vectorised step) |" in md and " vectorised steps, " in md
@@ -83,6 +88,24 @@ def test_a_stopped_fast_sac_row_counts_vectorised_steps_of_all_its_envs(tmp_path
         m = json.loads((RUNS / f"{run}_eval_{e['iteration']}" / "metrics.json").read_text())
         assert e["env_steps"] == e["iteration"] * 256
         assert f"| {e['iteration']} | {e['iteration'] * 256 / 1e6:.1f} | {m['mean_tracked_s']:.2f} | {m['successes']}/6 |" in md
+
+
+@pytest.mark.skipif(not (RUNS / "recover_fastsac_share_s0_part2" / "metrics.json").is_file(),
+                    reason="the study's run folders are not in this checkout")
+def test_a_resumed_fast_sac_row_ends_with_its_own_evaluation(tmp_path):
+    """Resumed into _part2, the FastSAC row ends with that part's own evaluation, after the stopped
+    part's newest checkpoint, every row in vectorised steps of 256 envs."""
+    run = "recover_fastsac_share_s0"
+    res = collect("--out", tmp_path, RUNS / run, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-2000:]
+    md = section((tmp_path / "results.md").read_text(), run)
+    own = json.loads((RUNS / f"{run}_part2" / "metrics.json").read_text())
+    last = own["budget"]["env_steps"]  # FastSAC's budget counts vectorised steps
+    evals = json.loads((tmp_path / "results.json").read_text())[run]["evaluations"]
+    assert [e["iteration"] for e in evals] == [9000, 18000, 27000, 33000, last]
+    assert all(e["env_steps"] == e["iteration"] * 256 for e in evals)
+    assert f"{last} vectorised steps, {last * 256 / 1e6:.1f} M env-steps" in md
+    assert f"| {last} | {last * 256 / 1e6:.1f} | {own['mean_tracked_s']:.2f} | {own['successes']}/6 |" in md
 
 
 def test_a_folder_that_is_not_a_run_is_one_line(tmp_path):
