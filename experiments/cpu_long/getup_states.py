@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import argparse
 import json
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -65,9 +64,7 @@ def record(policy: Path, motion: Path, trials: int, every: int, time_s: float, s
         gap_trace.append(np.asarray(env.state.shoulder_gap, dtype=float).copy())
         return inner(env)
 
-    tracking_only = replace(spec.recovery, p_reference=1.0, fallen=None)
-    result = evaluate_recovery(lambda n: ctx.make_env(num_envs=n, training=False, init_scale=0.0, seed_offset=20_000,
-                                                      recovery=tracking_only),
+    result = evaluate_recovery(ctx.recovery_trial_env,
                                recording, spec.eval, starts.qpos[rows], starts.source[rows], progress=True)
     dt = spec.env.physics_dt * spec.env.decimation
     qpos_trace, gap_trace = np.array(qpos_trace), np.array(gap_trace)  # (steps, trials, nq), (steps, trials)

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import json
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -68,9 +67,7 @@ def trials_of(target: str, qpos: np.ndarray, time_s: float, motion: str) -> dict
         else:
             algo.train()  # an ONNX policy: its gains and reference, as kfa.eval runs it
         policy = algo.policy()
-    tracking_only = replace(spec.recovery, p_reference=1.0, fallen=None)
-    return evaluate_recovery(lambda n: ctx.make_env(num_envs=n, training=False, init_scale=0.0, seed_offset=20_000,
-                                                    recovery=tracking_only),
+    return evaluate_recovery(ctx.recovery_trial_env,
                              policy, spec.eval, qpos, np.zeros(len(qpos), dtype=np.int8), progress=True)
 
 

@@ -42,8 +42,7 @@ def rollout(ctx, policy, sets: dict, qpos: np.ndarray, seconds: float) -> dict:
     from kfa.env.terms import RewardManager
 
     n = len(qpos)
-    tracking_only = {**OmegaConf.to_container(ctx.cfg.recovery, resolve=True), "p_reference": 1.0, "fallen": None}
-    env = ctx.make_env(num_envs=n, training=False, init_scale=0.0, seed_offset=20_000, recovery=tracking_only)
+    env = ctx.recovery_trial_env(n)
     try:
         t0 = np.zeros(n, dtype=int)
         start = qpos.copy()
@@ -98,9 +97,9 @@ def main() -> None:
     ap.add_argument("--out", default=str(REPO / "experiments" / "recovery"))
     args = ap.parse_args()
 
-    from kfa.evaluation.recovery import heldout_states
     from kfa.env.recovery import recovery_config
     from kfa.evaluation.config import EvalConfig
+    from kfa.evaluation.recovery import heldout_states
     from kfa.registry import validate_params
 
     out = Path(args.out)

@@ -20,11 +20,11 @@ from pathlib import Path
 
 import numpy as np
 
-from kfa.motion.ground import ground_heights
 from kfa.data.pipeline import fix_clip, get_robot, load_clip
 from kfa.data.smoothing import SmoothParams, smooth
 from kfa.data.synthetic import corrupt, fast_clip, jump_clip
 from kfa.motion.default_motion import SHIPPED
+from kfa.motion.ground import ground_heights
 from kfa.motion.kinematics import forward_kinematics
 
 REPO = Path(__file__).resolve().parents[2]

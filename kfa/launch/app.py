@@ -310,9 +310,7 @@ def evaluate_and_write(ctx: RunContext, algo: Any, heldout: Any, run_dir: Path, 
         qpos, source, states_file = heldout
         starts = None if clips is None else recovery_start_frames(ctx.reference().clip_start, clips, len(qpos),
                                                                    eval_cfg.start_frame)
-        rec = evaluate_recovery(lambda n: ctx.make_env(num_envs=n, training=False, init_scale=0.0, seed_offset=20_000,
-                                                       recovery=tracking_only),
-                                algo.policy(), eval_cfg, qpos, source, progress=progress,
+        rec = evaluate_recovery(ctx.recovery_trial_env, algo.policy(), eval_cfg, qpos, source, progress=progress,
                                 on_step=meters["recovery"].add if "recovery" in meters else None, t0=starts)
         recovery_video = rec.pop("_video_qpos"), rec.pop("_video_ref_qpos")
         rec["states_file"] = states_file

@@ -45,6 +45,14 @@ class RunContext:
         """The run folder or checkpoint to continue from (``resume=``), or None."""
         return self.spec.resume
 
+    def recovery_trial_env(self, num_envs: int) -> TrackingEnv:
+        """An evaluation env for recovery trials (kfa.evaluation.recovery): no init-state noise, the
+        recovery trials' seed offset, and the run's recovery config with tracking starts only, so a
+        reset places exactly the fallen states it is given."""
+        tracking_only = replace(self.spec.recovery, p_reference=1.0, fallen=None)
+        return self.make_env(num_envs=num_envs, training=False, init_scale=0.0, seed_offset=20_000,
+                             recovery=tracking_only)
+
     def make_env(self, num_envs: int | None = None, training: bool = True, init_scale: float | None = None,
                  seed_offset: int = 0, recovery: Any = None, final_obs: bool = False,
                  backend: str | None = None, clip: int | None = None) -> TrackingEnv:
