@@ -20,6 +20,8 @@
 #   patience_10s       a fallen episode ends by bad tracking after 10 s of it instead of the paper's 3 s
 #                      (the episode's length): lying pays about -2.2/s, so ending at 3 s is an escape
 #                      that a rise has to beat; with 10 s there is none, and three times as long to rise
+#   gamma_0995         a longer horizon (gamma 0.99 -> 0.995): at 0.99 the released rise is worth only
+#                      3.5 more than lying from the held-out states, at 0.995 8.2 (stand_value.py)
 # An arm that gains more than `same` per iteration names what binds; binding_table.py tabulates them.
 #   bash experiments/cpu_long/binding.sh SEED ROW [ARM ...]        (BRANCH=250 iterations by default;
 #   another BRANCH writes its arms to binding_<row>_s<seed>_branch<BRANCH>/)
@@ -42,6 +44,7 @@ declare -A ARM=(
   [action_rate_tenth]="reward.terms.penalty_action_rate_before_stand.weight=-0.2"
   [patience_10s]="termination.terms.bad_tracking.patience_s=10.0"
   [normalizer_all]="algo.actor_normalizer_episodes=all"
+  [gamma_0995]="algo.runner.algorithm.gamma=0.995"
   [getup_starts]="recovery.fallen.path=$repo/experiments/cpu_long/getup_states/kfa969_single_leg_stance_getups.npz"
 )
 arms=("$@")
