@@ -22,6 +22,9 @@
 #                      that a rise has to beat; with 10 s there is none, and three times as long to rise
 #   gamma_0995         a longer horizon (gamma 0.99 -> 0.995): at 0.99 the released rise is worth only
 #                      3.5 more than lying from the held-out states, at 0.995 8.2 (stand_value.py)
+#   lam_099            longer credit (GAE lambda 0.95 -> 0.99): at 0.95 the steps of the row's own stands
+#                      from late in a rise get advantages only 0.22 std above those of its failed tries,
+#                      at 0.99 0.40 std (stand_value.py --lam)
 # An arm that gains more than `same` per iteration names what binds; binding_table.py tabulates them.
 #   bash experiments/cpu_long/binding.sh SEED ROW [ARM ...]        (BRANCH=250 iterations by default;
 #   another BRANCH writes its arms to binding_<row>_s<seed>_branch<BRANCH>/)
@@ -45,6 +48,7 @@ declare -A ARM=(
   [patience_10s]="termination.terms.bad_tracking.patience_s=10.0"
   [normalizer_all]="algo.actor_normalizer_episodes=all"
   [gamma_0995]="algo.runner.algorithm.gamma=0.995"
+  [lam_099]="algo.runner.algorithm.lam=0.99"
   [getup_starts]="recovery.fallen.path=$repo/experiments/cpu_long/getup_states/kfa969_single_leg_stance_getups.npz"
 )
 arms=("$@")

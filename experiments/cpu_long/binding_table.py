@@ -21,7 +21,7 @@ from collect import log_text
 from kfa.files import atomic_write
 
 HERE = Path(__file__).resolve().parent
-ARMS = ("same", "updates_x2", "samples_x2", "entropy_x4", "kl_x4", "action_rate_tenth", "patience_10s", "normalizer_all", "gamma_0995", "getup_starts")  # binding.sh's, in its order
+ARMS = ("same", "updates_x2", "samples_x2", "entropy_x4", "kl_x4", "action_rate_tenth", "patience_10s", "normalizer_all", "gamma_0995", "lam_099", "getup_starts")  # binding.sh's, in its order
 LENGTH_KEYS = ("Episode/length_s/tracking", "Episode/length_s")  # no recovery task: every episode tracks
 LAST = 25  # training rows averaged for the values at the end of training
 

@@ -13,7 +13,8 @@ the mean of V(s_t) − G_t (G_t: the realised discounted return from step t, wit
 the tail past ``--time`` is missing: γ^T of it).
 
 Starts: the evaluation's 16 held-out GRSI states (``heldout``) and states along the released policy's
-get-ups (``getup_states.py``'s file; ``lying``: progress 0, ``late``: progress >= 0.75).
+get-ups (``getup_states.py``'s file; ``lying``: progress 0, ``late``: progress >= 0.75); and, for what
+standing is worth to a policy, ``reference``: tracking episodes started exactly on the reference.
 
     python experiments/cpu_long/stand_value.py ROW_RUN_FOLDER TARGET [TARGET ...] [--critic CKPT]
         [--starts heldout lying late] [--per-share 24] [--time 10] [--out FILE.md]
@@ -37,7 +38,7 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 STATES = HERE / "getup_states" / "kfa969_single_leg_stance_getups.npz"
-STARTS = ("heldout", "lying", "late")
+STARTS = ("heldout", "lying", "late", "reference")
 OTHER_GAMMAS = (0.995, 0.998)  # G_0 of the same rewards at longer horizons (the row's critic knows only its own γ)
 
 
@@ -106,8 +107,9 @@ def critic_of(row: Path, checkpoint: str):
     return values
 
 
-def episodes(row: Path, target: str, qpos: np.ndarray, time_s: float, values) -> dict[str, np.ndarray]:
-    """Run ``target`` from ``qpos`` (n, nq, at rest) for one episode each in the row's environments;
+def episodes(row: Path, target: str, qpos: np.ndarray | None, n: int, time_s: float, values) -> dict[str, np.ndarray]:
+    """Run ``target`` for one episode each in ``n`` of the row's environments, started fallen from ``qpos``
+    (n, nq, at rest; recovery episodes) or, with ``qpos`` None, on the reference (tracking episodes);
     per step (T, n): reward, alive (the episode had not ended before the step), 1_rc, V(s_t) (before
     the step); per episode: how it ended and whether the shoulders came within ε."""
     from kfa.launch.app import setup
@@ -115,13 +117,15 @@ def episodes(row: Path, target: str, qpos: np.ndarray, time_s: float, values) ->
     spec = row_spec(row, target)
     ctx, algo = setup(spec, None, progress=False)
     policy = make_policy(target, algo, spec.seed)
-    n = len(qpos)
     env = ctx.recovery_trial_env(n)
     try:
         t0 = np.full(n, spec.eval.start_frame)
-        start = qpos.copy()
-        start[:, 0:2] += env.ref.root_pos[t0, 0:2]
-        env.reset(np.arange(n), t0, states=(start, np.zeros((n, env.robot.model.nv))))
+        if qpos is None:
+            env.reset(np.arange(n), t0, noise_scale=0.0)
+        else:
+            start = qpos.copy()
+            start[:, 0:2] += env.ref.root_pos[t0, 0:2]
+            env.reset(np.arange(n), t0, states=(start, np.zeros((n, env.robot.model.nv))))
         steps = int(round(time_s / env.dt))
         alive = np.ones(n, dtype=bool)
         end = np.full(n, "horizon", dtype=object)
@@ -183,7 +187,9 @@ def summary(run: dict[str, np.ndarray], gamma: float, lam: float) -> dict[str, A
     rc = run["recovering"]
     stood, length = run["stood"], run["alive"].sum(axis=0) * run["dt"]
     err = (run["value"] - g)[rc]
-    adv = gae(run, gamma, lam)[rc]
+    all_adv = gae(run, gamma, lam)
+    adv = all_adv[rc]
+    adv_stood, adv_not = all_adv[rc & stood[None, :]], all_adv[rc & ~stood[None, :]]
     return {"num": int(len(stood)), "stood": int(stood.sum()), "G0_mean": float(g[0].mean()),
             "G0_std": float(g[0].std()),
             "G0_stood": float(g[0][stood].mean()) if stood.any() else None,
@@ -193,6 +199,8 @@ def summary(run: dict[str, np.ndarray], gamma: float, lam: float) -> dict[str, A
             "V0_mean": float(run["value"][0].mean()), "rc_steps": int(rc.sum()),
             "V_minus_G_rc": float(err.mean()) if err.size else None,
             "A_rc_mean": float(adv.mean()) if adv.size else None, "A_rc_std": float(adv.std()) if adv.size else None,
+            "A_rc_stood": float(adv_stood.mean()) if adv_stood.size else None,
+            "A_rc_not_stood": float(adv_not.mean()) if adv_not.size else None,
             "G0_other_gamma": {str(o): float(returns_to_go(run["reward"], o)[0].mean()) for o in OTHER_GAMMAS},
             "G0": g[0].round(4).tolist(), "V0": run["value"][0].round(4).tolist(), "stood_each": stood.tolist()}
 
@@ -204,8 +212,10 @@ def _f(x: float | None, fmt: str = "+.2f") -> str:
 def table(results: dict[str, dict[str, dict]], row: Path, gamma: float, lam: float, time_s: float,
           critic: str | None) -> str:
     lines = ["# What a stand is worth to the row (measured by kfa)", "",
-             f"Episodes started fallen, at rest, in the environments of `{row.name}` (its reward, terminations and "
-             f"recovery gates; no observation noise or domain randomisation), until a termination, the clip's end or "
+             f"Episodes in the environments of `{row.name}` (its reward, terminations and recovery gates; no observation "
+             "noise or domain randomisation), started at rest from fallen states (recovery episodes: `heldout`, the "
+             "evaluation's held-out GRSI states; `lying` and `late`, states of the released policy's get-ups at progress "
+             "0 and >= 0.75) or on the reference (`reference`: tracking episodes), until a termination, the clip's end or "
              f"{time_s:g} s; γ = {gamma:g}. G_0: the discounted return from the start (the learner's reward, dt included). "
              f"V: the row's critic ({critic or 'none'}). V − G (1_rc): the critic's mean error over the steps while "
              f"1_rc, against the realised discounted return from that step. A (1_rc): the GAE advantages (λ = {lam:g}) that "
@@ -220,7 +230,8 @@ def table(results: dict[str, dict[str, dict]], row: Path, gamma: float, lam: flo
                          f"{_f(s['G0_stood'])} / {_f(s['G0_not_stood'])} | {_f(s['undiscounted'])} | "
                          f"{s['length_s']:.2f} | {s['terminated']} / {s['time_out']} | "
                          f"{' / '.join(_f(v) for v in s['G0_other_gamma'].values())} | {_f(s['V0_mean'])} | "
-                         f"{_f(s['V_minus_G_rc'])} | {_f(s['A_rc_mean'])} ± {_f(s['A_rc_std'], '.2f')} |")
+                         f"{_f(s['V_minus_G_rc'])} | {_f(s['A_rc_mean'])} ± {_f(s['A_rc_std'], '.2f')} | "
+                         f"{_f(s['A_rc_stood'])} / {_f(s['A_rc_not_stood'])} |")
     return "\n".join(lines) + "\n"
 
 
@@ -234,21 +245,25 @@ def display_name(target: str) -> str:
     return f"{path.parent.parent.name}/{path.name}" + (" (sampled)" if target.startswith("sample:") else "")
 
 
-def start_states(row: Path, which: str, states_file: Path, per_share: int, seed: int) -> np.ndarray:
-    """The qpos rows of one start group (module doc)."""
+def start_states(row: Path, which: str, states_file: Path, per_share: int, seed: int) -> tuple[np.ndarray | None, int]:
+    """(qpos rows or None for the reference, count) of one start group (module doc)."""
+    if which == "reference":
+        return None, per_share
     if which == "heldout":
         from kfa.evaluation.recovery import heldout_states
         from kfa.launch.app import setup
 
         ctx, _ = setup(row_spec(row, "zero"), None, progress=False)
-        return heldout_states(ctx.robot, ctx.spec.eval, ctx.spec.recovery, progress=False)[0]
+        qpos = heldout_states(ctx.robot, ctx.spec.eval, ctx.spec.recovery, progress=False)[0]
+        return qpos, len(qpos)
     with np.load(states_file, allow_pickle=False) as f:
         if "progress" not in f.files:
             raise SystemExit(f"--states: {states_file} has no 'progress' array (expected getup_states.py's .npz)")
         qpos, progress = f["qpos"], f["progress"]
     rows = np.flatnonzero(progress == 0) if which == "lying" else np.flatnonzero(progress >= 0.75)
     rng = np.random.default_rng(seed)
-    return qpos[np.sort(rng.choice(rows, size=min(per_share, len(rows)), replace=False))]
+    picked = qpos[np.sort(rng.choice(rows, size=min(per_share, len(rows)), replace=False))]
+    return picked, len(picked)
 
 
 def main() -> None:
@@ -261,6 +276,7 @@ def main() -> None:
     ap.add_argument("--per-share", type=int, default=24, help="states of each get-up group (default 24)")
     ap.add_argument("--time", type=float, default=10.0, help="s an episode may last at most (default 10)")
     ap.add_argument("--seed", type=int, default=0, help="which get-up states are drawn (default 0)")
+    ap.add_argument("--lam", type=float, default=None, help="GAE λ of the advantages (default: the row's)")
     ap.add_argument("--out", default=str(HERE / "stand_value.md"), help="the table (default stand_value.md here)")
     args = ap.parse_args()
     row = Path(args.row)
@@ -268,11 +284,13 @@ def main() -> None:
         raise SystemExit(f"{row}: not a kfa run folder (no resolved_config.yaml)")
     if args.per_share < 1 or args.time <= 0:
         raise SystemExit(f"--per-share must be >= 1 and --time > 0, got {args.per_share}, {args.time}")
+    if args.lam is not None and not 0 <= args.lam <= 1:
+        raise SystemExit(f"--lam must be in [0, 1], got {args.lam}")
     for t in args.targets + ([args.critic] if args.critic else []):
         if t != "zero" and not Path(checkpoint_of(t)).is_file():
             raise SystemExit(f"{t}: no such checkpoint or ONNX policy (or 'zero')")
     states_file = Path(args.states)
-    if any(s != "heldout" for s in args.starts) and not states_file.is_file():
+    if any(s in ("lying", "late") for s in args.starts) and not states_file.is_file():
         raise SystemExit(f"--states: {states_file} is not a file (expected getup_states.py's .npz)")
     from omegaconf import OmegaConf
 
@@ -280,13 +298,13 @@ def main() -> None:
     from kfa.files import atomic_write
 
     algorithm = OmegaConf.load(row / "resolved_config.yaml").algo.runner.algorithm
-    gamma, lam = float(algorithm.gamma), float(algorithm.lam)
+    gamma, lam = float(algorithm.gamma), float(algorithm.lam if args.lam is None else args.lam)
     try:
         values = critic_of(row, args.critic) if args.critic else None
         results: dict[str, dict[str, dict]] = {}
         for which in args.starts:
-            qpos = start_states(row, which, states_file, args.per_share, args.seed)
-            results[which] = {display_name(t): summary(episodes(row, t, qpos, args.time, values), gamma, lam)
+            qpos, n = start_states(row, which, states_file, args.per_share, args.seed)
+            results[which] = {display_name(t): summary(episodes(row, t, qpos, n, args.time, values), gamma, lam)
                               for t in args.targets}
     except KfaError as exc:
         raise SystemExit(f"stand_value.py: {exc}") from None
