@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import pickle
 from pathlib import Path
 from typing import Any
 
@@ -148,7 +149,7 @@ def episodes(row: Path, target: str, qpos: np.ndarray | None, n: int, time_s: fl
             if not alive.any():
                 break
         out = {k: np.array(v) for k, v in rec.items()}
-        out.update(end=end, stood=stood, dt=env.dt)
+        out.update(end=end, stood=stood, dt=env.dt, critic=values is not None)
         return out
     finally:
         env.close()
@@ -196,13 +197,21 @@ def summary(run: dict[str, np.ndarray], gamma: float, lam: float) -> dict[str, A
             "G0_not_stood": float(g[0][~stood].mean()) if (~stood).any() else None,
             "undiscounted": float(run["reward"].sum(axis=0).mean()), "length_s": float(length.mean()),
             "terminated": int((run["end"] == "terminated").sum()), "time_out": int((run["end"] == "time-out").sum()),
-            "V0_mean": float(run["value"][0].mean()), "rc_steps": int(rc.sum()),
-            "V_minus_G_rc": float(err.mean()) if err.size else None,
-            "A_rc_mean": float(adv.mean()) if adv.size else None, "A_rc_std": float(adv.std()) if adv.size else None,
-            "A_rc_stood": float(adv_stood.mean()) if adv_stood.size else None,
-            "A_rc_not_stood": float(adv_not.mean()) if adv_not.size else None,
+            "rc_steps": int(rc.sum()), **critic_columns(run, err, adv, adv_stood, adv_not),
             "G0_other_gamma": {str(o): float(returns_to_go(run["reward"], o)[0].mean()) for o in OTHER_GAMMAS},
-            "G0": g[0].round(4).tolist(), "V0": run["value"][0].round(4).tolist(), "stood_each": stood.tolist()}
+            "G0": g[0].round(4).tolist(), "V0": run["value"][0].round(4).tolist() if run["critic"] else None,
+            "stood_each": stood.tolist()}
+
+
+def critic_columns(run: dict[str, np.ndarray], err: np.ndarray, adv: np.ndarray, adv_stood: np.ndarray,
+                   adv_not: np.ndarray) -> dict[str, float | None]:
+    """The critic's columns of a summary (None without ``--critic``)."""
+    def mean(a: np.ndarray) -> float | None:
+        return float(a.mean()) if a.size and run["critic"] else None
+
+    return {"V0_mean": mean(run["value"][0]), "V_minus_G_rc": mean(err), "A_rc_mean": mean(adv),
+            "A_rc_std": float(adv.std()) if adv.size and run["critic"] else None,
+            "A_rc_stood": mean(adv_stood), "A_rc_not_stood": mean(adv_not)}
 
 
 def _f(x: float | None, fmt: str = "+.2f") -> str:
@@ -219,11 +228,14 @@ def table(results: dict[str, dict[str, dict]], row: Path, gamma: float, lam: flo
              f"{time_s:g} s; γ = {gamma:g}. G_0: the discounted return from the start (the learner's reward, dt included). "
              f"V: the row's critic ({critic or 'none'}). V − G (1_rc): the critic's mean error over the steps while "
              f"1_rc, against the realised discounted return from that step. A (1_rc): the GAE advantages (λ = {lam:g}) that "
-             "the row's PPO would give those steps with this critic, before its standardisation. "
+             "the row's PPO would give those steps with this critic, before its standardisation; stood / not: over the "
+             "episodes whose shoulders came within ε of the reference at some step (no hold, unlike the evaluation's "
+             "count) and over the others. "
              "Command: `python experiments/cpu_long/stand_value.py` (the cpu_long README gives the arguments).", "",
              "| starts | policy | stood | G_0 (std) | G_0 stood / not | undiscounted | length (s) | terminated / time-out | "
-             f"G_0 at γ = {' / '.join(map(str, OTHER_GAMMAS))} | V(s_0) | V − G (1_rc) | A (1_rc), mean ± std |",
-             "| --- | --- | --- | ---: | --- | ---: | ---: | --- | --- | ---: | ---: | ---: |"]
+             f"G_0 at γ = {' / '.join(map(str, OTHER_GAMMAS))} | V(s_0) | V − G (1_rc) | A (1_rc), mean ± std | "
+             "A (1_rc) stood / not |",
+             "| --- | --- | --- | ---: | --- | ---: | ---: | --- | --- | ---: | ---: | ---: | --- |"]
     for starts, per in results.items():
         for name, s in per.items():
             lines.append(f"| {starts} | {name} | {s['stood']}/{s['num']} | {_f(s['G0_mean'])} ({s['G0_std']:.2f}) | "
@@ -289,6 +301,10 @@ def main() -> None:
     for t in args.targets + ([args.critic] if args.critic else []):
         if t != "zero" and not Path(checkpoint_of(t)).is_file():
             raise SystemExit(f"{t}: no such checkpoint or ONNX policy (or 'zero')")
+        if t != "zero" and Path(checkpoint_of(t)).suffix not in (".pt", ".onnx"):
+            raise SystemExit(f"{t}: expected a checkpoint (.pt), an ONNX policy (.onnx) or 'zero'")
+    if args.critic and not args.critic.endswith(".pt"):
+        raise SystemExit(f"--critic {args.critic}: expected a checkpoint of the row (.pt)")
     states_file = Path(args.states)
     if any(s in ("lying", "late") for s in args.starts) and not states_file.is_file():
         raise SystemExit(f"--states: {states_file} is not a file (expected getup_states.py's .npz)")
@@ -308,6 +324,8 @@ def main() -> None:
                               for t in args.targets}
     except KfaError as exc:
         raise SystemExit(f"stand_value.py: {exc}") from None
+    except (pickle.UnpicklingError, EOFError) as exc:  # a .pt file that is not a torch checkpoint
+        raise SystemExit(f"stand_value.py: a target or --critic is not a readable torch checkpoint ({exc})") from None
     out = Path(args.out)
     critic = display_name(args.critic) if args.critic else None
     text = table(results, row, gamma, lam, args.time, critic)
