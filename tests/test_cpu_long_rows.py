@@ -12,7 +12,8 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def study_rows() -> dict[str, list[str]]:
-    """Each row of rows.sh and its overrides, read by bash itself (the first stage's path left as @stage1@)."""
+    """Each row of rows.sh and its overrides, read by bash itself (the first stage's path left as @stage1@ or
+    @tracking@)."""
     script = f'repo={shlex.quote(str(REPO))} compute=cpu_long seed=0; source experiments/cpu_long/rows.sh; ' \
              'for k in "${!V[@]}"; do printf "%s\\t%s\\n" "$k" "${V[$k]}"; done'
     out = subprocess.run(["bash", "-c", script], cwd=REPO, capture_output=True, text=True, check=True).stdout
@@ -24,7 +25,8 @@ ROWS = study_rows()
 
 @pytest.mark.parametrize("row", sorted(ROWS))
 def test_every_study_row_composes_and_validates(row, tmp_path):
-    args = [a.replace("@stage1@", str(tmp_path / "model_1500.pt")) for a in ROWS[row]]
+    args = [a.replace("@stage1@", str(tmp_path / "model_1500.pt")).replace("@tracking@", str(tmp_path / "model_2999.pt"))
+            for a in ROWS[row]]
     cfg = compose([*args, "compute=cpu_long"])
     validate_config(cfg)
 

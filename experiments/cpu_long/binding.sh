@@ -55,7 +55,7 @@ arms=("$@")
 [ ${#arms[@]} -eq 0 ] && arms=(same updates_x2 samples_x2 entropy_x4)
 for a in "${arms[@]}"; do [ -n "${ARM[$a]+set}" ] || { echo "unknown arm $a; known: ${!ARM[*]}" >&2; exit 2; }; done
 args=${V[$row]}
-[[ $args != *fast_sac* && $args != *@stage1@* ]] || { echo "binding.sh takes a one-stage PPO row, not $row" >&2; exit 2; }
+[[ $args != *fast_sac* && $args != *@stage1@* && $args != *@tracking@* ]] || { echo "binding.sh takes a one-stage PPO row, not $row" >&2; exit 2; }
 # fallen starts from the branch's first step (the row had them from its first quarter on)
 [[ $args != *recover_tracking_first* ]] || args="$args recovery.fallen_starts_after_steps=0"
 data="$repo/outputs/cpu_long/$(basename "$clip" .npz)"

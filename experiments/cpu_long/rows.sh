@@ -24,6 +24,10 @@ declare -A V=(
   # two stages at the same total budget: the baseline's checkpoint at half the iterations (a tracking run
   # of the same seed), then the other half with fallen starts from the first step and the assist
   [two_stage_hoist]="+experiment=recover_tracking_first recovery.fallen_starts_after_steps=0 assist=hoist assist.anneal_steps=$anneal_two algo.init_from=@stage1@ compute.iterations=$half"
+  # recovery from a policy that tracks the clip: the baseline's final checkpoint (6/6 on 969), then a third of
+  # the iterations with fallen starts from the first step (stand_value.py: a stand is worth little to a
+  # policy that cannot track after it); a longer total budget than the other rows, reported as such
+  [recover_from_tracking]="+experiment=recover_tracking_first recovery.fallen_starts_after_steps=0 algo.init_from=@tracking@ compute.iterations=$((iterations / 3))"
   [recover_fastsac_share]="+experiment=ablation_recover algo=fast_sac algo.support_from_reward=true observation=holosoma_wbt recovery.tracking_step_share=0.5"
 )
 checkpoint() {  # checkpoint() RUN N: train/model_N.pt of the run or of any part it was resumed into

@@ -42,6 +42,11 @@ for v in "${variants[@]}"; do
     [ -n "$first" ] || { echo "$v needs the baseline's model_$half.pt: run 'bash $0 $seed baseline' first" >&2; exit 2; }
     args=${args//@stage1@/$first}
   fi
+  if [[ $args == *@tracking@* ]]; then  # the first stage: the baseline run of this seed, finished
+    first=$(checkpoint "$(dirname "$base")/baseline_s$seed" "$((iterations - 1))")
+    [ -n "$first" ] || { echo "$v needs the baseline's model_$((iterations - 1)).pt: run 'bash $0 $seed baseline' first" >&2; exit 2; }
+    args=${args//@tracking@/$first}
+  fi
   echo "== $v seed $seed -> $out ${resume[*]}"
   # shellcheck disable=SC2086
   python -m kfa.run $args "compute=$compute" "seed=$seed" "motion.path=$clip" "${resume[@]}" "hydra.run.dir=$out"
