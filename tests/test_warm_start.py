@@ -240,3 +240,35 @@ def test_a_zero_update_run_from_the_released_policy_evaluates_as_the_file_does(t
     assert ours["e_mpboe"] == pytest.approx(theirs["e_mpboe"], rel=0.02, abs=1.0)
     for key in ("recovered", "stood"):
         assert ours["recovery"][key] == theirs["recovery"][key], key
+
+
+# -- rsl_ppo from an rsl_ppo run -------------------------------------------------------------------
+@pytest.mark.parametrize("choice", ["source", "preset"])
+def test_an_rsl_ppo_warm_start_takes_the_networks_and_the_asked_first_learning_rate(choice, smoke_run, tmp_path):
+    ckpt = torch.load(sorted((smoke_run / "train").glob("model_*.pt"))[-1], map_location="cpu", weights_only=False)
+    for group in ckpt["optimizer_state_dict"]["param_groups"]:
+        group["lr"] = 3.3e-5  # a rate the preset does not have
+    source = tmp_path / "model_7.pt"
+    torch.save(ckpt, source)
+    ctx, algo = setup_run(["+experiment=ablation_beyondmimic", "compute=smoke", f"algo.init_from={source}",
+                           f"algo.init_from_learning_rate={choice}"], tmp_path)
+    env = ctx.make_env(num_envs=4, training=True)
+    try:
+        runner = algo.build_runner(env, log_dir=None)
+        algo.before_training(runner, env)
+    finally:
+        env.close()
+    preset = float(ctx.cfg.algo.runner.algorithm.learning_rate)
+    expected = 3.3e-5 if choice == "source" else preset
+    assert preset != 3.3e-5 and runner.alg.learning_rate == pytest.approx(expected)
+    assert all(g["lr"] == pytest.approx(expected) for g in runner.alg.optimizer.param_groups)
+    for name, value in runner.alg.actor.state_dict().items():
+        assert torch.equal(value, ckpt["actor_state_dict"][name]), name
+    assert algo.provenance_record()["init_from"]["first_learning_rate"] == pytest.approx(expected)
+
+
+def test_an_unknown_init_from_learning_rate_is_one_line(smoke_run, tmp_path):
+    with pytest.raises(ConfigError) as err:
+        setup_run(["+experiment=ablation_beyondmimic", "compute=smoke", f"algo.init_from={smoke_run}",
+                   "algo.init_from_learning_rate=last"], tmp_path)
+    assert "algo.init_from_learning_rate" in str(err.value) and "'source', 'preset'" in str(err.value)

@@ -16,6 +16,7 @@ advantage_normalization: batch
 # transitions only (kfa's, for the recovery task: docs/recovery.md)
 actor_normalizer_episodes: all
 init_from: null  # warm start: a kfa rsl_ppo run folder or checkpoint (actor, critic and normalisers; a fresh optimiser and iteration count)
+init_from_learning_rate: source  # a warm start's first learning rate: source (where the source run's adaptive schedule ended) or preset (runner.algorithm.learning_rate)
 runner:
   num_steps_per_env: ${compute.num_steps_per_env}
   save_interval: ${compute.save_interval}

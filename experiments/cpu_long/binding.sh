@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Which part of the budget binds (issue: a laptop that learns to get up, §5), measured: from a finished
 # PPO row's checkpoint at half its iterations, the same number of further iterations in several arms,
-# each changing one part of the budget, every arm from the same weights with a fresh optimiser:
+# each changing one part of the budget, every arm from the same weights with a fresh optimiser at the preset's
+# learning rate (algo.init_from_learning_rate=preset, as the committed arms ran):
 #   same        the row as it is (the control)
 #   updates_x2  twice the gradient updates on the same samples (num_learning_epochs 5 -> 10)
 #   samples_x2  twice the samples per update (1024 envs instead of 512; the same updates)
@@ -70,6 +71,6 @@ for a in "${arms[@]}"; do
   rm -rf "$out"  # an arm is short (well under an hour): a killed one starts again
   echo "== $row seed $seed, arm $a, $branch iterations from $start -> $out"
   # shellcheck disable=SC2086
-  python -m kfa.run $args ${ARM[$a]} "algo.init_from=$start" "compute=$compute" "compute.iterations=$branch" \
+  python -m kfa.run $args ${ARM[$a]} "algo.init_from=$start" algo.init_from_learning_rate=preset "compute=$compute" "compute.iterations=$branch" \
     "seed=$seed" "motion.path=$clip" "hydra.run.dir=$out"
 done

@@ -23,7 +23,7 @@ declare -A V=(
   [recover_tracking_first_hoist]="+experiment=recover_tracking_first assist=hoist assist.anneal_steps=$anneal_one"
   # two stages at the same total budget: the baseline's checkpoint at half the iterations (a tracking run
   # of the same seed), then the other half with fallen starts from the first step and the assist
-  [two_stage_hoist]="+experiment=recover_tracking_first recovery.fallen_starts_after_steps=0 assist=hoist assist.anneal_steps=$anneal_two algo.init_from=@stage1@ compute.iterations=$half"
+  [two_stage_hoist]="+experiment=recover_tracking_first recovery.fallen_starts_after_steps=0 assist=hoist assist.anneal_steps=$anneal_two algo.init_from=@stage1@ algo.init_from_learning_rate=preset compute.iterations=$half"
   # recovery from a policy that tracks the clip: the baseline's final checkpoint (6/6 on 969), then a third of
   # the iterations with fallen starts from the first step (stand_value.py: a stand is worth little to a
   # policy that cannot track after it); a longer total budget than the other rows, reported as such

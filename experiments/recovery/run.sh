@@ -67,8 +67,10 @@ for seed in $seeds; do
     rm -rf "$out"
     echo "== $v seed $seed ($tag) -> $out"
     start=$(date +%s)
-    # the two-stage variants start from the first stage's checkpoints (beyondmimic_kfa_term, same seed)
+    # the two-stage variants start from the first stage's checkpoints (beyondmimic_kfa_term, same seed), at
+    # the preset's learning rate, as their committed results ran
     args=${V[$v]//@stage1@/$repo/outputs/recovery/$tag/beyondmimic_kfa_term_s$seed/train}
+    [[ ${V[$v]} != *@stage1@* ]] || args="$args algo.init_from_learning_rate=preset"
     # shellcheck disable=SC2086
     python -m kfa.run $args "seed=$seed" "${extra[@]}" "hydra.run.dir=$out"
     echo "$v seed $seed: $(( $(date +%s) - start )) s"

@@ -13,7 +13,8 @@ import torch
 
 from kfa.errors import ConfigError
 from kfa.plugins.algorithm._rsl_base import RslAlgorithm
-from kfa.plugins.algorithm.rsl_ppo import ACTOR_NORMALIZER_EPISODES, ADVANTAGE_NORMALIZATION, Params
+from kfa.plugins.algorithm.rsl_ppo import (ACTOR_NORMALIZER_EPISODES, ADVANTAGE_NORMALIZATION, INIT_FROM_LEARNING_RATE,
+                                           Params)
 from kfa.training.checkpoints import INIT_FROM, init_from_record, resolve_init_from
 
 PER_KIND_PPO = "kfa.plugins.algorithm._per_kind_ppo:PerKindPPO"
@@ -56,13 +57,33 @@ class RslPpo(RslAlgorithm):
             env.close()
 
     def provenance_record(self) -> dict[str, Any]:
-        """``init_from``: the checkpoint a warm start read (path, SHA-256)."""
-        return init_from_record(self.source, self.p.init_from)
+        """``init_from``: the checkpoint a warm start read (path, SHA-256) and its first learning rate."""
+        if self.source is None:
+            return init_from_record(None, None)
+        return init_from_record(self.source, self.p.init_from, learning_rate=self.p.init_from_learning_rate,
+                                first_learning_rate=self.first_learning_rate())
+
+    def first_learning_rate(self) -> float:
+        """A warm start's first learning rate (``init_from_learning_rate``)."""
+        preset = float((self.p.runner.get("algorithm") or {}).get("learning_rate", 1e-3))
+        if self.p.init_from_learning_rate == "preset":
+            return preset
+        ckpt = torch.load(self.source[0], map_location="cpu", weights_only=False)
+        groups = (ckpt.get("optimizer_state_dict") or {}).get("param_groups") or []
+        if not groups:
+            raise ConfigError(f"{INIT_FROM}: {self.source[0]} holds no optimiser state to take the learning rate "
+                              f"from; set algo.init_from_learning_rate=preset")
+        return float(groups[0]["lr"])
 
     def before_training(self, runner: Any, env: Any) -> None:
-        """A warm start's actor and critic, else the per-joint initial std when configured."""
+        """A warm start's actor and critic (and its first learning rate), else the per-joint initial
+        std when configured."""
         if self.source is not None:
             self._load(runner, self.source[0], INIT_FROM, WARM_START)
+            lr = self.first_learning_rate()
+            runner.alg.learning_rate = lr
+            for group in runner.alg.optimizer.param_groups:
+                group["lr"] = lr
         elif self.p.init_std_joint_reach is not None:
             self.set_initial_std(runner, env)
 
@@ -85,6 +106,9 @@ def check_episode_kind_options(p: Params) -> None:
     if p.advantage_normalization not in ADVANTAGE_NORMALIZATION:
         raise ConfigError(f"algo.advantage_normalization: expected one of {list(ADVANTAGE_NORMALIZATION)}, "
                           f"got {p.advantage_normalization!r}")
+    if p.init_from_learning_rate not in INIT_FROM_LEARNING_RATE:
+        raise ConfigError(f"algo.init_from_learning_rate: expected one of {list(INIT_FROM_LEARNING_RATE)}, "
+                          f"got {p.init_from_learning_rate!r}")
     if p.actor_normalizer_episodes not in ACTOR_NORMALIZER_EPISODES:
         raise ConfigError(f"algo.actor_normalizer_episodes: expected one of {list(ACTOR_NORMALIZER_EPISODES)}, "
                           f"got {p.actor_normalizer_episodes!r}")

@@ -12,6 +12,7 @@ from kfa.registry import deferred, register
 
 ADVANTAGE_NORMALIZATION = ("batch", "per_episode_kind")
 ACTOR_NORMALIZER_EPISODES = ("all", "tracking")
+INIT_FROM_LEARNING_RATE = ("source", "preset")
 
 
 @dataclass
@@ -31,6 +32,10 @@ class Params:
     # transitions only (fallen states do not move a tracking policy's inputs; docs/recovery.md)
     actor_normalizer_episodes: str = "all"
     init_from: Optional[str] = None  # warm start: a kfa rsl_ppo run folder or checkpoint (actor, critic, normalisers; fresh optimiser and iteration count)
+    # a warm start's first learning rate: source, the one its source run's optimiser ended at (the adaptive
+    # schedule's); preset, runner.algorithm.learning_rate (1e-3: a fresh Adam's first iteration at it moved the
+    # baseline's 6/6 policy on the 969 clip to 1.10 s tracked, experiments/cpu_long/README.md)
+    init_from_learning_rate: str = "source"
     runner: dict[str, Any] = ranged(factory=dict, paths=RUNNER_RANGES)
 
 
