@@ -13,8 +13,12 @@ import torch
 
 from kfa.errors import ConfigError
 from kfa.plugins.algorithm._rsl_base import RslAlgorithm
-from kfa.plugins.algorithm.rsl_ppo import (ACTOR_NORMALIZER_EPISODES, ADVANTAGE_NORMALIZATION, INIT_FROM_LEARNING_RATE,
-                                           Params)
+from kfa.plugins.algorithm.rsl_ppo import (
+    ACTOR_NORMALIZER_EPISODES,
+    ADVANTAGE_NORMALIZATION,
+    INIT_FROM_LEARNING_RATE,
+    Params,
+)
 from kfa.training.checkpoints import INIT_FROM, init_from_record, resolve_init_from
 
 PER_KIND_PPO = "kfa.plugins.algorithm._per_kind_ppo:PerKindPPO"
