@@ -174,7 +174,7 @@ def test_optimisers_are_adamw_with_the_authors_settings():
         assert isinstance(opt, torch.optim.AdamW)
         g = opt.param_groups[0]
         assert g["lr"] == 3e-4 and tuple(g["betas"]) == (0.9, 0.95) and g["weight_decay"] == 0.001
-    assert lr.target_entropy == -1.5 and abs(float(lr.alpha) - 0.001) < 1e-9
+    assert lr.target_entropy == -1.5 and abs(float(lr.alpha.detach()) - 0.001) < 1e-9
 
 
 # -- normalisation and replay ------------------------------------------------------------------
