@@ -81,15 +81,15 @@ def test_the_anchor_pulls_a_moved_actor_back_to_the_starting_actor_and_survives_
     learner = FastSacLearner(cfg, 5, 7, 3, torch.ones(3), torch.zeros(3))
     obs = torch.randn(64, 5, generator=torch.Generator().manual_seed(1))
     learner.set_anchor()
-    assert float(learner.anchor_distance(obs)) == 0.0
+    assert float(learner.anchor_distance(obs).detach()) == 0.0
     with torch.no_grad():
         learner.actor.mean.bias.add_(0.5)  # the actor has moved away from where it started
-    moved = float(learner.anchor_distance(obs))
+    moved = float(learner.anchor_distance(obs).detach())
     assert moved > 0.1
     drawn = learner.normalize_batch(batch())
     for _ in range(20):
         stats = learner.update_actor({k: v[0] for k, v in drawn.items()})
-    assert float(learner.anchor_distance(obs)) < 0.5 * moved and "Policy/anchor_distance" in stats
+    assert float(learner.anchor_distance(obs).detach()) < 0.5 * moved and "Policy/anchor_distance" in stats
     restored = FastSacLearner(cfg, 5, 7, 3, torch.ones(3), torch.zeros(3))
     restored.load_state_dict(learner.state_dict())
     assert torch.allclose(restored.anchor_distance(obs), learner.anchor_distance(obs))
