@@ -34,6 +34,7 @@ class RslPpo(RslAlgorithm):
         super().__init__(params, ctx)
         check_episode_kind_options(params)
         self.source = resolve_init_from(params.init_from) if params.init_from else None
+        self._first_lr: float | None = None
         if self.source is not None and self.source[1] == "onnx":
             raise ConfigError(f"{INIT_FROM}: {self.source[0]}: rsl_ppo starts only from kfa rsl_ppo runs; an ONNX actor "
                               f"(holosoma's FastSAC: LayerNorm, SiLU, tanh-squashed, a state-dependent σ) has no "
@@ -59,6 +60,7 @@ class RslPpo(RslAlgorithm):
                 self._load(self.build_runner(env, log_dir=None), self.source[0], INIT_FROM, WARM_START)
         finally:
             env.close()
+        self.first_learning_rate()  # a source without optimiser state: one line now, not after the run began
 
     def provenance_record(self) -> dict[str, Any]:
         """``init_from``: the checkpoint a warm start read (path, SHA-256) and its first learning rate."""
@@ -68,10 +70,14 @@ class RslPpo(RslAlgorithm):
                                 first_learning_rate=self.first_learning_rate())
 
     def first_learning_rate(self) -> float:
-        """A warm start's first learning rate (``init_from_learning_rate``)."""
-        preset = float((self.p.runner.get("algorithm") or {}).get("learning_rate", 1e-3))
+        """A warm start's first learning rate (``init_from_learning_rate``), read from the source once."""
+        if self._first_lr is None:
+            self._first_lr = self._read_first_learning_rate()
+        return self._first_lr
+
+    def _read_first_learning_rate(self) -> float:
         if self.p.init_from_learning_rate == "preset":
-            return preset
+            return float((self.p.runner.get("algorithm") or {}).get("learning_rate", 1e-3))
         ckpt = torch.load(self.source[0], map_location="cpu", weights_only=False)
         groups = (ckpt.get("optimizer_state_dict") or {}).get("param_groups") or []
         if not groups:
