@@ -58,7 +58,15 @@ def row_spec(row: Path, target: str):
     return validate_config(cfg)
 
 
-def make_policy(target: str, algo: Any, seed: int):
+def load_target(row: Path, target: str):
+    """(run context, ``act(env) -> actions``) of ``target`` in the row's config, built once per target."""
+    from kfa.launch.app import setup
+
+    ctx, algo = setup(row_spec(row, target), None, progress=False)
+    return ctx, make_policy(target, algo)
+
+
+def make_policy(target: str, algo: Any):
     """``act(env) -> actions`` of ``target`` (see the module doc) on the row's algorithm ``algo``."""
     if target == "zero":
         return lambda env: np.zeros((env.num_envs, env.num_actions))
@@ -72,7 +80,6 @@ def make_policy(target: str, algo: Any, seed: int):
     from tensordict import TensorDict
 
     actor = algo.runner.alg.actor
-    torch.manual_seed(seed)
 
     def act(env) -> np.ndarray:  # the training distribution's samples, as rollouts collect them
         obs = TensorDict({k: torch.as_tensor(v, dtype=torch.float32) for k, v in env.obs.items()},
@@ -108,19 +115,18 @@ def critic_of(row: Path, checkpoint: str):
     return values
 
 
-def episodes(row: Path, target: str, qpos: np.ndarray | None, n: int, time_s: float, values) -> dict[str, np.ndarray]:
-    """Run ``target`` for one episode each in ``n`` of the row's environments, started fallen from ``qpos``
-    (n, nq, at rest; recovery episodes) or, with ``qpos`` None, on the reference (tracking episodes);
-    per step (T, n): reward, alive (the episode had not ended before the step), 1_rc, V(s_t) (before
-    the step); per episode: how it ended and whether the shoulders came within ε."""
-    from kfa.launch.app import setup
+def episodes(ctx, policy, qpos: np.ndarray | None, n: int, time_s: float, values) -> dict[str, np.ndarray]:
+    """Run ``policy`` (of :func:`load_target`) for one episode each in ``n`` of the row's environments,
+    started fallen from ``qpos`` (n, nq, at rest; recovery episodes) or, with ``qpos`` None, on the
+    reference (tracking episodes); per step (T, n): reward, alive (the episode had not ended before the
+    step), 1_rc, V(s_t) (before the step); per episode: how it ended and whether the shoulders came
+    within ε. Sampled actions start from the run's seed in every start group."""
+    import torch
 
-    spec = row_spec(row, target)
-    ctx, algo = setup(spec, None, progress=False)
-    policy = make_policy(target, algo, spec.seed)
+    torch.manual_seed(ctx.seed)
     env = ctx.recovery_trial_env(n)
     try:
-        t0 = np.full(n, spec.eval.start_frame)
+        t0 = np.full(n, ctx.spec.eval.start_frame)
         if qpos is None:
             env.reset(np.arange(n), t0, noise_scale=0.0)
         else:
@@ -317,11 +323,12 @@ def main() -> None:
     gamma, lam = float(algorithm.gamma), float(algorithm.lam if args.lam is None else args.lam)
     try:
         values = critic_of(row, args.critic) if args.critic else None
-        results: dict[str, dict[str, dict]] = {}
-        for which in args.starts:
-            qpos, n = start_states(row, which, states_file, args.per_share, args.seed)
-            results[which] = {display_name(t): summary(episodes(row, t, qpos, n, args.time, values), gamma, lam)
-                              for t in args.targets}
+        starts = {which: start_states(row, which, states_file, args.per_share, args.seed) for which in args.starts}
+        results: dict[str, dict[str, dict]] = {which: {} for which in args.starts}
+        for t in args.targets:
+            ctx, policy = load_target(row, t)
+            for which, (qpos, n) in starts.items():
+                results[which][display_name(t)] = summary(episodes(ctx, policy, qpos, n, args.time, values), gamma, lam)
     except KfaError as exc:
         raise SystemExit(f"stand_value.py: {exc}") from None
     except (pickle.UnpicklingError, EOFError) as exc:  # a .pt file that is not a torch checkpoint
